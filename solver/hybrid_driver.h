@@ -14,7 +14,7 @@
 ///       result ← integrator.advance(t_out, t_stop)
 ///       failure → record(t, y); return failed(t, state, message)   (what was recorded is kept)
 ///       root at t → x⁺ ← system.handle_event(t, x⁻, fired)      (fired counts as crossed)
-///                   if discrete changed: integrator.reinitialize(t, x⁺)
+///                   integrator.reinitialize(t, x⁺)             (after every root)
 ///                   if process changed: record(t, x⁻, before_event), record(t, x⁺,
 ///                                       after_event); chattering guard
 ///       reached t_out → record(t_out, output) when it is an output time
@@ -152,7 +152,16 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
         const std::vector<double> y_before = y, yp_before = yp;
         const auto discrete_before = system.discrete_state();
         const auto update = system.handle_event(t, y, yp, step.root_directions);
-        if (update.discrete_changed) integrator.reinitialize(t, y, yp);
+        // Re-initialise after every root, not only when the discrete state
+        // changed: SUNDIALS' root finder treats a component that sits at
+        // exactly 0 at the start of an integration as inactive until it moves
+        // away, but one that is still 0 just after a root it reported is
+        // "Root found at and very near t" (IDA_ILL_INPUT / CV_ILL_INPUT).
+        // An indicator whose resolution is coarser than the time it moves
+        // within the root tolerance (a run starting on a band edge,
+        // data/scenarios/adversarial/start_on_band_edge_actuator.toml) does
+        // exactly that. The restart costs a few small steps per root.
+        integrator.reinitialize(t, y, yp);
         if (update.process_changed) {
           ++process_changes;
           record(y_before, yp_before, discrete_before, RowKind::before_event);

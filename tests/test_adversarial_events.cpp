@@ -244,16 +244,14 @@ TEST_P(StartOnBandEdge, MaterialPointSelectsMAAtTheStartAndFinishesAtAf) {
 // dopri5 at rtol 1e-11. Original: the same (heating from ξ = 1).
 //   t = 0       start      none → MA
 //   t ≈ 1.430   tau_A-A_f  MA → none   ξ 0
-// dopri5 and rk4 meet it. IDA and CVODE do NOT (finding, see the report of
-// issue 6): the start's algebraic re-solve in M→A leaves σ = σ_0 + 6e-12, so
-// g1 = −4.5e-13 at t = 0 is active; it crosses 0 at t = 2.5e-14 s, the
-// driver's handle_event keeps M→A (no discrete change, so no
-// re-initialisation), and SUNDIALS' next call finds g1 exactly 0 both at the
-// root and ~1e-21 s after it (g1's resolution, 7e-15 °C, is far coarser than
-// what it moves in IDA's time tolerance there) and stops with
-// IDA_ILL_INPUT / CV_ILL_INPUT "Root found at and very near t". The test
-// asserts that failure; when the driver re-initialises after every root, it
-// must assert the sequence above for them too.
+// Every integrator meets it. (Until the driver re-initialised after every
+// root, IDA and CVODE did not: the start's algebraic re-solve in M→A leaves
+// σ = σ_0 + 6e-12, so g1 = −4.5e-13 at t = 0 is active; it crosses 0 at
+// t = 2.5e-14 s without a discrete change, and SUNDIALS' next call found g1
+// exactly 0 both at the root and ~1e-21 s after it — g1's resolution,
+// 7e-15 °C, is far coarser than what it moves in the time tolerance there —
+// and stopped with IDA_ILL_INPUT / CV_ILL_INPUT "Root found at and very near
+// t". After a re-initialisation a component at exactly 0 is inactive.)
 class StartOnBandEdgeActuator : public testing::TestWithParam<Integrator> {};
 
 TEST_P(StartOnBandEdgeActuator, SelectsMAAtTheStart) {
@@ -273,20 +271,6 @@ TEST_P(StartOnBandEdgeActuator, SelectsMAAtTheStart) {
     EXPECT_EQ(r.changes[0].cause, "start");
     EXPECT_EQ(r.changes[0].t, 0.0);
     EXPECT_EQ(r.changes[0].to, P::martensite_to_austenite);
-    if (in.name == "ida" || in.name == "cvode") {
-      // What the run says (finding): a failure a hair after the start.
-      ASSERT_FALSE(r.driver.completed) << "the SUNDIALS close-root failure is gone: assert the "
-                                          "full sequence for "
-                                       << in.name << " now";
-      EXPECT_NE(r.driver.message.find(in.name == "ida" ? "IDA_ILL_INPUT" : "CV_ILL_INPUT"),
-                std::string::npos)
-          << r.driver.message;
-      EXPECT_NE(r.driver.message.find("Root found at and very near t"), std::string::npos)
-          << r.driver.message;
-      EXPECT_LT(r.driver.t_reached, 1e-3);
-      EXPECT_EQ(r.changes.size(), 1u);
-      continue;
-    }
     ASSERT_TRUE(r.driver.completed) << r.driver.message;
     const double tol = in.label == "rk4" ? 1e-4 : 1e-6;  // rk4 at 0.05 s: its truncation error
     expect_sequence(r.changes,

@@ -53,7 +53,10 @@ TEST(HybridDriver, BounceTimesMatchTheClosedForm) {
     expected += flight;
   }
   EXPECT_EQ(rec.result.statistics.events, static_cast<long>(rec.bounce_times.size()));
-  EXPECT_EQ(rec.result.statistics.reinitializations, static_cast<long>(rec.bounce_times.size()));
+  // The driver re-initialises after every root stop (a bounce, or the ball
+  // leaving h = 0 upwards, which is a root without a discrete change).
+  EXPECT_EQ(rec.result.statistics.reinitializations, rec.result.statistics.root_stops);
+  EXPECT_LE(rec.result.statistics.root_stops, 2 * static_cast<long>(rec.bounce_times.size()));
   EXPECT_GT(rec.result.statistics.indicator_evaluations, 0);
 }
 

@@ -84,7 +84,10 @@ void expect_closed_form_bounces(const Options& options, double tolerance) {
               Integrator::name(), run.bounce_times.size(), worst, s.steps, s.rejected_steps,
               s.residual_evaluations, s.indicator_evaluations, s.root_stops);
   EXPECT_EQ(s.events, static_cast<long>(run.bounce_times.size()));
-  EXPECT_EQ(s.reinitializations, static_cast<long>(run.bounce_times.size()));
+  // Re-initialised after every root stop (a bounce, or the ball leaving h = 0
+  // upwards: a root without a discrete change).
+  EXPECT_EQ(s.reinitializations, s.root_stops);
+  EXPECT_LE(s.root_stops, 2 * static_cast<long>(run.bounce_times.size()));
   EXPECT_GE(s.root_stops, static_cast<long>(run.bounce_times.size()));
   EXPECT_GT(s.steps, 0);
   EXPECT_GT(s.residual_evaluations, s.steps);
