@@ -41,6 +41,7 @@ int run_scenario(const std::filesystem::path& scenario_path, const std::filesyst
     const validation::ScenarioRunResult r =
         validation::run_scenario(scenario, variant, path, quiet ? null_log() : std::cout);
     writer.write_run(r.record);
+    for (const std::string& w : r.warnings) std::cerr << "smasim: " << path << ": warning: " << w << "\n";
     if (!r.completed) {
       std::cerr << "smasim: " << path << " failed: " << r.message << "\n";
       status = 1;

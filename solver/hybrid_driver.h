@@ -72,7 +72,11 @@ struct DriverResult {
   bool completed = false;
   double t_reached = 0.0;
   std::string message;  ///< empty when completed
+  /// What the integrator reported while going on (StepResult::warnings),
+  /// at most kMaxWarnings of them, then one line counting the rest.
+  std::vector<std::string> warnings;
   IntegratorStatistics statistics;
+  static constexpr std::size_t kMaxWarnings = 100;
 };
 
 /// Callbacks: observe(t, y, y', discrete state, RowKind) records a row
@@ -93,11 +97,25 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
       if (directions[i] != 0) names += (names.empty() ? "" : "+") + system.indicator_name(i);
     return names;
   };
+  long warnings_dropped = 0;
+  auto collect_warnings = [&](const StepResult& step) {
+    for (const std::string& w : step.warnings) {
+      if (result.warnings.size() < DriverResult::kMaxWarnings)
+        result.warnings.push_back(w);
+      else
+        ++warnings_dropped;
+    }
+  };
+  auto finish_warnings = [&] {
+    if (warnings_dropped > 0)
+      result.warnings.push_back("… and " + std::to_string(warnings_dropped) + " more warnings");
+  };
   auto fail = [&](double t, const std::string& why) {
     std::ostringstream msg;
     msg << why << "; state at t = " << t << " s: y = [";
     for (std::size_t i = 0; i < n; ++i) msg << (i ? ", " : "") << y[i];
     msg << "]";
+    finish_warnings();
     result.completed = false;
     result.t_reached = t;
     result.message = msg.str();
@@ -143,6 +161,7 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
       const StepResult step = integrator.advance(t_out, t_stop);
       load();
       t = step.t;
+      collect_warnings(step);
       if (step.outcome == StepOutcome::failure) {
         // The state where the integrator gave up is the last row kept.
         record(y, yp, system.discrete_state(), RowKind::output);
@@ -204,6 +223,7 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
   // The last row is always at t_end, on the output grid or not.
   if (options.t_start + static_cast<double>(output_index - 1) * dt_out < t - same_time)
     record(y, yp, system.discrete_state(), RowKind::output);
+  finish_warnings();
   result.completed = true;
   result.t_reached = t;
   result.statistics = integrator.statistics();

@@ -15,6 +15,7 @@ IntegratorStatistics& IntegratorStatistics::operator+=(const IntegratorStatistic
   root_stops += o.root_stops;
   events += o.events;
   reinitializations += o.reinitializations;
+  double_crossings += o.double_crossings;
   wall_time_s += o.wall_time_s;
   return *this;
 }
@@ -31,6 +32,7 @@ std::vector<StatisticRow> rows(const IntegratorStatistics& s) {
           {"root_stops", count(s.root_stops), "1"},
           {"events", count(s.events), "1"},
           {"reinitializations", count(s.reinitializations), "1"},
+          {"double_crossings", count(s.double_crossings), "1"},
           {"wall_time", s.wall_time_s, "s"}};
 }
 

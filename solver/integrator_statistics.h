@@ -20,6 +20,7 @@ struct IntegratorStatistics {
   long root_stops = 0;               ///< returns at a located sign change
   long events = 0;                   ///< process (discrete-mode) changes
   long reinitializations = 0;
+  long double_crossings = 0;         ///< hidden pairs inside one step found by the slope check (hidden_crossing.h)
   double wall_time_s = 0.0;
 
   IntegratorStatistics& operator+=(const IntegratorStatistics& o);

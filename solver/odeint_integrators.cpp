@@ -1,5 +1,7 @@
 #include "solver/odeint_integrators.h"
 
+#include "solver/hidden_crossing.h"
+
 #include <Eigen/Core>
 #include <boost/math/tools/toms748_solve.hpp>
 #include <boost/numeric/odeint.hpp>
@@ -78,6 +80,50 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_;
 };
 
+/// Scratch space for evaluations off the accepted points.
+struct Probe {
+  State x, dxdt;
+  std::vector<double> y, yp, g;
+  explicit Probe(const ReducedOde& ode)
+      : x(State::Zero(static_cast<Eigen::Index>(ode.size()))), dxdt(x),
+        y(ode.full_size(), 0.0), yp(ode.full_size(), 0.0), g(ode.indicator_count(), 0.0) {}
+};
+
+/// dg/dt at a completed point (t, y, y', g) of the solution, by one
+/// difference quotient along the flow, g(t + δ, x + δ x'), with δ pointing
+/// into the step (`into_step` = +span at its start, −span at its end) so
+/// that nothing is evaluated outside it: |δ| = √ε max(1, |t|), at most a
+/// quarter of the step. Returns the first non-zero evaluation code.
+int indicator_slopes(ReducedOde& ode, double t, std::span<const double> y,
+                     std::span<const double> yp, std::span<const double> g, double into_step,
+                     Probe& probe, std::vector<double>& slopes) {
+  const double size = std::min(std::sqrt(kEps) * std::max(1.0, std::abs(t)), 0.25 * std::abs(into_step));
+  const double t_probe = t + std::copysign(size, into_step);
+  const double delta = t_probe - t;  // exactly representable step
+  if (delta == 0.0) {
+    std::fill(slopes.begin(), slopes.end(), 0.0);
+    return 0;
+  }
+  ode.gather(y, view(probe.x));
+  ode.gather(yp, view(probe.dxdt));
+  probe.x += delta * probe.dxdt;
+  std::copy(y.begin(), y.end(), probe.y.begin());  // algebraic starting guess
+  if (const int code = ode.complete(t_probe, view(probe.x), probe.y, probe.yp)) return code;
+  if (const int code = ode.indicators(t_probe, probe.y, probe.yp, probe.g)) return code;
+  for (std::size_t i = 0; i < slopes.size(); ++i) slopes[i] = (probe.g[i] - g[i]) / delta;
+  return 0;
+}
+
+std::string hidden_pair_warning(const char* integrator, const std::string& indicator, double t_a,
+                                double t_b, const ClosestApproach& a) {
+  std::ostringstream w;
+  w.precision(12);
+  w << integrator << ": indicator " << indicator << " changed sign and back inside the step ["
+    << t_a << ", " << t_b << "] s (" << a.value << " at t = " << t_a + a.offset
+    << " s): a pair of events was not located (double_crossings = warn)";
+  return w.str();
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -93,6 +139,8 @@ struct Rk4Integrator::Impl {
   struct Point {
     State x, dxdt;
     std::vector<double> y, yp, g;
+    std::vector<double> slope;  ///< dg/dt, when slope_valid
+    bool slope_valid = false;
   };
 
   ReducedOde ode;
@@ -103,19 +151,23 @@ struct Rk4Integrator::Impl {
   Point now;     ///< at t
   Point trial;   ///< the latest trial step's end
   Point bracket; ///< the bisection's best end (indicators already crossed)
+  Point search;  ///< the double-crossing search's trial steps
+  Probe probe;   ///< the slopes' difference quotients
   std::string deferred_failure;  ///< found in reinitialize, returned by the next advance
   long steps = 0;
   long root_stops = 0;
   long reinitializations = 0;
+  long double_crossings = 0;
   double wall_time_s = 0.0;
 
-  Impl(const DaeView& s, const Rk4Options& o) : ode(s), options(o) {
-    for (Point* p : {&now, &trial, &bracket}) {
+  Impl(const DaeView& s, const Rk4Options& o) : ode(s), options(o), probe(ode) {
+    for (Point* p : {&now, &trial, &bracket, &search}) {
       p->x = State::Zero(static_cast<Eigen::Index>(ode.size()));
       p->dxdt = p->x;
       p->y.assign(ode.full_size(), 0.0);
       p->yp.assign(ode.full_size(), 0.0);
       p->g.assign(ode.indicator_count(), 0.0);
+      p->slope.assign(ode.indicator_count(), 0.0);
     }
   }
 
@@ -123,6 +175,7 @@ struct Rk4Integrator::Impl {
   /// exactly), completed and with its indicators. Returns the first
   /// non-zero code of an evaluation.
   int step_to(double s, double t_end, Point& p) {
+    p.slope_valid = false;
     try {
       stepper.do_step(OdeintSystem{&ode}, now.x, now.dxdt, t, p.x, s);
     } catch (const EvaluationFailure& f) {
@@ -138,6 +191,43 @@ struct Rk4Integrator::Impl {
     std::swap(now, p);
     t = t_end;
     ++steps;
+  }
+
+  /// The double-crossing check of the step of size s from `now` to
+  /// `trial` (no indicator changed sign over it): `earliest` becomes the
+  /// smallest offset at which a hidden pair's indicator has crossed (left
+  /// as is when none did, or when the check only warns). Returns the first
+  /// non-zero evaluation code.
+  int find_hidden_pair(double s, double t_end, double& earliest, std::vector<std::string>& warnings) {
+    if (!now.slope_valid) {
+      if (const int code = indicator_slopes(ode, t, now.y, now.yp, now.g, s, probe, now.slope))
+        return code;
+      now.slope_valid = true;
+    }
+    if (const int code = indicator_slopes(ode, t_end, trial.y, trial.yp, trial.g, -s, probe, trial.slope))
+      return code;
+    trial.slope_valid = true;
+    for (std::size_t i = 0; i < now.g.size(); ++i) {
+      if (!may_hide_crossing(now.g[i], now.slope[i], trial.g[i], trial.slope[i])) continue;
+      ClosestApproach a;
+      try {
+        a = closest_approach(
+            [&](double offset) {
+              if (const int code = step_to(offset, t + offset, search)) throw EvaluationFailure{code};
+              return search.g[i];
+            },
+            s, now.g[i] > 0.0 ? 1 : -1);
+      } catch (const EvaluationFailure& f) {
+        return f.code;
+      }
+      if (!a.crossed) continue;
+      ++double_crossings;
+      if (options.double_crossings == DoubleCrossingCheck::warn)
+        warnings.push_back(hidden_pair_warning("rk4", ode.system().indicator_name(i), t, t_end, a));
+      else
+        earliest = std::min(earliest, a.offset);
+    }
+    return 0;
   }
 };
 
@@ -200,14 +290,27 @@ StepResult Rk4Integrator::advance(double t_out, double t_stop) {
     if (const int code = m.step_to(s, t_end, m.trial))
       return fail(code, m.ode.last_problem() +
                             (code > 0 ? "; a fixed-step method cannot retry with a smaller step" : ""));
+    double hi = s, t_hi = t_end;
     if (!any_crossing(m.now.g, m.trial.g)) {
-      m.accept(m.trial, t_end);
-      continue;
+      double hidden = s;  // where a hidden pair's indicator has crossed, s if nowhere
+      if (m.options.double_crossings != DoubleCrossingCheck::off)
+        if (const int code = m.find_hidden_pair(s, t_end, hidden, result.warnings))
+          return fail(code, m.ode.last_problem() + " (while checking for a double crossing)");
+      if (!(hidden < s)) {
+        m.accept(m.trial, t_end);
+        continue;
+      }
+      // The step of size `hidden` ends with the indicator crossed: the
+      // bracket's far end.
+      hi = hidden;
+      t_hi = m.t + hidden;
+      if (const int code = m.step_to(hi, t_hi, m.trial))
+        return fail(code, m.ode.last_problem() + " (while locating an event by bisection)");
     }
     // Prediction–correction: bisect the step size over (lo, hi], where a
     // step of size hi ends with an indicator changed and one of size lo
     // does not, re-integrating one RK4 step from (t, x) each time.
-    double lo = 0.0, hi = s, t_hi = t_end;
+    double lo = 0.0;
     std::swap(m.bracket, m.trial);
     while (hi - lo > tolerance) {
       const double mid = 0.5 * (lo + hi);
@@ -247,6 +350,7 @@ IntegratorStatistics Rk4Integrator::statistics() const {
   s.indicator_evaluations = m.ode.indicator_evaluations();
   s.root_stops = m.root_stops;
   s.reinitializations = m.reinitializations;
+  s.double_crossings = m.double_crossings;
   s.wall_time_s = m.wall_time_s;
   return s;
 }
@@ -276,6 +380,10 @@ struct Dopri5Integrator::Impl {
   std::vector<double> y, yp;       ///< completed at t
   std::vector<double> y_end, yp_end, g_end;  ///< at the dense stepper's current time
   std::vector<double> g_ref;       ///< indicators where the current step started
+  std::vector<double> slope_ref, slope_end;  ///< dg/dt there and at the step end
+  bool slope_ref_valid = false;
+  std::vector<double> y_start, yp_start;  ///< the completed state where the step started
+  Probe probe;
   State x_work;
   std::vector<double> y_work, yp_work, g_work;
   struct PendingRoot {
@@ -290,15 +398,18 @@ struct Dopri5Integrator::Impl {
   long rejected = 0;
   long root_stops = 0;
   long reinitializations = 0;
+  long double_crossings = 0;
   double wall_time_s = 0.0;
 
   Impl(const DaeView& s, const Dopri5Options& o)
       : ode(s), options(o),
-        dense(odeint::make_dense_output(o.absolute_tolerance, o.relative_tolerance, Dopri5Stepper())) {
+        dense(odeint::make_dense_output(o.absolute_tolerance, o.relative_tolerance, Dopri5Stepper())),
+        probe(ode) {
     const std::size_t n = ode.full_size(), roots = ode.indicator_count();
-    for (auto* v : {&y, &yp, &y_end, &yp_end, &y_work, &yp_work, &pending.y, &pending.yp})
+    for (auto* v : {&y, &yp, &y_end, &yp_end, &y_work, &yp_work, &pending.y, &pending.yp, &y_start,
+                    &yp_start})
       v->assign(n, 0.0);
-    for (auto* v : {&g_end, &g_ref, &g_work, &pending.g}) v->assign(roots, 0.0);
+    for (auto* v : {&g_end, &g_ref, &g_work, &pending.g, &slope_ref, &slope_end}) v->assign(roots, 0.0);
     x_work = State::Zero(static_cast<Eigen::Index>(ode.size()));
   }
 
@@ -373,6 +484,7 @@ void Dopri5Integrator::reinitialize(double t, std::span<const double> y, std::sp
   m.ode.set_guess(y);
   m.restart(x, t, dt);
   m.pending.active = false;
+  m.slope_ref_valid = false;
   m.ode.clear_problem();
   m.deferred_failure.clear();
   if (const int code = m.ode.indicators(t, m.y, m.yp, m.g_ref))
@@ -435,6 +547,7 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
       m.y_end = r.y;
       m.yp_end = r.yp;
       m.g_ref = r.g;
+      m.slope_ref_valid = false;
       m.restart(r.x, r.t, m.restart_step(r.x, r.yp));
       ++m.root_stops;
       result.outcome = StepOutcome::root;
@@ -459,6 +572,11 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
     if (dt * 1.01 >= room && dt != room) {
       const State x = m.dense.current_state();
       m.restart(x, t_a, room);
+    }
+    const bool check_pairs = m.options.double_crossings != DoubleCrossingCheck::off;
+    if (check_pairs && !m.slope_ref_valid) {
+      m.y_start = m.y_end;  // the completed state at t_a
+      m.yp_start = m.yp_end;
     }
     const long before = m.ode.completions();
     const bool derivative_first = m.derivative_pending;
@@ -507,7 +625,49 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
       m.yp = m.yp_end;
       return fail(code, m.ode.last_problem());
     }
-    if (!any_crossing(m.g_ref, m.g_end)) {
+    // Every indicator's bracket [t_a, t_far]: the step, for one that
+    // changed sign over it, or up to where a hidden pair's indicator has
+    // crossed (the double-crossing check).
+    struct Bracket {
+      std::size_t indicator;
+      double t_far, g_far;
+    };
+    std::vector<Bracket> brackets;
+    for (std::size_t i = 0; i < m.g_end.size(); ++i)
+      if (crossing(m.g_ref[i], m.g_end[i]) != 0 && m.g_end[i] != 0.0) brackets.push_back({i, t_b, m.g_end[i]});
+    if (check_pairs) {
+      try {
+        if (!m.slope_ref_valid) {
+          const int c = indicator_slopes(m.ode, t_a, m.y_start, m.yp_start, m.g_ref, t_b - t_a,
+                                         m.probe, m.slope_ref);
+          if (c != 0) throw EvaluationFailure{c};
+        }
+        const int c = indicator_slopes(m.ode, t_b, m.y_end, m.yp_end, m.g_end, t_a - t_b, m.probe,
+                                       m.slope_end);
+        if (c != 0) throw EvaluationFailure{c};
+        for (std::size_t i = 0; i < m.g_end.size(); ++i) {
+          if (!may_hide_crossing(m.g_ref[i], m.slope_ref[i], m.g_end[i], m.slope_end[i])) continue;
+          const ClosestApproach a = closest_approach(
+              [&](double offset) { return m.indicator_at(t_a + offset, i); }, t_b - t_a,
+              m.g_ref[i] > 0.0 ? 1 : -1);
+          if (!a.crossed) continue;
+          ++m.double_crossings;
+          if (m.options.double_crossings == DoubleCrossingCheck::warn)
+            result.warnings.push_back(
+                hidden_pair_warning("dopri5", m.ode.system().indicator_name(i), t_a, t_b, a));
+          else
+            brackets.push_back({i, t_a + a.offset, a.value});
+        }
+      } catch (const EvaluationFailure& f) {
+        m.t = t_b;
+        m.y = m.y_end;
+        m.yp = m.yp_end;
+        return fail(f.code, m.ode.last_problem() + " (while checking for a double crossing)");
+      }
+      m.slope_ref = m.slope_end;
+      m.slope_ref_valid = true;
+    }
+    if (brackets.empty() && !any_crossing(m.g_ref, m.g_end)) {
       m.g_ref = m.g_end;
       continue;
     }
@@ -516,11 +676,15 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
     // is the far end of the bracket, where the indicator has changed.
     double t_root = t_b;
     try {
-      for (std::size_t i = 0; i < m.g_end.size(); ++i) {
-        if (crossing(m.g_ref[i], m.g_end[i]) == 0 || m.g_end[i] == 0.0) continue;
+      for (const Bracket& b : brackets) {
+        if (b.g_far == 0.0) {  // a hidden pair's indicator found exactly at 0
+          t_root = std::min(t_root, b.t_far);
+          continue;
+        }
         std::uintmax_t max_iterations = 200;
         const auto bracket = boost::math::tools::toms748_solve(
-            [&](double s) { return m.indicator_at(s, i); }, t_a, t_b, m.g_ref[i], m.g_end[i],
+            [&](double s) { return m.indicator_at(s, b.indicator); }, t_a, b.t_far, m.g_ref[b.indicator],
+            b.g_far,
             [](double a, double b) { return std::abs(b - a) <= 4.0 * kEps * std::max(std::abs(a), std::abs(b)); },
             max_iterations);
         t_root = std::min(t_root, bracket.second);
@@ -566,6 +730,7 @@ IntegratorStatistics Dopri5Integrator::statistics() const {
   s.indicator_evaluations = m.ode.indicator_evaluations();
   s.root_stops = m.root_stops;
   s.reinitializations = m.reinitializations;
+  s.double_crossings = m.double_crossings;
   s.wall_time_s = m.wall_time_s;
   return s;
 }

@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/hidden_crossing.h"
 #include "solver/hybrid_system.h"
 #include "solver/ida_integrator.h"  // SolverSetupError
 #include "solver/integrator_statistics.h"
@@ -44,6 +45,10 @@ namespace smasim::solver {
 struct Rk4Options {
   double step = 0.05;                   ///< the fixed step h (the paper's 0.05 s) [s]
   double event_time_tolerance = 1e-10;  ///< width of the final bisection bracket [s]
+  /// A pair of sign changes inside one step (hidden_crossing.h): `locate`
+  /// finds the first of them; `warn` keeps the paper's method (which
+  /// misses it) and says so; `off` does not look.
+  DoubleCrossingCheck double_crossings = DoubleCrossingCheck::locate;
 };
 
 /// Boost.Odeint `runge_kutta4` (vector_space_algebra on Eigen::VectorXd) at
@@ -61,10 +66,18 @@ struct Rk4Options {
 /// The root is thus located on the RK4 solution of one step of variable
 /// size (a polynomial in s), not on the exact trajectory: the event-time
 /// error is the RK4 error at the root plus the tolerance. The fixed grid
-/// restarts at every root and every t_out. Limitation: it sees only the
-/// step ends, so an indicator that changes sign twice inside one step
-/// (a boundary touched and left within h) goes unnoticed; with several
-/// indicators crossing inside one step the bisection finds the earliest.
+/// restarts at every root and every t_out. The paper's method sees only
+/// the step ends, so an indicator that changes sign twice inside one step
+/// (a boundary touched and left within h) goes unnoticed. Unless
+/// double_crossings is `off`, every accepted step is also checked for a
+/// hidden pair (hidden_crossing.h): the indicators' slopes at both ends
+/// (one difference quotient along x' into the step per step end: one
+/// completion per step), and for an indicator that moves towards 0 at the
+/// start and away at the end, its closest approach to 0 on the RK4 step
+/// polynomial (Brent; each trial re-integrates one step from t_k). If it
+/// crossed there, `locate` bisects (0, offset] as above, `warn` adds a
+/// warning to the result and accepts the step. With several indicators
+/// crossing inside one step the bisection finds the earliest.
 /// k1 of each step is the y' completed at its start (no extra evaluation).
 ///
 /// Statistics: steps are accepted steps (shortened ones included);
@@ -105,6 +118,8 @@ struct Dopri5Options {
   double absolute_tolerance = 1e-10;  ///< one value for all components of x
   double initial_step = 1e-4;         ///< the very first step (and the fallback after a restart) [s]
   long max_steps_per_call = 50000;    ///< accepted steps within one `advance`
+  /// A pair of sign changes inside one step (hidden_crossing.h).
+  DoubleCrossingCheck double_crossings = DoubleCrossingCheck::locate;
 };
 
 /// Boost.Odeint `runge_kutta_dopri5` (vector_space_algebra on
@@ -119,6 +134,13 @@ struct Dopri5Options {
 ///         the dense output, g_i(complete(calc_state(t))) = 0, by
 ///         boost::math::tools::toms748_solve to a bracket of 4 ulp in t
 ///         (no re-integration); the earliest is the pending root.
+///         Unless double_crossings is `off`, each indicator that did not
+///         change sign but moves towards 0 at t_a and away at t_b (slopes
+///         by one difference quotient along x' into the step at each end)
+///         is searched for its closest approach to 0 on the dense output
+///         (Brent); if it crossed there, `locate` solves for its first
+///         root on [t_a, that point] like the others, `warn` only adds a
+///         warning to the result.
 ///   restart at a root r: initialize(x(r), r, dt) so the next step starts
 ///   there; the indicators at r (already crossed) are the new reference.
 ///   After a restart (root or reinitialize) the first step is

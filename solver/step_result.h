@@ -18,6 +18,9 @@ struct StepResult {
   std::vector<int> root_directions;///< per indicator: +1 rising, −1 falling, 0 not fired
   int return_code = 0;             ///< the library's own code
   std::string message;             ///< the code in words, and the library's message
+  /// Things the run should say although it went on (e.g. a double crossing
+  /// seen but, by request, not located); the driver collects them.
+  std::vector<std::string> warnings;
 };
 
 }  // namespace smasim::solver

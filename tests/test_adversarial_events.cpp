@@ -472,11 +472,18 @@ TEST_P(SimultaneousHandover, MAHandsOverToAMAtOneInstant) {
 //   crossing of a band edge brackets an extremum of τ, and s_A, s_M have the
 //   sign of τ' (MODEL.md §1.5), so the modified model misses it only if τ'
 //   also changes sign twice inside the step.
-//   Original: nothing else changes sign in that step: rk4 misses both
-//   crossings, M→A keeps running, and ξ returns to ξ_br(τ_A) ≈ 4.1e-4 when
-//   τ_A falls back (the exact answer is 0): the run completes and says
-//   nothing — a silently wrong answer (finding). dopri5 at rtol 1e-3, whose
-//   steps there are longer than 40 ms, misses it the same way.
+//   Original: nothing else changes sign in that step. The step ends alone
+//   cannot show the pair; the slope check does (solver/hidden_crossing.h):
+//   g2 rises at 48.25 s and falls at 48.30 s, so its closest approach to 0
+//   on the step polynomial is searched, found positive, and the first
+//   crossing bisected: rk4 meets the sequence (48.2536 s against the
+//   reference's 48.2545 s: RK4's truncation error). dopri5 at rtol 1e-3,
+//   whose steps there are longer than 40 ms, the same on its dense output.
+//   With the check `off` (the paper's method, and both integrators before
+//   the check existed) they miss both crossings, M→A keeps running and ξ
+//   returns to ξ_br(τ_A) ≈ 4.1e-4 when τ_A falls back (the exact answer is
+//   0), silently; with `warn` the same, but the run says so
+//   (DoubleCrossingCheckModes below).
 class DoubleCrossingInOneStep : public testing::TestWithParam<Integrator> {};
 
 TEST_P(DoubleCrossingInOneStep, ExcursionAboveAfInsideOneStep) {
@@ -505,7 +512,6 @@ TEST_P(DoubleCrossingInOneStep, ExcursionAboveAfInsideOneStep) {
   // long steps). The s_A events at 43–44 s sit where ω turns slowly, which
   // magnifies the state error into the time: ~1e-6 s at rtol 1e-8.
   const double tol = in.label == "rk4" ? 5e-3 : in.rtol > 1e-5 ? 2e-2 : 1e-5;
-  const bool misses_original = in.label == "rk4" || in.label == "dopri5_rtol1e3";
 
   {
     const SimulationResult r = run("double_crossing_in_one_step.toml", in, KineticsVariant::modified);
@@ -522,20 +528,56 @@ TEST_P(DoubleCrossingInOneStep, ExcursionAboveAfInsideOneStep) {
   {
     const SimulationResult r = run("double_crossing_in_one_step.toml", in, KineticsVariant::original);
     ASSERT_TRUE(r.driver.completed) << r.driver.message;
-    if (misses_original) {
-      // What the run says: only the band entry; M→A still running at the
-      // end with ξ > 0 although the transformation had completed.
-      expect_sequence(r.changes, {{t_entry, {"tau_A-A_s"}, P::none, P::martensite_to_austenite, 1.0}}, tol);
-      EXPECT_EQ(r.process.back(), static_cast<int>(P::martensite_to_austenite));
-      EXPECT_NEAR(r.xi.back(), 4.1e-4, 0.5e-4);
-    } else {
-      expect_sequence(r.changes,
-                      {{t_entry, {"tau_A-A_s"}, P::none, P::martensite_to_austenite, 1.0},
-                       {t_af_original, {"tau_A-A_f"}, P::martensite_to_austenite, P::none, 0.0}},
-                      tol);
-      EXPECT_EQ(r.xi.back(), 0.0);
-      EXPECT_EQ(r.process.back(), static_cast<int>(P::none));
+    expect_sequence(r.changes,
+                    {{t_entry, {"tau_A-A_s"}, P::none, P::martensite_to_austenite, 1.0},
+                     {t_af_original, {"tau_A-A_f"}, P::martensite_to_austenite, P::none, 0.0}},
+                    tol);
+    EXPECT_EQ(r.xi.back(), 0.0);
+    EXPECT_EQ(r.process.back(), static_cast<int>(P::none));
+    EXPECT_TRUE(r.driver.warnings.empty());
+    if (in.label == "rk4" || in.label == "dopri5_rtol1e3")  // the pair lies inside one step
+      EXPECT_GE(r.driver.statistics.double_crossings, 1);
+  }
+}
+
+// The three settings of the check on the original model, for the two
+// integrators whose steps hold the whole excursion (rk4 at 0.05 s, dopri5
+// at rtol 1e-3): `locate` meets the sequence (above); `off` is the paper's
+// method: the pair is missed and nothing is said (ξ ≈ 4.1e-4 at the end
+// instead of 0); `warn` misses it too, but the run says where.
+class DoubleCrossingCheckModes : public testing::TestWithParam<Integrator> {};
+
+TEST_P(DoubleCrossingCheckModes, OffMissesSilentlyWarnSaysSo) {
+  const Integrator& in = GetParam();
+  for (const auto mode : {solver::DoubleCrossingCheck::off, solver::DoubleCrossingCheck::warn}) {
+    SCOPED_TRACE(std::string(solver::to_string(mode)));
+    validation::Scenario sc = load("double_crossing_in_one_step.toml", in);
+    sc.solver.double_crossings = mode;
+    const SimulationResult r = validation::simulate(sc, KineticsVariant::original);
+    dump("double_crossing_in_one_step.toml " + in.label + " " + std::string(solver::to_string(mode)), r);
+    ASSERT_TRUE(r.driver.completed) << r.driver.message;
+    // Only the band entry; M→A still running at the end with ξ > 0 although
+    // the transformation had completed.
+    ASSERT_EQ(r.changes.size(), 1u) << describe(r.changes);
+    EXPECT_EQ(r.changes[0].cause, "tau_A-A_s");
+    EXPECT_EQ(r.process.back(), static_cast<int>(P::martensite_to_austenite));
+    EXPECT_NEAR(r.xi.back(), 4.1e-4, 0.5e-4);
+    if (mode == solver::DoubleCrossingCheck::off) {
+      EXPECT_TRUE(r.driver.warnings.empty());
+      EXPECT_EQ(r.driver.statistics.double_crossings, 0);
+      continue;
     }
+    // The run says so: one warning naming the indicator and a step that
+    // holds the excursion (48.2523, 48.292) s.
+    ASSERT_EQ(r.driver.warnings.size(), 1u);
+    const std::string& w = r.driver.warnings[0];
+    EXPECT_NE(w.find(in.name + ": indicator tau_A-A_f changed sign and back"), std::string::npos) << w;
+    EXPECT_NE(w.find("double_crossings = warn"), std::string::npos) << w;
+    EXPECT_EQ(r.driver.statistics.double_crossings, 1);
+    // and the HDF5 group carries it.
+    const io::RunRecord rec = validation::to_record(r, "x/original");
+    ASSERT_TRUE(rec.attributes.contains("warnings"));
+    EXPECT_EQ(rec.attributes.at("warnings"), w);
   }
 }
 
@@ -711,6 +753,8 @@ INSTANTIATE_TEST_SUITE_P(Every, SimultaneousHandover, testing::ValuesIn(kEvery),
 INSTANTIATE_TEST_SUITE_P(Every, DoubleCrossingInOneStep, testing::ValuesIn(kEvery), label);
 INSTANTIATE_TEST_SUITE_P(Loose, DoubleCrossingInOneStep,
                          testing::Values(kIdaLoose, kCvodeLoose, kDopri5Loose), label);
+INSTANTIATE_TEST_SUITE_P(OneStepHoldsThePair, DoubleCrossingCheckModes,
+                         testing::Values(kRk4, kDopri5Loose), label);
 INSTANTIATE_TEST_SUITE_P(Every, GrazingTouch, testing::ValuesIn(kEvery), label);
 INSTANTIATE_TEST_SUITE_P(Every, HoldAtBandEdge, testing::ValuesIn(kEvery), label);
 INSTANTIATE_TEST_SUITE_P(Every, Chattering, testing::ValuesIn(kEvery), label);

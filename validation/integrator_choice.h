@@ -15,9 +15,10 @@
 ///           advance call), max_step (0: no limit)
 ///   cvode   the same four
 ///   rk4     fixed_step_s as the step h (event bisection bracket: the
-///           integrator's default, 1e-10 s); tolerances are not used
-///   dopri5  rtol, atol, max_steps; max_step is not used (Odeint's dense
-///           stepper has no step limit)
+///           integrator's default, 1e-10 s), double_crossings; tolerances
+///           are not used
+///   dopri5  rtol, atol, max_steps, double_crossings; max_step is not used
+///           (Odeint's dense stepper has no step limit)
 /// An unknown name throws std::invalid_argument. The integrator (and the
 /// adapter it views the system through) lives only for the call to fn.
 
@@ -47,12 +48,15 @@ inline solver::CvodeOptions cvode_options(const SolverSettings& s) {
           .max_step = s.max_step_s};
 }
 
-inline solver::Rk4Options rk4_options(const SolverSettings& s) { return {.step = s.fixed_step_s}; }
+inline solver::Rk4Options rk4_options(const SolverSettings& s) {
+  return {.step = s.fixed_step_s, .double_crossings = s.double_crossings};
+}
 
 inline solver::Dopri5Options dopri5_options(const SolverSettings& s) {
   return {.relative_tolerance = s.relative_tolerance,
           .absolute_tolerance = s.absolute_tolerance,
-          .max_steps_per_call = s.max_steps};
+          .max_steps_per_call = s.max_steps,
+          .double_crossings = s.double_crossings};
 }
 
 /// Builds the integrator `s.name` on `system` and returns fn(integrator).

@@ -187,8 +187,12 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   }
   if (const TomlValue* t = sub_table("solver")) {
     TableReader r(*t, "solver", source_name, problems);
-    r.reject_unknown({"name", "rtol", "atol", "max_steps", "max_step", "step"});
+    r.reject_unknown({"name", "rtol", "atol", "max_steps", "max_step", "step", "double_crossings"});
     if (auto v = r.choice("name", {"ida", "cvode", "rk4", "dopri5"}, false)) s.solver.name = *v;
+    if (auto v = r.choice("double_crossings", {"locate", "warn", "off"}, false))
+      s.solver.double_crossings = *v == "locate" ? solver::DoubleCrossingCheck::locate
+                                  : *v == "warn" ? solver::DoubleCrossingCheck::warn
+                                                 : solver::DoubleCrossingCheck::off;
     if (auto v = r.number("step", "s", 0.0, 10.0, false, true)) s.solver.fixed_step_s = *v;
     if (auto v = r.number("rtol", "1", 1e-14, 1e-2, false)) s.solver.relative_tolerance = *v;
     if (auto v = r.number("atol", "1", 0.0, 1.0, false, true)) s.solver.absolute_tolerance = *v;

@@ -13,6 +13,7 @@
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
 #include "models/rotary_actuator.h"
+#include "solver/hidden_crossing.h"
 #include "solver/hybrid_driver.h"
 
 namespace smasim::validation {
@@ -29,6 +30,9 @@ struct SolverSettings {
   long max_steps = 50000;  ///< per output interval
   double max_step_s = 0.0; ///< 0: no limit
   double fixed_step_s = 0.05;  ///< rk4's step h (the paper's 0.05 s)
+  /// rk4 and dopri5: a pair of sign changes inside one step
+  /// (solver/hidden_crossing.h); `warn` keeps the paper's RK4 and says so.
+  solver::DoubleCrossingCheck double_crossings = solver::DoubleCrossingCheck::locate;
 };
 
 /// A closed-loop drive (MODEL.md §2–3): the [controller] table with its

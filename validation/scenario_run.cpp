@@ -31,6 +31,7 @@ ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant varian
     out.record = to_record(r, group_path);
     out.completed = r.driver.completed;
     out.message = r.driver.message;
+    out.warnings = r.driver.warnings;
     out.statistics = r.driver.statistics;
     out.process_changes = r.changes.size();
     out.rows = r.t.size();
@@ -53,6 +54,7 @@ ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant varian
   out.record = to_record(r, settings, group_path);
   out.completed = r.trajectory.driver.completed;
   out.message = r.trajectory.driver.message;
+  out.warnings = r.trajectory.driver.warnings;
   out.statistics = r.trajectory.driver.statistics;
   out.process_changes = r.trajectory.changes.size();
   out.rows = r.trajectory.t.size();

@@ -16,6 +16,7 @@ struct ScenarioRunResult {
   io::RunRecord record;
   bool completed = false;
   std::string message;  ///< why it failed, when it did
+  std::vector<std::string> warnings;  ///< what the run reported while going on
   solver::IntegratorStatistics statistics;
   std::size_t process_changes = 0;
   std::size_t rows = 0;

@@ -4,6 +4,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "io/toml_support.h"
 #include "models/material_point.h"
 #include "models/rotary_actuator.h"
 #include "validation/integrator_choice.h"
@@ -119,6 +120,7 @@ io::RunRecord to_record(const SimulationResult& r, const std::string& group_path
     rec.stats.push_back({s.name, s.value, s.units});
   rec.attributes["variant"] = std::string(models::to_string(r.variant));
   rec.attributes["kind"] = r.kind == ScenarioKind::actuator ? "actuator" : "material_point";
+  if (!r.driver.warnings.empty()) rec.attributes["warnings"] = io::join(r.driver.warnings);
   rec.failed = !r.driver.completed;
   rec.failure_message = r.driver.message;
   return rec;
