@@ -159,8 +159,9 @@ DiscreteUpdate MaterialPointDae::reevaluate(double t, std::span<double> y, std::
   u.process_changed = state_.process != before.process;
   u.discrete_changed = state_ != before;
   if (u.process_changed)
-    changes_.push_back({t, std::move(cause), before.process, state_.process, xi_before,
-                        y[ix::xi], active_memory(state_)});
+    u.undid_previous_change = log_process_change(
+        changes_, {t, std::move(cause), before.process, state_.process, xi_before, y[ix::xi],
+                   active_memory(state_)});
   return u;
 }
 

@@ -2,7 +2,9 @@
 /// One row of a run's event log (MODEL.md §1.7: time, indicator, process
 /// before and after, ξ before and after, new memory).
 
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "models/liang_kinetics.h"
 
@@ -17,6 +19,29 @@ struct ProcessChange {
   double xi_after;
   double memory_after;  ///< ξ_M (MA), ξ_A (AM) or ξ_hold (none) after the change
 };
+
+/// Appends `change` to a run's event log, except when it undoes the last
+/// entry at the same instant with ξ unchanged (p → q, then q → p at the
+/// same t): then it removes that entry and returns true. A process that
+/// lasts no time is no process, and whether it is logged would depend on
+/// the last bit of the integrated state: an indicator that reaches exactly
+/// 0 at an input breakpoint is a root by SUNDIALS' rule (reaching 0
+/// counts) and the breakpoint's re-evaluation, with the next segment's
+/// direction, undoes what the root did — or, one ulp short, no root is
+/// reported and nothing is logged (data/scenarios/adversarial/grazing_touch,
+/// hold_at_band_edge).
+inline bool log_process_change(std::vector<ProcessChange>& log, ProcessChange change) {
+  if (!log.empty()) {
+    const ProcessChange& last = log.back();
+    if (last.t == change.t && last.to == change.from && change.to == last.from &&
+        std::abs(change.xi_after - last.xi_before) <= 1e-12) {
+      log.pop_back();
+      return true;
+    }
+  }
+  log.push_back(std::move(change));
+  return false;
+}
 
 /// The memory that belongs to the state's process.
 inline double active_memory(const KineticsState& k) {

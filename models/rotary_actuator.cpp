@@ -340,10 +340,10 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
   DiscreteUpdate u;
   u.process_changed = state_.process != before.process;
   u.discrete_changed = state_ != before;
-  if (u.process_changed) {
-    changes_.push_back({t, std::move(cause), before.process, state_.process, xi_before,
-                        y[ix::xi], active_memory(state_)});
-  }
+  if (u.process_changed)
+    u.undid_previous_change = log_process_change(
+        changes_, {t, std::move(cause), before.process, state_.process, xi_before, y[ix::xi],
+                   active_memory(state_)});
   return u;
 }
 

@@ -99,7 +99,10 @@ inline constexpr std::size_t size = 5;
 /// What a re-evaluation of the discrete state did.
 struct DiscreteUpdate {
   bool discrete_changed = false;  ///< process or memory changed: the solver must re-initialise
-  bool process_changed = false;   ///< a row went to the event log
+  bool process_changed = false;   ///< the process changed (see log_process_change)
+  /// The change undid the previous one at the same instant with ξ
+  /// unchanged, and the log now holds neither (log_process_change).
+  bool undid_previous_change = false;
 };
 
 class ActuatorDae {

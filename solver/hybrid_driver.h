@@ -21,13 +21,17 @@
 ///     until t = t_stop
 ///     if t < t_end: on_sample(t, y) at samples;  x⁺ ← system.begin_segment(t, x⁻)
 ///                   integrator.reinitialize(t, x⁺)  (the input's slope jumped)
-///                   if process changed: record(t, x⁻, before); record(t, x⁺, after)
+///                   if process changed: record(t, x⁻, before); record(t, x⁺, after);
+///                                       chattering guard
 ///   record(t_end, output)
 ///
 /// The chattering guard stops a run whose events pile up: more than
 /// `max_events` process changes inside `window_s` of simulated time, which a
 /// physical system does not do (Zeno behaviour or an indicator that sits at
-/// zero). The message names the indicators that fired.
+/// zero). Changes at roots and at segment starts both count. The message
+/// names the indicators that fired ("breakpoint"/"sample" for the latter).
+/// A change the system reports as `undid_previous_change` (a zero-length
+/// process at one instant) takes the previous one back from the count.
 
 #include <algorithm>
 #include <cmath>
@@ -129,6 +133,35 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
   };
 
   double t = options.t_start;
+  // Counts a process change at t and applies the chattering guard, to
+  // changes at roots and at segment starts (breakpoints, samples) alike.
+  // A change that undid the previous one at the same instant (the system
+  // says so: `undid_previous_change`, models/process_change.h) takes that
+  // one back instead. Returns false when the guard trips.
+  auto note_process_change = [&](const auto& update, std::string cause) {
+    if constexpr (requires { update.undid_previous_change; }) {
+      if (update.undid_previous_change) {
+        --process_changes;
+        if (!recent_events.empty()) recent_events.pop_back();
+        return true;
+      }
+    }
+    ++process_changes;
+    recent_events.emplace_back(t, std::move(cause));
+    while (!recent_events.empty() && t - recent_events.front().first > options.chattering.window_s)
+      recent_events.pop_front();
+    return static_cast<int>(recent_events.size()) <= options.chattering.max_events;
+  };
+  auto chattering_message = [&] {
+    std::string names;
+    for (const auto& [time, name] : recent_events)
+      if (names.find(name) == std::string::npos) names += (names.empty() ? "" : ", ") + name;
+    std::ostringstream why;
+    why << "chattering: " << recent_events.size() << " process changes within "
+        << options.chattering.window_s << " s (guard: at most " << options.chattering.max_events
+        << "), indicators " << names;
+    return why.str();
+  };
   auto record = [&](const std::vector<double>& ys, const std::vector<double>& yps,
                     const auto& discrete, RowKind kind) {
     observe(t, std::span<const double>(ys), std::span<const double>(yps), discrete, kind);
@@ -182,23 +215,9 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
         // exactly that. The restart costs a few small steps per root.
         integrator.reinitialize(t, y, yp);
         if (update.process_changed) {
-          ++process_changes;
           record(y_before, yp_before, discrete_before, RowKind::before_event);
           record(y, yp, system.discrete_state(), RowKind::after_event);
-          recent_events.emplace_back(t, fired_names(step.root_directions));
-          while (!recent_events.empty() &&
-                 t - recent_events.front().first > options.chattering.window_s)
-            recent_events.pop_front();
-          if (static_cast<int>(recent_events.size()) > options.chattering.max_events) {
-            std::string names;
-            for (const auto& [time, name] : recent_events)
-              if (names.find(name) == std::string::npos) names += (names.empty() ? "" : ", ") + name;
-            std::ostringstream why;
-            why << "chattering: " << recent_events.size() << " process changes within "
-                << options.chattering.window_s << " s (guard: at most "
-                << options.chattering.max_events << "), indicators " << names;
-            return fail(t, why.str());
-          }
+          if (!note_process_change(update, fired_names(step.root_directions))) return fail(t, chattering_message());
         }
       }
       while (next_output() <= t + same_time && next_output() <= options.t_end + same_time) {
@@ -215,9 +234,10 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     const auto update = system.begin_segment(t, y, yp);
     integrator.reinitialize(t, y, yp);
     if (update.process_changed) {
-      ++process_changes;
       record(y_before, yp_before, discrete_before, RowKind::before_event);
       record(y, yp, system.discrete_state(), RowKind::after_event);
+      const bool sample = options.sample_period > 0.0 && std::abs(t - sample_time) <= same_time;
+      if (!note_process_change(update, sample ? "sample" : "breakpoint")) return fail(t, chattering_message());
     }
   }
   // The last row is always at t_end, on the output grid or not.

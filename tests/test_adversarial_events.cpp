@@ -148,30 +148,6 @@ void expect_sequence(const std::vector<models::ProcessChange>& got,
   }
 }
 
-/// A zero-length process: x → p → x at one instant with ξ unchanged (an
-/// indicator that reaches exactly 0 at a breakpoint is a root for SUNDIALS'
-/// rule, and the breakpoint's re-evaluation undoes what the root did).
-struct Blip {
-  double t;
-  P process;
-};
-
-/// Removes zero-length processes from the log and returns them.
-std::vector<Blip> strip_blips(std::vector<models::ProcessChange>& changes) {
-  std::vector<Blip> blips;
-  for (std::size_t i = 0; i + 1 < changes.size();) {
-    const auto& a = changes[i];
-    const auto& b = changes[i + 1];
-    if (a.t == b.t && a.to == b.from && b.to == a.from && a.xi_before == b.xi_after) {
-      blips.push_back({a.t, a.to});
-      changes.erase(changes.begin() + static_cast<long>(i), changes.begin() + static_cast<long>(i) + 2);
-    } else {
-      ++i;
-    }
-  }
-  return blips;
-}
-
 /// Joins changes less than `gap` apart into one (p → q, q → r becomes
 /// p → r with cause "c1,c2"): two crossings located a few ulp apart that
 /// are one instant in exact arithmetic.
@@ -593,11 +569,11 @@ TEST_P(DoubleCrossingCheckModes, OffMissesSilentlyWarnSaysSo) {
 // ≥ 0, SUNDIALS' rule (reaching exactly 0 counts) reports a root at
 // t = 24.5 s; M→A is admissible at that instant (A_s ≤ τ_A, s_A = 1 > 0,
 // ξ > 0), so none → MA, and the breakpoint's re-evaluation at the same t
-// (s_A = −1) gives MA → none: a zero-length M→A with ξ unchanged ("blip";
-// observed with ida at 1e-8 and dopri5 at 1e-3, not with cvode, dopri5 at
-// 1e-8 or rk4). The test accepts such a blip, only at t = 24.5 s, only with
-// ξ unchanged (reported as a finding: the event count depends on the
-// integrator).
+// (s_A = −1) gives MA → none: a zero-length M→A with ξ unchanged (seen with
+// ida at 1e-8 and dopri5 at 1e-3, not with cvode, dopri5 at 1e-8 or rk4,
+// so the event count depended on the integrator). The log drops such a
+// pair (models/process_change.h, log_process_change) and the driver's
+// count takes it back: the log must be empty on every integrator.
 class GrazingTouch : public testing::TestWithParam<Integrator> {};
 
 TEST_P(GrazingTouch, NothingTransforms) {
@@ -605,14 +581,8 @@ TEST_P(GrazingTouch, NothingTransforms) {
     SCOPED_TRACE(std::string(models::to_string(v)));
     const SimulationResult r = run("grazing_touch.toml", GetParam(), v);
     ASSERT_TRUE(r.driver.completed) << r.driver.message;
-    std::vector<models::ProcessChange> changes = r.changes;
-    const std::vector<Blip> blips = strip_blips(changes);
-    EXPECT_TRUE(changes.empty()) << describe(r.changes);
-    for (const Blip& b : blips) {
-      EXPECT_EQ(b.t, 24.5);
-      EXPECT_EQ(b.process, P::martensite_to_austenite);
-    }
-    if (!blips.empty()) RecordProperty("zero_length_processes", static_cast<int>(blips.size()));
+    EXPECT_TRUE(r.changes.empty()) << describe(r.changes);
+    EXPECT_EQ(r.driver.statistics.events, 0);
     for (std::size_t i = 0; i < r.xi.size(); ++i) EXPECT_EQ(r.xi[i], 1.0) << "t = " << r.t[i];
   }
 }
@@ -636,8 +606,9 @@ TEST_P(GrazingTouch, NothingTransforms) {
 // and very near t") and none may report a root inside a hold.
 // As in the grazing case, where the integrated T reaches the edge at 24.5 or
 // 83.35 s a root is reported there and the hold's breakpoint undoes it: a
-// zero-length M→A at 24.5 s or A→M at 83.35 s with ξ unchanged (observed with
-// ida at 1e-8, dopri5 at 1e-8 (A→M only) and at 1e-3): accepted, only there.
+// zero-length M→A at 24.5 s or A→M at 83.35 s with ξ unchanged (seen with
+// ida at 1e-8, dopri5 at 1e-8 (A→M only) and at 1e-3), which the log drops
+// (log_process_change): the sequence below on every integrator.
 class HoldAtBandEdge : public testing::TestWithParam<Integrator> {};
 
 TEST_P(HoldAtBandEdge, ProcessesStartWhenTheHoldsEnd) {
@@ -645,13 +616,8 @@ TEST_P(HoldAtBandEdge, ProcessesStartWhenTheHoldsEnd) {
     SCOPED_TRACE(std::string(models::to_string(v)));
     const SimulationResult r = run("hold_at_band_edge.toml", GetParam(), v);
     ASSERT_TRUE(r.driver.completed) << r.driver.message;
-    std::vector<models::ProcessChange> changes = r.changes;
-    for (const Blip& b : strip_blips(changes)) {
-      EXPECT_TRUE((b.t == 24.5 && b.process == P::martensite_to_austenite) ||
-                  (b.t == 83.35 && b.process == P::austenite_to_martensite))
-          << "zero-length " << models::to_string(b.process) << " at t = " << b.t;
-    }
-    expect_sequence(changes,
+    EXPECT_EQ(r.driver.statistics.events, 4);
+    expect_sequence(r.changes,
                     {{34.5, {"breakpoint"}, P::none, P::martensite_to_austenite, 1.0},
                      {49.0, {"tau_A-A_f"}, P::martensite_to_austenite, P::none, 0.0},
                      {93.35, {"breakpoint"}, P::none, P::austenite_to_martensite, 0.0},
@@ -687,10 +653,11 @@ TEST_P(HoldAtBandEdge, ProcessesStartWhenTheHoldsEnd) {
 //   t = (2k + 1)·0.1 ms: breakpoint at the peak, s_A < 0 ⇒ MA → none,
 //       ξ ← ξ·(1 + cos(a_A·0.1 °C))/2;
 //   g1 falls half-way down: no change (none).
-// The guard counts the root-located changes only: the 26th, at
-// t = 25.5·0.2 ms = 5.05 ms, makes 26 within 10 ms > 25 ⇒ the run stops
-// there, "chattering: 26 process changes within 0.01 s (guard: at most 25),
-// indicators tau_A-A_s". Log: 26 none → MA, 25 MA → none (51 changes).
+// The guard counts the changes at roots and at breakpoints alike: the 26th,
+// the 13th MA → none at the breakpoint t = (2·12 + 1)·0.1 ms = 2.5 ms, makes
+// 26 within 10 ms > 25 ⇒ the run stops there, "chattering: 26 process
+// changes within 0.01 s (guard: at most 25), indicators tau_A-A_s,
+// breakpoint". Log: 13 none → MA, 13 MA → none (26 changes).
 class Chattering : public testing::TestWithParam<Integrator> {};
 
 TEST_P(Chattering, GuardStopsTheRunAndNamesTheIndicator) {
@@ -700,21 +667,20 @@ TEST_P(Chattering, GuardStopsTheRunAndNamesTheIndicator) {
     const SimulationResult r = run("chattering_band_edge.toml", GetParam(), v);
     ASSERT_FALSE(r.driver.completed);
     EXPECT_NE(r.driver.message.find("chattering: 26 process changes within 0.01 s (guard: at most 25), "
-                                    "indicators tau_A-A_s"),
+                                    "indicators tau_A-A_s, breakpoint"),
               std::string::npos)
         << r.driver.message;
-    EXPECT_NEAR(r.driver.t_reached, 5.05e-3, 1e-9);
+    EXPECT_NEAR(r.driver.t_reached, 2.5e-3, 1e-9);
     std::vector<Change> expected;
     double xi = 1.0;
-    for (int k = 0; k <= 25; ++k) {
+    for (int k = 0; k < 13; ++k) {
       expected.push_back({(2 * k + 0.5) * 1e-4, {"tau_A-A_s"}, P::none, P::martensite_to_austenite, xi});
-      if (k == 25) break;
       xi *= c;
       expected.push_back({(2 * k + 1) * 1e-4, {"breakpoint"}, P::martensite_to_austenite, P::none, xi});
     }
     expect_sequence(r.changes, expected, 2e-10, 1e-12);
     // What was computed up to the stop is kept.
-    EXPECT_NEAR(r.t.back(), 5.05e-3, 1e-9);
+    EXPECT_NEAR(r.t.back(), 2.5e-3, 1e-9);
   }
 }
 
@@ -740,7 +706,7 @@ TEST(ChatteringCommandLine, FileIsMarkedFailedWithTheGuardsMessage) {
     const io::RunRecord rec = io::read_run(out, run);
     EXPECT_TRUE(rec.failed) << run;
     EXPECT_NE(rec.failure_message.find("chattering"), std::string::npos) << rec.failure_message;
-    EXPECT_EQ(rec.events.size(), 51u) << run;
+    EXPECT_EQ(rec.events.size(), 26u) << run;
   }
   fs::remove_all(dir);
 }
