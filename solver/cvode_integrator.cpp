@@ -1,40 +1,28 @@
 #include "solver/cvode_integrator.h"
 
 #include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <sstream>
 
 #include "solver/reduced_ode.h"
-
 #include "solver/sundials_support.h"
 
 namespace smasim::solver {
-
-namespace {
-
-std::string flag_name(int flag) { return solver::flag_name(&CVodeGetReturnFlagName, flag); }
-
-}  // namespace
 
 struct CvodeIntegrator::Impl {
   ReducedOde ode;
   CvodeOptions options;
   std::size_t m;
   std::size_t n_roots;
-  SUNContext context = nullptr;
+  /// Owns the context, the vectors, the matrix, the linear solver and
+  /// CVODE's memory; the handles below are borrowed from it.
+  SundialsWorkspace sundials{cvode_package()};
   void* cvode = nullptr;
   N_Vector x = nullptr, abstol = nullptr;
-  SUNMatrix matrix = nullptr;
-  SUNLinearSolver linear_solver = nullptr;
   bool initialised = false;
   /// No CVode call since the last (re)initialisation: CVodeReInit resets
   /// the integrator's counters at once but the linear solver's (Jacobian
@@ -46,28 +34,11 @@ struct CvodeIntegrator::Impl {
   double wall_time_s = 0.0;
   long reinitializations = 0;
   long root_stops = 0;
-  std::string last_error;  ///< CVODE's own message of the last failure
 
   Impl(const DaeView& s, const CvodeOptions& o)
       : ode(s), options(o), m(ode.size()), n_roots(ode.indicator_count()),
         y(ode.full_size(), 0.0), yp(ode.full_size(), 0.0),
         y_root(ode.full_size(), 0.0), yp_root(ode.full_size(), 0.0) {}
-
-  ~Impl() {
-    if (cvode) CVodeFree(&cvode);
-    if (linear_solver) SUNLinSolFree(linear_solver);
-    if (matrix) SUNMatDestroy(matrix);
-    for (N_Vector v : {x, abstol})
-      if (v) N_VDestroy(v);
-    if (context) SUNContext_Free(&context);
-  }
-
-  void check(int flag, const char* call) const {
-    if (flag < 0) {
-      throw SolverSetupError(std::string("CVODE set-up: ") + call + " failed with " +
-                             flag_name(flag) + (last_error.empty() ? "" : ": " + last_error));
-    }
-  }
 
   static int rhs(realtype t, N_Vector xx, N_Vector xdot, void* data) {
     auto* self = static_cast<Impl*>(data);
@@ -80,12 +51,6 @@ struct CvodeIntegrator::Impl {
     auto* self = static_cast<Impl*>(data);
     if (self->ode.complete(t, as_span(xx), self->y_root, self->yp_root) != 0) return -1;
     return self->ode.indicators(t, self->y_root, self->yp_root, {gout, self->n_roots}) == 0 ? 0 : -1;
-  }
-
-  static void error_handler(int, const char* module, const char* function, char* message,
-                            void* data) {
-    auto* self = static_cast<Impl*>(data);
-    self->last_error = std::string(module) + "/" + function + ": " + message;
   }
 
   IntegratorStatistics current_segment() const {
@@ -123,56 +88,49 @@ CvodeIntegrator::CvodeIntegrator(const DaeView& system, const CvodeOptions& opti
   if (!(options.max_step >= 0.0))
     throw SolverSetupError("CVODE set-up: max_step must be ≥ 0 (0: no limit)");
 
-  m.check(SUNContext_Create(nullptr, &m.context), "SUNContext_Create");
-  const auto length = static_cast<sunindextype>(m.m);
-  m.x = N_VNew_Serial(length, m.context);
-  m.abstol = N_VNew_Serial(length, m.context);
-  if (!m.x || !m.abstol) throw SolverSetupError("CVODE set-up: out of memory");
-  N_VConst(0.0, m.x);
+  m.x = m.sundials.new_vector(m.m);
+  m.abstol = m.sundials.new_vector(m.m);
   auto abstol = as_span(m.abstol);
   const auto index = m.ode.differential_indices();
   for (std::size_t k = 0; k < m.m; ++k)
     abstol[k] = count == 1 ? options.absolute_tolerances[0]
                 : count == n ? options.absolute_tolerances[index[k]]
                              : options.absolute_tolerances[k];
-  m.cvode = CVodeCreate(CV_BDF, m.context);
-  if (!m.cvode) throw SolverSetupError("CVODE set-up: CVodeCreate failed");
-  m.check(CVodeSetErrHandlerFn(m.cvode, &Impl::error_handler, &m), "CVodeSetErrHandlerFn");
+  m.cvode = m.sundials.adopt_memory(CVodeCreate(CV_BDF, m.sundials.context()), "CVodeCreate");
 }
 
 CvodeIntegrator::~CvodeIntegrator() = default;
 
 void CvodeIntegrator::reinitialize(double t, std::span<const double> y, std::span<const double> yp) {
   Impl& m = *impl_;
+  SundialsWorkspace& sundials = m.sundials;
   std::copy(y.begin(), y.end(), m.y.begin());
   std::copy(yp.begin(), yp.end(), m.yp.begin());
   m.ode.set_guess(y);
   m.ode.gather(y, as_span(m.x));
   t_ = t;
   if (!m.initialised) {
-    m.check(CVodeInit(m.cvode, &Impl::rhs, t, m.x), "CVodeInit");
-    m.check(CVodeSetUserData(m.cvode, &m), "CVodeSetUserData");
-    m.check(CVodeSVtolerances(m.cvode, m.options.relative_tolerance, m.abstol), "CVodeSVtolerances");
-    m.check(CVodeSetMaxNumSteps(m.cvode, m.options.max_steps_per_call), "CVodeSetMaxNumSteps");
-    m.check(CVodeSetMaxOrd(m.cvode, m.options.max_order), "CVodeSetMaxOrd");
+    sundials.check(CVodeInit(m.cvode, &Impl::rhs, t, m.x), "CVodeInit");
+    sundials.check(CVodeSetUserData(m.cvode, &m), "CVodeSetUserData");
+    sundials.check(CVodeSVtolerances(m.cvode, m.options.relative_tolerance, m.abstol),
+                   "CVodeSVtolerances");
+    sundials.check(CVodeSetMaxNumSteps(m.cvode, m.options.max_steps_per_call), "CVodeSetMaxNumSteps");
+    sundials.check(CVodeSetMaxOrd(m.cvode, m.options.max_order), "CVodeSetMaxOrd");
     if (m.options.max_step > 0.0)
-      m.check(CVodeSetMaxStep(m.cvode, m.options.max_step), "CVodeSetMaxStep");
-    const auto length = static_cast<sunindextype>(m.m);
-    m.matrix = SUNDenseMatrix(length, length, m.context);
-    if (!m.matrix) throw SolverSetupError("CVODE set-up: SUNDenseMatrix failed");
-    m.linear_solver = SUNLinSol_Dense(m.x, m.matrix, m.context);
-    if (!m.linear_solver) throw SolverSetupError("CVODE set-up: SUNLinSol_Dense failed");
+      sundials.check(CVodeSetMaxStep(m.cvode, m.options.max_step), "CVodeSetMaxStep");
+    sundials.create_dense_linear_solver(m.x);
     // No CVodeSetJacFn: difference-quotient Jacobian.
-    m.check(CVodeSetLinearSolver(m.cvode, m.linear_solver, m.matrix), "CVodeSetLinearSolver");
+    sundials.check(CVodeSetLinearSolver(m.cvode, sundials.linear_solver(), sundials.matrix()),
+                   "CVodeSetLinearSolver");
     if (m.n_roots > 0)
-      m.check(CVodeRootInit(m.cvode, static_cast<int>(m.n_roots), &Impl::roots), "CVodeRootInit");
+      sundials.check(CVodeRootInit(m.cvode, static_cast<int>(m.n_roots), &Impl::roots), "CVodeRootInit");
     m.initialised = true;
     m.fresh_segment = true;
     return;
   }
   m.finished_segments += m.current_segment();
   m.fresh_segment = true;
-  m.check(CVodeReInit(m.cvode, t, m.x), "CVodeReInit");
+  sundials.check(CVodeReInit(m.cvode, t, m.x), "CVodeReInit");
   ++m.reinitializations;
 }
 
@@ -190,7 +148,7 @@ StepResult CvodeIntegrator::advance(double t_out, double t_stop) {
   if (t_out <= t_ + 4.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t_)))
     return result;
   const auto start = std::chrono::steady_clock::now();
-  m.last_error.clear();
+  m.sundials.clear_last_error();
   m.ode.clear_problem();
   m.fresh_segment = false;
   int flag = CVodeSetStopTime(m.cvode, t_stop);
@@ -217,7 +175,8 @@ StepResult CvodeIntegrator::advance(double t_out, double t_stop) {
       result.outcome = StepOutcome::root;
       result.root_directions.assign(m.n_roots, 0);
       const int info = CVodeGetRootInfo(m.cvode, result.root_directions.data());
-      if (info != CV_SUCCESS) fail(flag_name(info), "CVodeGetRootInfo after a root return");
+      if (info != CV_SUCCESS)
+        fail(m.sundials.flag_name(info), "CVodeGetRootInfo after a root return");
       else ++m.root_stops;
     } else {
       result.outcome = StepOutcome::reached;
@@ -233,7 +192,7 @@ StepResult CvodeIntegrator::advance(double t_out, double t_stop) {
       result.t = t_current;
     }
     m.ode.complete(t_return, as_span(m.x), m.y, m.yp);
-    fail(flag_name(flag), m.last_error);
+    fail(m.sundials.flag_name(flag), m.sundials.last_error());
   }
   m.wall_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -24,8 +24,8 @@
 #include <vector>
 
 #include "solver/hybrid_system.h"
-#include "solver/ida_integrator.h"  // SolverSetupError
 #include "solver/integrator_statistics.h"
+#include "solver/setup_error.h"
 #include "solver/step_result.h"
 
 namespace smasim::solver {

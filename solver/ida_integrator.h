@@ -7,13 +7,13 @@
 /// re-initialisations (IDAReInit resets IDA's own).
 
 #include <memory>
-#include <stdexcept>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "solver/hybrid_system.h"
 #include "solver/integrator_statistics.h"
+#include "solver/setup_error.h"
 #include "solver/step_result.h"
 
 namespace smasim::solver {
@@ -25,13 +25,6 @@ struct IdaOptions {
   long max_steps_per_call = 50000;  ///< IDA's mxstep between two outputs
   double max_step = 0.0;            ///< 0: no limit [s]
   int max_order = 5;
-};
-
-/// Thrown only when the integrator cannot be set up (bad options, out of
-/// memory); failures during integration come back as StepResult.
-class SolverSetupError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 class IdaIntegrator {

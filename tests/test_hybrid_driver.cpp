@@ -96,3 +96,21 @@ TEST(IdaIntegrator, RejectsBadOptionsAtSetUp) {
   EXPECT_THROW(IdaIntegrator(view, {.absolute_tolerances = {1e-8, 1e-8}}), SolverSetupError);
   EXPECT_THROW(IdaIntegrator(view, {.absolute_tolerances = {0.0}}), SolverSetupError);
 }
+
+TEST(IdaIntegrator, AFailedSetUpCallNamesTheCallTheCodeAndIdasMessage) {
+  // IDA refuses the order limit only at IDASetMaxOrd, after the context,
+  // the vectors and IDA's memory exist: the throw must free them (run under
+  // valgrind) and say what failed.
+  BouncingBall ball(0.8);
+  DaeAdapter<BouncingBall> view(ball);
+  IdaIntegrator ida(view, {.max_order = 0});
+  std::vector<double> y(3), yp(3);
+  ball.initial_state(0.0, y, yp);
+  try {
+    ida.reinitialize(0.0, y, yp);
+    FAIL() << "IDA accepted a maximum order of 0";
+  } catch (const SolverSetupError& e) {
+    EXPECT_STREQ(e.what(), "IDA set-up: IDASetMaxOrd failed with IDA_ILL_INPUT: "
+                           "IDA/IDASetMaxOrd: maxord <= 0 illegal.");
+  }
+}
