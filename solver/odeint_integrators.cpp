@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace smasim::solver {
@@ -65,6 +66,28 @@ struct OdeintSystem {
     if (code != 0) throw EvaluationFailure{code};
   }
 };
+
+/// "<integrator> failed at t = … s with code … (<what>)": every failure
+/// message of the Odeint integrators.
+std::string failure_text(const char* integrator, double t, int code, const std::string& what) {
+  return std::string(integrator) + " failed at t = " + format_time(t) + " s with code " +
+         describe_code(code) + " (" + what + ")";
+}
+
+/// The failure an `advance` must return before it integrates anything:
+/// none yet initialised, or one `reinitialize` found (an indicator it could
+/// not evaluate) and kept for the next call; nullopt when it may go on.
+std::optional<StepResult> failure_before_stepping(const char* integrator, bool initialised,
+                                                  double t, const std::string& deferred_failure) {
+  if (initialised && deferred_failure.empty()) return std::nullopt;
+  StepResult result;
+  result.outcome = StepOutcome::failure;
+  result.t = t;
+  result.return_code = -1;
+  result.message = initialised ? deferred_failure
+                               : failure_text(integrator, t, -1, "advance called before reinitialize");
+  return result;
+}
 
 class Stopwatch {
  public:
@@ -253,8 +276,7 @@ void Rk4Integrator::reinitialize(double t, std::span<const double> y, std::span<
   m.ode.clear_problem();
   m.deferred_failure.clear();
   if (const int code = m.ode.indicators(t, m.now.y, m.now.yp, m.now.g))
-    m.deferred_failure = "rk4 failed at t = " + format_time(t) + " s with code " +
-                         describe_code(code) + " (" + m.ode.last_problem() + ")";
+    m.deferred_failure = failure_text(name(), t, code, m.ode.last_problem());
 }
 
 StepResult Rk4Integrator::advance(double t_out, double t_stop) {
@@ -266,17 +288,10 @@ StepResult Rk4Integrator::advance(double t_out, double t_stop) {
     result.outcome = StepOutcome::failure;
     result.t = m.t;
     result.return_code = code;
-    result.message = "rk4 failed at t = " + format_time(m.t) + " s with code " + describe_code(code) +
-                     " (" + what + ")";
+    result.message = failure_text(name(), m.t, code, what);
     return result;
   };
-  if (!m.initialised) return fail(-1, "advance called before reinitialize");
-  if (!m.deferred_failure.empty()) {
-    result.outcome = StepOutcome::failure;
-    result.return_code = -1;
-    result.message = m.deferred_failure;
-    return result;
-  }
+  if (auto early = failure_before_stepping(name(), m.initialised, m.t, m.deferred_failure)) return *early;
   t_out = std::min(t_out, t_stop);
   const double h = m.options.step;
   const double tolerance = m.options.event_time_tolerance;
@@ -488,8 +503,7 @@ void Dopri5Integrator::reinitialize(double t, std::span<const double> y, std::sp
   m.ode.clear_problem();
   m.deferred_failure.clear();
   if (const int code = m.ode.indicators(t, m.y, m.yp, m.g_ref))
-    m.deferred_failure = "dopri5 failed at t = " + format_time(t) + " s with code " +
-                         describe_code(code) + " (" + m.ode.last_problem() + ")";
+    m.deferred_failure = failure_text(name(), t, code, m.ode.last_problem());
 }
 
 StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
@@ -501,17 +515,10 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
     result.outcome = StepOutcome::failure;
     result.t = m.t;
     result.return_code = code;
-    result.message = "dopri5 failed at t = " + format_time(m.t) + " s with code " +
-                     describe_code(code) + " (" + what + ")";
+    result.message = failure_text(name(), m.t, code, what);
     return result;
   };
-  if (!m.initialised) return fail(-1, "advance called before reinitialize");
-  if (!m.deferred_failure.empty()) {
-    result.outcome = StepOutcome::failure;
-    result.return_code = -1;
-    result.message = m.deferred_failure;
-    return result;
-  }
+  if (auto early = failure_before_stepping(name(), m.initialised, m.t, m.deferred_failure)) return *early;
   t_out = std::min(t_out, t_stop);
   // Returns the state at t_out, which lies inside the last step (or at its end).
   auto reached = [&]() {
