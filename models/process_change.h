@@ -43,6 +43,30 @@ inline bool log_process_change(std::vector<ProcessChange>& log, ProcessChange ch
   return false;
 }
 
+/// What a re-evaluation of the discrete state did.
+struct DiscreteUpdate {
+  bool discrete_changed = false;  ///< process or memory changed: the solver must re-initialise
+  bool process_changed = false;   ///< the process changed (see log_process_change)
+  /// The change undid the previous one at the same instant with ξ
+  /// unchanged, and the log now holds neither (log_process_change).
+  bool undid_previous_change = false;
+};
+
+/// The update a re-evaluation at t from `before` to `after` made, with the
+/// process change (if any) logged by log_process_change. ξ before and after
+/// the change, and the new memory, go into the log row.
+inline DiscreteUpdate note_reevaluation(std::vector<ProcessChange>& log, double t, std::string cause,
+                                        const KineticsState& before, const KineticsState& after,
+                                        double xi_before, double xi_after, double memory_after) {
+  DiscreteUpdate u;
+  u.process_changed = after.process != before.process;
+  u.discrete_changed = after != before;
+  if (u.process_changed)
+    u.undid_previous_change = log_process_change(
+        log, {t, std::move(cause), before.process, after.process, xi_before, xi_after, memory_after});
+  return u;
+}
+
 /// The memory that belongs to the state's process.
 inline double active_memory(const KineticsState& k) {
   switch (k.process) {

@@ -337,14 +337,8 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
   }
   consistent_rates(t, y, yp);
 
-  DiscreteUpdate u;
-  u.process_changed = state_.process != before.process;
-  u.discrete_changed = state_ != before;
-  if (u.process_changed)
-    u.undid_previous_change = log_process_change(
-        changes_, {t, std::move(cause), before.process, state_.process, xi_before, y[ix::xi],
-                   active_memory(state_)});
-  return u;
+  return note_reevaluation(changes_, t, std::move(cause), before, state_, xi_before, y[ix::xi],
+                           active_memory(state_));
 }
 
 }  // namespace smasim::models

@@ -96,14 +96,6 @@ inline constexpr std::size_t theta = 0, omega = 1, temperature = 2, sigma = 3, x
 inline constexpr std::size_t size = 5;
 }  // namespace actuator_index
 
-/// What a re-evaluation of the discrete state did.
-struct DiscreteUpdate {
-  bool discrete_changed = false;  ///< process or memory changed: the solver must re-initialise
-  bool process_changed = false;   ///< the process changed (see log_process_change)
-  /// The change undid the previous one at the same instant with ξ
-  /// unchanged, and the log now holds neither (log_process_change).
-  bool undid_previous_change = false;
-};
 
 class ActuatorDae {
  public:
