@@ -132,7 +132,12 @@ std::string allowed_keys(std::string_view table) {
 void read_table(const TomlValue& table, std::string_view table_name, models::PlantParameters& p,
                 const std::string& source, std::vector<std::string>& problems) {
   auto all = fields(p);
-  for (const auto& [key, value] : table.as_table()) {
+  // Not `const auto& [key, value]`: clang < 16 cannot capture a structured
+  // binding in the lambda below (valid C++20, P1091R3), and clang 14 is
+  // Debian 12's default clang.
+  for (const auto& entry : table.as_table()) {
+    const std::string& key = entry.first;
+    const TomlValue& value = entry.second;
     const std::string path = std::string(table_name) + "." + key;
     const auto field = std::find_if(all.begin(), all.end(), [&](const auto& f) {
       return f.table == table_name && f.key == key;
@@ -171,7 +176,9 @@ models::PlantParameters parse_parameters(const std::string& text, const std::str
 
   models::PlantParameters p;
   std::vector<std::string> problems;
-  for (const auto& [key, value] : root.as_table()) {
+  for (const auto& entry : root.as_table()) {  // no structured binding: see read_table
+    const std::string& key = entry.first;
+    const TomlValue& value = entry.second;
     const auto table = std::find_if(kTables.begin(), kTables.end(),
                                     [&](const TableSpec& t) { return t.name == key; });
     if (table != kTables.end()) {
