@@ -5,6 +5,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "io/utf8.h"
+
 namespace smasim::io {
 
 std::string read_input_file(const std::filesystem::path& path) {
@@ -24,6 +26,12 @@ std::string read_input_file(const std::filesystem::path& path) {
 }
 
 TomlValue parse_toml(const std::string& text, const std::string& source_name) {
+  // Before toml11, which reads past its buffer on some malformed UTF-8 (io/utf8.h).
+  if (const auto bad = find_invalid_utf8(text))
+    throw InputError(input_problem(source_name, utf8_problem_place(text, *bad),
+                                   "not valid UTF-8 (" + std::string(bad->reason) +
+                                       "); TOML files must be UTF-8, got the bytes " +
+                                       utf8_problem_bytes(text, *bad)));
   try {
     std::istringstream in(text);
     return toml::parse<toml::discard_comments, std::map, std::vector>(in, source_name);

@@ -22,7 +22,10 @@ using TomlValue = toml::basic_value<toml::discard_comments, std::map, std::vecto
 /// missing, a directory or unreadable.
 std::string read_input_file(const std::filesystem::path& path);
 
-/// Parses TOML text; InputError with toml11's line information otherwise.
+/// Parses TOML text. InputError `<source>: line L, column C: not valid UTF-8
+/// (...)` when the text is not well-formed UTF-8 (checked first, io/utf8.h;
+/// toml11 reads past its buffer on some malformed UTF-8), else with toml11's
+/// line information when it is not valid TOML.
 TomlValue parse_toml(const std::string& text, const std::string& source_name);
 
 /// What a value is, for "got ..." in messages ("a string \"abc\"", "a table").

@@ -11,16 +11,11 @@
 #   scripts/fuzz.sh                  # build-fuzz/, 60 s per target
 #   FUZZ_SECONDS=600 scripts/fuzz.sh # longer
 #   scripts/fuzz.sh build-fuzz/artifacts/crash-…   # replay inputs through both targets
-#   FUZZ_KNOWN_BUGS=1 scripts/fuzz.sh tests/fuzz/known_crashes/*   # the known toml11 crash
-#
-# By default the targets skip inputs that are not valid UTF-8, which reach a
-# known out-of-bounds read in toml11 3.7.1 (tests/fuzz/fuzz_support.h);
-# FUZZ_KNOWN_BUGS=1 builds them without that filter.
+#   scripts/fuzz.sh tests/fuzz/known_crashes/*     # must now be rejected cleanly
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${SMASIM_FUZZ_DIR:-$root/build-fuzz}
 seconds=${FUZZ_SECONDS:-60}
-known_bugs=${FUZZ_KNOWN_BUGS:-0}
 
 "$root/scripts/setup.sh"
 # clang 16 and its sanitizer/libFuzzer runtimes are only needed here, so
@@ -45,7 +40,7 @@ fi
 mkdir -p "$out/obj" "$out/artifacts" "$out/corpus"
 common=(-std=c++20 -O2 -g -fno-omit-frame-pointer -fno-sanitize-recover=undefined
         -I"$root" -I/usr/include/hdf5/serial -isystem /usr/include/eigen3)
-library=(validation/scenario.cpp io/parameter_file.cpp io/toml_support.cpp)
+library=(validation/scenario.cpp io/parameter_file.cpp io/toml_support.cpp io/utf8.cpp)
 for f in "$root"/models/*.cpp; do library+=("models/$(basename "$f")"); done
 
 # The parsers' sources, instrumented for coverage (fuzzer-no-link) and the
@@ -67,14 +62,11 @@ for src in "${library[@]}"; do
   if [ ${#pids[@]} -ge "$(nproc)" ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done
 for p in "${pids[@]}"; do wait "$p"; done
-target_flags=()
-[ "$known_bugs" = 1 ] && target_flags+=(-DSMASIM_FUZZ_KNOWN_BUGS)
 for target in scenario parameters; do
-  "$cxx" "${common[@]}" "${target_flags[@]}" -fsanitize=fuzzer,address,undefined \
+  "$cxx" "${common[@]}" -fsanitize=fuzzer,address,undefined \
     "$root/tests/fuzz/fuzz_$target.cpp" "${objects[@]}" -o "$out/fuzz_$target"
 done
-echo "fuzz: built fuzz_scenario and fuzz_parameters with $cxx in $(( $(date +%s) - start )) s" \
-     "$([ "$known_bugs" = 1 ] && echo '(known-bug filter off)')"
+echo "fuzz: built fuzz_scenario and fuzz_parameters with $cxx in $(( $(date +%s) - start )) s"
 
 # Symbolised stack traces in sanitizer reports, when a symbolizer is there.
 for s in llvm-symbolizer-16 /usr/lib/llvm-16/bin/llvm-symbolizer llvm-symbolizer-14 llvm-symbolizer; do

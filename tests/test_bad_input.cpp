@@ -61,6 +61,8 @@ std::string read(const fs::path& p) {
   return s.str();
 }
 
+const fs::path kKnownCrashes = fs::path(SMASIM_SOURCE_DIR) / "tests" / "fuzz" / "known_crashes";
+
 /// A shipped scenario cut right after the first occurrence of `after`
 /// (inside an array, a table header, a key), and the 1-based line of the cut.
 std::pair<std::string, int> truncated(const std::string& shipped, const std::string& after) {
@@ -100,7 +102,31 @@ std::vector<Case> cases() {
   }
   add("truncated_in_string", "name = \"minor_iso", {"{scenario}: not valid TOML", " 1 | name = \"minor_iso"});
   add("not_toml_at_all", "this is not a scenario\n", {"{scenario}: not valid TOML", " 1 | this is not"});
-  add("binary_garbage", std::string("\x89HDF\r\n\x1a\n\0\0\0\0", 12), {"{scenario}: not valid TOML"});
+  add("binary_garbage", std::string("\x89HDF\r\n\x1a\n\0\0\0\0", 12),
+      {"{scenario}: line 1, column 1: not valid UTF-8 (continuation byte without a lead byte); TOML files must be UTF-8, got the bytes 89"});
+
+  // --- inputs that made toml11 3.7.1 read past its buffer (tests/fuzz/known_crashes/):
+  // rejected as malformed UTF-8 before toml11 sees them, as scenario and as parameter file.
+  {
+    const std::string key = read(kKnownCrashes / "toml11_literal_key_truncated_utf8.toml");
+    const std::string value = read(kKnownCrashes / "toml11_literal_value_truncated_utf8.toml");
+    const std::string found = read(kKnownCrashes / "scenario_found_by_fuzzer.toml");
+    const std::string utf8 = "TOML files must be UTF-8, got the bytes ";
+    add("known_crash_literal_key", key,
+        {"{scenario}: line 1, column 2: not valid UTF-8 (truncated 2-byte sequence); " + utf8 + "CF 27"});
+    add("known_crash_literal_value", value,
+        {"{scenario}: line 1, column 9: not valid UTF-8 (truncated 2-byte sequence); " + utf8 + "CF 27"});
+    add("known_crash_found_by_fuzzer", found,
+        {"{scenario}: line 1, column 9: not valid UTF-8 (continuation byte without a lead byte); " + utf8 + "81"});
+    add("known_crash_literal_key_as_params", kWithParams,
+        {"{scenario}: parameters: names a parameter file that cannot be used",
+         "{params}: line 1, column 2: not valid UTF-8 (truncated 2-byte sequence)"},
+        key);
+    add("known_crash_literal_value_as_params", kWithParams,
+        {"{scenario}: parameters: names a parameter file that cannot be used",
+         "{params}: line 1, column 9: not valid UTF-8 (truncated 2-byte sequence)"},
+        value);
+  }
 
   // --- missing keys
   add("missing_name", kTend + kVoltage, {"{scenario}: name: is required"});

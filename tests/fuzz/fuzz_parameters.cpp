@@ -32,10 +32,6 @@ namespace {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   smasim::fuzz::Tally& tally = smasim::fuzz::tally("fuzz_parameters");
-  if (smasim::fuzz::skip_known_bug(text)) {
-    ++tally.skipped;
-    return -1;  // not added to the corpus
-  }
   try {
     const smasim::models::PlantParameters p = smasim::io::parse_parameters(text, "fuzz_params.toml");
     if (!smasim::models::validate(p).empty()) fail("returned parameters that validate() rejects");

@@ -46,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   // Skipped inputs return -1: libFuzzer does not add them to the corpus.
   smasim::fuzz::Tally& tally = smasim::fuzz::tally("fuzz_scenario");
-  if (names_a_special_file(text) || smasim::fuzz::skip_known_bug(text)) {
+  if (names_a_special_file(text)) {
     ++tally.skipped;
     return -1;
   }
