@@ -303,9 +303,8 @@ std::optional<std::string> read_string_attribute(hid_t object, const char* name)
 
 MeasuredTest read_hdf5_test(const TestDescription& d, TestKind kind) {
   const std::string source = d.file.string();
-  std::error_code ec;
-  if (!fs::exists(d.file, ec))
-    throw InputError(input_problem(source, "", "cannot be read: no such file"));
+  // HDF5 would block opening a FIFO, and read a device as if it were a file.
+  require_regular_file(d.file);
   const QuietHdf5 quiet;
   if (H5Fis_hdf5(source.c_str()) <= 0)
     throw InputError(input_problem(source, "", "is not an HDF5 file (the description says format = \"hdf5\")"));
@@ -630,7 +629,7 @@ DatasetDescription load_dataset_description(const fs::path& path) {
 }
 
 DatasetDescription describe_bare_text_file(const fs::path& path) {
-  const std::string text = read_input_file(path);
+  const std::string text = read_input_file(path, kMaxTextDataBytes);
   const std::string source = path.string();
   // The header: the first line that is neither blank nor a comment.
   std::string_view rest = text;
@@ -827,7 +826,7 @@ MeasuredTest parse_text_test(const std::string& text, const std::string& source,
 
 MeasuredTest read_test(const TestDescription& test, TestKind kind) {
   if (test.format == DataFormat::hdf5) return read_hdf5_test(test, kind);
-  return parse_text_test(read_input_file(test.file), test.file.string(), test, kind);
+  return parse_text_test(read_input_file(test.file, kMaxTextDataBytes), test.file.string(), test, kind);
 }
 
 std::vector<MeasuredTest> load_measured_data(const fs::path& path) {

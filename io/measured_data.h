@@ -129,6 +129,13 @@ struct MeasuredTest {
 /// Problems beyond this many are counted, not listed.
 inline constexpr std::size_t kMaxReportedProblems = 20;
 
+/// Text data files above this size are refused (descriptions, TOML, have
+/// io::kMaxTomlFileBytes). A flexinol-isobaric row is 67 bytes, so 256 MiB is
+/// about 4 million rows, more than a test bench records in an hour at 1 kHz;
+/// the parsed columns take about half the text again, so one file stays
+/// well below 1 GB in memory while read.
+inline constexpr std::size_t kMaxTextDataBytes = std::size_t{256} << 20;
+
 /// Reads and checks a dataset description; InputError listing every problem.
 DatasetDescription load_dataset_description(const std::filesystem::path& path);
 DatasetDescription parse_dataset_description(const std::string& text,

@@ -1,28 +1,97 @@
 #include "io/toml_support.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
 #include <charconv>
-#include <fstream>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
-#include <system_error>
 
 #include "io/utf8.h"
 
 namespace smasim::io {
 
-std::string read_input_file(const std::filesystem::path& path) {
+namespace {
+
+/// What a file that is not a regular one is, for "not a regular file (...)".
+std::string file_type(mode_t mode) {
+  if (S_ISCHR(mode)) return "character device";
+  if (S_ISBLK(mode)) return "block device";
+  if (S_ISFIFO(mode)) return "FIFO";
+  if (S_ISSOCK(mode)) return "socket";
+  return "not a plain file";
+}
+
+/// "4194304 bytes (4 MiB)", "16384 bytes (16 KiB)", "10 bytes".
+std::string bytes_limit(std::size_t max_bytes) {
+  std::string text = std::to_string(max_bytes) + " bytes";
+  if (max_bytes >= (1u << 20) && max_bytes % (1u << 20) == 0)
+    text += " (" + std::to_string(max_bytes >> 20) + " MiB)";
+  else if (max_bytes >= (1u << 10) && max_bytes % (1u << 10) == 0)
+    text += " (" + std::to_string(max_bytes >> 10) + " KiB)";
+  return text;
+}
+
+/// Closes a POSIX descriptor on every way out.
+struct Descriptor {
+  int fd = -1;
+  ~Descriptor() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+}  // namespace
+
+void require_regular_file(const std::filesystem::path& path) {
   const std::string source = path.string();
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(status))
-    throw InputError(input_problem(source, "", "cannot be read: no such file"));
-  if (std::filesystem::is_directory(status))
-    throw InputError(input_problem(source, "", "cannot be read: is a directory"));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(input_problem(source, "", "cannot be opened for reading"));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(input_problem(source, "", "read error"));
-  return text.str();
+  struct stat st {};
+  if (::stat(source.c_str(), &st) != 0) {
+    const int error = errno;
+    throw InputError(input_problem(
+        source, "", error == ENOENT || error == ENOTDIR ? "cannot be read: no such file"
+                                                        : "cannot be read: " + std::string(std::strerror(error))));
+  }
+  if (S_ISDIR(st.st_mode)) throw InputError(input_problem(source, "", "cannot be read: is a directory"));
+  if (!S_ISREG(st.st_mode))
+    throw InputError(input_problem(source, "", "cannot be read: not a regular file (" + file_type(st.st_mode) + ")"));
+}
+
+std::string read_input_file(const std::filesystem::path& path, std::size_t max_bytes) {
+  const std::string source = path.string();
+  auto refuse = [&](const std::string& why) { return InputError(input_problem(source, "", why)); };
+  // Checked before opening: opening a device can have effects of its own
+  // (a tape rewinds) and opening a FIFO waits for a writer.
+  require_regular_file(path);
+  // Checked again on the open descriptor, in case the name now points
+  // elsewhere; O_NONBLOCK so that a FIFO put there meanwhile does not block.
+  Descriptor file{::open(source.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK)};
+  if (file.fd < 0) throw refuse("cannot be opened for reading: " + std::string(std::strerror(errno)));
+  struct stat st {};
+  if (::fstat(file.fd, &st) != 0) throw refuse("read error: " + std::string(std::strerror(errno)));
+  if (!S_ISREG(st.st_mode))
+    throw refuse("cannot be read: not a regular file (" + file_type(st.st_mode) + ")");
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
+    throw refuse("cannot be read: at most " + bytes_limit(max_bytes) + " allowed, got " +
+                 std::to_string(st.st_size) + " bytes");
+  // Read to the end, not to st_size: files in /proc report size 0, and a
+  // file can grow while it is read; the limit holds either way.
+  std::string text;
+  text.reserve(static_cast<std::size_t>(st.st_size));
+  std::array<char, 1 << 16> buffer;
+  for (;;) {
+    const ssize_t n = ::read(file.fd, buffer.data(), buffer.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw refuse("read error: " + std::string(std::strerror(errno)));
+    if (n == 0) break;
+    if (text.size() + static_cast<std::size_t>(n) > max_bytes)
+      throw refuse("cannot be read: at most " + bytes_limit(max_bytes) + " allowed, got more");
+    text.append(buffer.data(), static_cast<std::size_t>(n));
+  }
+  return text;
 }
 
 TomlValue parse_toml(const std::string& text, const std::string& source_name) {

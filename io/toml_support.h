@@ -5,6 +5,7 @@
 
 #include <toml.hpp>
 
+#include <cstddef>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -18,9 +19,24 @@ namespace smasim::io {
 /// reproducible (alphabetical) order.
 using TomlValue = toml::basic_value<toml::discard_comments, std::map, std::vector>;
 
-/// The whole text of an input file; InputError naming the file when it is
-/// missing, a directory or unreadable.
-std::string read_input_file(const std::filesystem::path& path);
+/// TOML input (parameter, scenario, gain, fit and dataset-description
+/// files) above this size is refused. toml11 3.7.1 needs about 40 bytes of
+/// memory per byte of text (some 330 bytes a value) and about 8 µs a value
+/// (measured: 4 MiB of numbers, one to a line: 160 MB, 2.3 s); 4 MiB still
+/// holds a profile of some 200 000 points, and the shipped files are below
+/// 10 kB. (64 MiB would be 2.6 GB and minutes of parsing.)
+inline constexpr std::size_t kMaxTomlFileBytes = std::size_t{4} << 20;
+
+/// InputError `<file>: cannot be read: ...` unless `path` names a regular
+/// file (symbolic links followed): missing, a directory, or "not a regular
+/// file (character device)", FIFO, block device or socket. Such files never
+/// end (/dev/zero) or block the reader (a FIFO without a writer).
+void require_regular_file(const std::filesystem::path& path);
+
+/// The whole text of an input file. InputError naming the file when it is
+/// not a regular file (see require_regular_file), cannot be opened or read,
+/// or holds more than `max_bytes`.
+std::string read_input_file(const std::filesystem::path& path, std::size_t max_bytes = kMaxTomlFileBytes);
 
 /// Parses TOML text. InputError `<source>: line L, column C: not valid UTF-8
 /// (...)` when the text is not well-formed UTF-8 (checked first, io/utf8.h;

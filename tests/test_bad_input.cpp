@@ -5,13 +5,15 @@
 // file that looks complete (none at -o, and nothing beside it whose status
 // attribute is "complete").
 //
-// Message fragments may use {scenario}, {params} and {out}, replaced by the
-// paths the row's files were written to.
+// Message fragments may use {scenario}, {params}, {out} and {dir}, replaced by
+// the paths the row's files were written to.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +40,13 @@ const std::string kPoint = kPointHead + kPointTables;
 /// An actuator scenario that reads its parameters from the row's parameter file.
 const std::string kWithParams = kName + kTend + "parameters = \"{params}\"\n" + kVoltage;
 
+/// A file the row's scenario reads, made before the run.
+enum class Input {
+  none,
+  fifo,       ///< {dir}/input.fifo, a FIFO nobody writes to
+  too_large,  ///< {dir}/input.toml, 4 MiB + 1 byte (sparse)
+};
+
 enum class Output {
   fresh,        ///< {dir}/out.h5, the directory exists and is writable
   missing_dir,  ///< {dir}/no_such_dir/out.h5
@@ -52,6 +61,7 @@ struct Case {
   std::string params;    ///< written to {dir}/params.toml when not empty
   std::vector<std::string> message;  ///< fragments stderr must contain
   Output output = Output::fresh;
+  Input input = Input::none;
 };
 
 std::string read(const fs::path& p) {
@@ -78,8 +88,8 @@ std::pair<std::string, int> truncated(const std::string& shipped, const std::str
 std::vector<Case> cases() {
   std::vector<Case> c;
   auto add = [&](std::string name, std::string scenario, std::vector<std::string> message,
-                 std::string params = "", Output output = Output::fresh) {
-    c.push_back({std::move(name), std::move(scenario), std::move(params), std::move(message), output});
+                 std::string params = "", Output output = Output::fresh, Input input = Input::none) {
+    c.push_back({std::move(name), std::move(scenario), std::move(params), std::move(message), output, input});
   };
 
   // --- empty and truncated files
@@ -204,6 +214,18 @@ std::vector<Case> cases() {
       {"{scenario}: parameters: names a parameter file that cannot be used", "no_such_params.toml: cannot be read: no such file"});
   add("params_is_directory", kName + kTend + "parameters = \".\"\n" + kVoltage,
       {"{scenario}: parameters: names a parameter file that cannot be used", "cannot be read: is a directory"});
+  // Special files would be read forever (/dev/zero) or block the reader (a FIFO).
+  add("params_dev_zero", kName + kTend + "parameters = \"/dev/zero\"\n" + kVoltage,
+      {"{scenario}: parameters: names a parameter file that cannot be used",
+       "/dev/zero: cannot be read: not a regular file (character device)"});
+  add("params_fifo", kName + kTend + "parameters = \"input.fifo\"\n" + kVoltage,
+      {"{scenario}: parameters: names a parameter file that cannot be used",
+       "{dir}/input.fifo: cannot be read: not a regular file (FIFO)"},
+      "", Output::fresh, Input::fifo);
+  add("params_too_large", kName + kTend + "parameters = \"input.toml\"\n" + kVoltage,
+      {"{scenario}: parameters: names a parameter file that cannot be used",
+       "{dir}/input.toml: cannot be read: at most 4194304 bytes (4 MiB) allowed, got 4194305 bytes"},
+      "", Output::fresh, Input::too_large);
   add("params_C_A_not_above_Theta", kWithParams, {"{params}: material.C_A: must be greater than material.Theta (0.55 MPa/°C), got 0.5"},
       "[material]\nC_A = 0.5\n");
   add("params_C_M_equal_Theta", kWithParams, {"{params}: material.C_M: must be greater than material.Theta (0.55 MPa/°C), got 0.55"},
@@ -284,8 +306,17 @@ TEST_P(BadInput, ExitsWithTwoNamesFileKeyAndAllowedAndLeavesNoCompleteFile) {
       out = dir_ / "a_directory";
       break;
   }
+  switch (c.input) {
+    case Input::none: break;
+    case Input::fifo: ASSERT_EQ(::mkfifo((dir_ / "input.fifo").c_str(), 0600), 0); break;
+    case Input::too_large:
+      std::ofstream(dir_ / "input.toml").put('#');
+      fs::resize_file(dir_ / "input.toml", (std::uintmax_t{4} << 20) + 1);
+      break;
+  }
   auto fill = [&](std::string s) {
     s = replace_all(std::move(s), "{scenario}", scenario.string());
+    s = replace_all(std::move(s), "{dir}", dir_.string());
     s = replace_all(std::move(s), "{params}", params.string());
     return replace_all(std::move(s), "{out}", out.string());
   };

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "io/hdf5_file.h"
+#include "io/toml_support.h"
 
 namespace smasim::io {
 namespace {
@@ -352,6 +354,29 @@ TEST_F(MeasuredDataTest, BadDescriptionsListEveryProblem) {
   EXPECT_NE(error_of(write("n.toml", "name = \"x\"\n")).find("tests: is required"), std::string::npos);
   EXPECT_NE(error_of(write("syntax.toml", "[columns\n")).find("not valid TOML"), std::string::npos);
   EXPECT_NE(error_of(dir_ / "absent.toml").find("no such file"), std::string::npos);
+}
+
+TEST_F(MeasuredDataTest, DevicesFifosAndOversizedFilesAreRefused) {
+  // A FIFO nobody writes to: opening it (text or HDF5) would block.
+  const fs::path fifo = dir_ / "data.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(error_of(fifo), fifo.string() + ": cannot be read: not a regular file (FIFO)");
+  EXPECT_EQ(error_of(description_for("data.fifo")), fifo.string() + ": cannot be read: not a regular file (FIFO)");
+  EXPECT_EQ(error_of(description_for("data.fifo", "degC", "format = \"hdf5\"\n")),
+            fifo.string() + ": cannot be read: not a regular file (FIFO)");
+  EXPECT_EQ(error_of(description_for("/dev/zero")), "/dev/zero: cannot be read: not a regular file (character device)");
+
+  // Text data may be larger than a TOML file (kMaxTextDataBytes, not
+  // kMaxTomlFileBytes); sparse files, refused or read from their size.
+  ASSERT_GT(kMaxTextDataBytes, kMaxTomlFileBytes);
+  const fs::path huge = write("huge.txt", "#");
+  fs::resize_file(huge, kMaxTextDataBytes + 1);
+  EXPECT_EQ(error_of(huge), huge.string() + ": cannot be read: at most 268435456 bytes (256 MiB) allowed, got 268435457 bytes");
+  const fs::path big = write("big.txt", kGood);
+  fs::resize_file(big, kMaxTomlFileBytes + 1);  // kGood, then NUL bytes: read, then rejected as data
+  const std::string message = error_of(description_for("big.txt"));
+  EXPECT_EQ(message.find("cannot be read"), std::string::npos) << message.substr(0, 300);
+  EXPECT_EQ(message.rfind(big.string() + ": line 6", 0), 0u) << message.substr(0, 300);
 }
 
 TEST_F(MeasuredDataTest, DuplicateTestNamesAcrossPathsAreRefused) {

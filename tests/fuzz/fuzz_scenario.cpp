@@ -21,6 +21,8 @@
 namespace {
 
 /// Relative `parameters = "..."` paths resolve here: an empty directory.
+/// Absolute ones are read as they are, /dev/zero included: io::read_input_file
+/// must refuse it (not a regular file), and files above its size limit.
 std::filesystem::path base_directory() {
   static const std::filesystem::path dir = [] {
     auto d = std::filesystem::temp_directory_path() / "smasim_fuzz_scenario_base";
@@ -30,26 +32,11 @@ std::filesystem::path base_directory() {
   return dir;
 }
 
-/// `parameters` names a file that is read to its end; special files that
-/// never end (/dev/zero, /dev/urandom) exhaust memory. That is a known
-/// finding (issue 6 report: io/toml_support.cpp read_input_file); such
-/// inputs are skipped so that the fuzzer looks for new ones.
-bool names_a_special_file(const std::string& text) {
-  for (const char* prefix : {"/dev/", "/proc/", "/sys/"})
-    if (text.find(prefix) != std::string::npos) return true;
-  return false;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  // Skipped inputs return -1: libFuzzer does not add them to the corpus.
   smasim::fuzz::Tally& tally = smasim::fuzz::tally("fuzz_scenario");
-  if (names_a_special_file(text)) {
-    ++tally.skipped;
-    return -1;
-  }
   try {
     const smasim::validation::Scenario s =
         smasim::validation::parse_scenario(text, "fuzz.toml", base_directory());

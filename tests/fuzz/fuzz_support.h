@@ -11,7 +11,6 @@ namespace smasim::fuzz {
 struct Tally {
   long accepted = 0;  ///< parsed into a valid result
   long rejected = 0;  ///< io::InputError
-  long skipped = 0;   ///< not passed to the parser (fuzz_scenario: special files)
 };
 
 inline Tally& tally(const char* target) {
@@ -19,8 +18,8 @@ inline Tally& tally(const char* target) {
   static const char* name = target;
   static const bool registered = [] {
     std::atexit([] {
-      std::fprintf(stderr, "%s: parsed %ld inputs (%ld accepted, %ld rejected with io::InputError), skipped %ld\n",
-                   name, t.accepted + t.rejected, t.accepted, t.rejected, t.skipped);
+      std::fprintf(stderr, "%s: parsed %ld inputs (%ld accepted, %ld rejected with io::InputError)\n",
+                   name, t.accepted + t.rejected, t.accepted, t.rejected);
     });
     return true;
   }();
