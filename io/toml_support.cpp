@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <charconv>
@@ -95,12 +96,29 @@ std::string read_input_file(const std::filesystem::path& path, std::size_t max_b
 }
 
 TomlValue parse_toml(const std::string& text, const std::string& source_name) {
-  // Before toml11, which reads past its buffer on some malformed UTF-8 (io/utf8.h).
+  // Before toml11, which reads past its buffer on some malformed UTF-8
+  // (io/utf8.h), and whose time and memory grow with the size of the text
+  // and with the square of the length of a line (toml_support.h).
+  if (text.size() > kMaxTomlFileBytes)
+    throw InputError(input_problem(source_name, "", "at most " + bytes_limit(kMaxTomlFileBytes) +
+                                                        " of TOML allowed, got " + std::to_string(text.size()) +
+                                                        " bytes"));
   if (const auto bad = find_invalid_utf8(text))
     throw InputError(input_problem(source_name, utf8_problem_place(text, *bad),
                                    "not valid UTF-8 (" + std::string(bad->reason) +
                                        "); TOML files must be UTF-8, got the bytes " +
                                        utf8_problem_bytes(text, *bad)));
+  std::size_t line = 1;
+  for (std::size_t begin = 0; begin < text.size(); ++line) {
+    const std::size_t end = std::min(text.find('\n', begin), text.size());
+    if (end - begin > kMaxTomlLineBytes)
+      throw InputError(input_problem(
+          source_name, "line " + std::to_string(line),
+          "at most " + bytes_limit(kMaxTomlLineBytes) +
+              " a line allowed (toml11 is slow on long lines; write long arrays over several lines), got " +
+              std::to_string(end - begin) + " bytes"));
+    begin = end + 1;
+  }
   try {
     std::istringstream in(text);
     return toml::parse<toml::discard_comments, std::map, std::vector>(in, source_name);

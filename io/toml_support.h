@@ -27,6 +27,14 @@ using TomlValue = toml::basic_value<toml::discard_comments, std::map, std::vecto
 /// 10 kB. (64 MiB would be 2.6 GB and minutes of parsing.)
 inline constexpr std::size_t kMaxTomlFileBytes = std::size_t{4} << 20;
 
+/// Lines of TOML input longer than this are refused: toml11 3.7.1 scans the
+/// rest of the line for comments at every value, so that its time grows with
+/// the square of a line's length (measured: an array of 80 000 numbers on one
+/// 1 MB line, 53 s). 4 MiB in lines of this length parse in about 13 s, and
+/// a line of 16 KiB holds some 1500 numbers; longer arrays can be written
+/// over several lines.
+inline constexpr std::size_t kMaxTomlLineBytes = std::size_t{16} << 10;
+
 /// InputError `<file>: cannot be read: ...` unless `path` names a regular
 /// file (symbolic links followed): missing, a directory, or "not a regular
 /// file (character device)", FIFO, block device or socket. Such files never
@@ -38,10 +46,12 @@ void require_regular_file(const std::filesystem::path& path);
 /// or holds more than `max_bytes`.
 std::string read_input_file(const std::filesystem::path& path, std::size_t max_bytes = kMaxTomlFileBytes);
 
-/// Parses TOML text. InputError `<source>: line L, column C: not valid UTF-8
-/// (...)` when the text is not well-formed UTF-8 (checked first, io/utf8.h;
-/// toml11 reads past its buffer on some malformed UTF-8), else with toml11's
-/// line information when it is not valid TOML.
+/// Parses TOML text. Before toml11 sees it, the text must be at most
+/// kMaxTomlFileBytes, well-formed UTF-8 (io/utf8.h; toml11 reads past its
+/// buffer on some malformed UTF-8) and in lines of at most
+/// kMaxTomlLineBytes; InputError `<source>: line L, column C: ...` or
+/// `<source>: line L: ...` otherwise, and with toml11's line information when
+/// it is not valid TOML.
 TomlValue parse_toml(const std::string& text, const std::string& source_name);
 
 /// What a value is, for "got ..." in messages ("a string \"abc\"", "a table").

@@ -115,6 +115,9 @@ std::vector<Case> cases() {
   add("binary_garbage", std::string("\x89HDF\r\n\x1a\n\0\0\0\0", 12),
       {"{scenario}: line 1, column 1: not valid UTF-8 (continuation byte without a lead byte); TOML files must be UTF-8, got the bytes 89"});
 
+  add("line_too_long", kName + kTend + "[voltage]\ntimes = [0" + std::string(20000, ' ') + "]\nvalues = [1.0]\n",
+      {"{scenario}: line 4: at most 16384 bytes (16 KiB) a line allowed", "got 20011 bytes"});
+
   // --- inputs that made toml11 3.7.1 read past its buffer (tests/fuzz/known_crashes/):
   // rejected as malformed UTF-8 before toml11 sees them, as scenario and as parameter file.
   {

@@ -1,7 +1,8 @@
-/// Tests of io/toml_support's read_input_file: what it refuses (missing
-/// files, directories, devices, FIFOs, files above the size limit) and that
-/// it reads regular files whole, including /proc files that report size 0.
-/// (parse_toml's UTF-8 check is tested in test_utf8.cpp.)
+/// Tests of io/toml_support: what read_input_file refuses (missing files,
+/// directories, devices, FIFOs, files above the size limit) and that it
+/// reads regular files whole, including /proc files that report size 0; the
+/// size and line-length limits of parse_toml (its UTF-8 check is tested in
+/// test_utf8.cpp).
 
 #include "io/toml_support.h"
 
@@ -110,6 +111,40 @@ TEST(ReadInputFile, ReadsProcFilesThatReportSizeZeroAndStillHoldsTheLimit) {
   ASSERT_EQ(st.st_size, 0);
   EXPECT_NE(read_input_file("/proc/self/status").find("Name:"), std::string::npos);
   EXPECT_EQ(refusal("/proc/self/status", 8), "/proc/self/status: cannot be read: at most 8 bytes allowed, got more");
+}
+
+/// The message of the InputError that parsing `text` throws ("" if none).
+std::string parse_refusal(const std::string& text) {
+  try {
+    parse_toml(text, "in.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ParseToml, RefusesLinesLongerThanTheLimitAndAcceptsTheLimit) {
+  // A comment line of exactly kMaxTomlLineBytes bytes (without its '\n'),
+  // then one byte more, on line 2.
+  const std::string at_limit = "# " + std::string(kMaxTomlLineBytes - 2, 'x');
+  EXPECT_EQ(parse_refusal("a = 1\n" + at_limit + "\nb = 2\n"), "");
+  EXPECT_EQ(parse_refusal("a = 1\n" + at_limit + "x\nb = 2\n"),
+            "in.toml: line 2: at most 16384 bytes (16 KiB) a line allowed (toml11 is slow on long lines; "
+            "write long arrays over several lines), got 16385 bytes");
+  // The last line counts too, with or without a final newline.
+  EXPECT_NE(parse_refusal("a = 1\n" + at_limit + "x"), "");
+  // The same numbers over several lines are fine.
+  std::string array = "v = [\n";
+  for (int i = 0; i < 5000; ++i) array += "  " + std::to_string(i) + ".5,\n";
+  EXPECT_EQ(parse_refusal(array + "]\n"), "");
+}
+
+TEST(ParseToml, RefusesTextAboveTheSizeLimit) {
+  // As read_input_file does for files; parse_toml also gets text from elsewhere.
+  std::string text;
+  while (text.size() <= kMaxTomlFileBytes) text += "# a comment line of some length, again and again\n";
+  EXPECT_EQ(parse_refusal(text), "in.toml: at most 4194304 bytes (4 MiB) of TOML allowed, got " +
+                                     std::to_string(text.size()) + " bytes");
 }
 
 }  // namespace
