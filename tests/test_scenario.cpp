@@ -240,8 +240,10 @@ TEST(Scenario, EveryOptionalKeyIsRead) {
 }
 
 TEST(Scenario, RangeEndsAreAllowed) {
+  // t_end = 1e9 s needs an output interval of at least 100 s (at most 1e7 rows).
   const Scenario s = parse_scenario(
       "name = \"_\"\nt_end = 1e9\n[voltage]\ntimes = [0.0, 1e9]\nvalues = [0.0, 4.0]\n"
+      "[output]\ninterval = 100.0\n"
       "[solver]\nrtol = 1e-14\natol = 1.0\nmax_steps = 100000000\nmax_step = 0.0\n"
       "[events]\nmax_events_in_window = 1\n",
       "ends.toml", "/nowhere");
@@ -254,6 +256,24 @@ TEST(Scenario, RangeEndsAreAllowed) {
       "name = \"u\"\nt_end = 1.0\n[voltage]\ntimes = [0.0]\nvalues = [0.0]\n[solver]\nrtol = 1e-2\n",
       "ends.toml", "/nowhere");
   EXPECT_EQ(upper.solver.relative_tolerance, 1e-2);
+}
+
+TEST(Scenario, WorkLimitsAcceptTheirBoundsAndIgnoreWhatTheRunDoesNotUse) {
+  // The printed bounds themselves are accepted (t_end/1e7 and t_end/1e9).
+  const Scenario s = parse_scenario(
+      "name = \"w\"\nt_end = 10.0\n[voltage]\ntimes = [0.0]\nvalues = [1.0]\n"
+      "[output]\ninterval = 1e-06\n[solver]\nname = \"rk4\"\nstep = 1e-08\nmax_step = 1e-08\n",
+      "w.toml", "/nowhere");
+  EXPECT_EQ(s.output_interval_s, 1e-6);
+  EXPECT_EQ(s.solver.fixed_step_s, 1e-8);
+  EXPECT_EQ(s.solver.max_step_s, 1e-8);
+  // rk4's step is not used by ida; [output] is not used by a closed loop.
+  EXPECT_NO_THROW(parse_scenario(
+      "name = \"w\"\nt_end = 10.0\n[voltage]\ntimes = [0.0]\nvalues = [1.0]\n[solver]\nstep = 1e-300\n",
+      "w.toml", "/nowhere"));
+  EXPECT_NO_THROW(parse_scenario(
+      "name = \"w\"\nt_end = 10.0\n[controller]\nlaw = \"tdc\"\n[output]\ninterval = 1e-300\n",
+      "w.toml", "/nowhere"));
 }
 
 TEST(Scenario, ActuatorWithPrescribedTemperature) {
@@ -368,6 +388,16 @@ const BadScenario kBadScenarios[] = {
     {"rk4_step_zero",         kHead + kVoltage + "[solver]\nname = \"rk4\"\nstep = 0.0\n", "solver.step", {"must be in (0.0, 10.0] s"}},
     {"output_interval_above_t_end", kHead + kVoltage + "[output]\ninterval = 20.0\n", "output.interval", {"must be in (0.0, 10.0] s, got 20.0"}},
     {"output_interval_zero",  kHead + kVoltage + "[output]\ninterval = 0\n", "output.interval", {"got 0.0"}},
+    // work limits: at most 1e7 output rows or samples, 1e9 forced steps (scenario.h)
+    {"output_interval_tiny",  kHead + kVoltage + "[output]\ninterval = 1e-300\n", "output.interval", {"must be at least t_end/1e7 = 1e-06 s (at most 1e7 output rows), got 1e-300"}},
+    {"output_interval_just_below", kHead + kVoltage + "[output]\ninterval = 9.99e-7\n", "output.interval", {"got 9.99e-07"}},
+    {"output_interval_default_for_huge_t_end", "name = \"x\"\nt_end = 1e9\n" + kVoltage, "output.interval", {"must be at least t_end/1e7 = 100.0 s", "got 0.05 (the default, too small for t_end = 1e+09 s)"}},
+    {"output_interval_invalid_reported_once", "name = \"x\"\nt_end = 1e9\n" + kVoltage + "[output]\ninterval = 0\n", "output.interval", {"must be in (0.0, 1e+09] s, got 0.0"}},
+    {"rk4_step_tiny",         kHead + kVoltage + "[solver]\nname = \"rk4\"\nstep = 1e-300\n", "solver.step", {"must be at least t_end/1e9 = 1e-08 s (at most 1e9 rk4 steps), got 1e-300"}},
+    {"rk4_step_default_for_huge_t_end", "name = \"x\"\nt_end = 1e9\n" + kVoltage + "[output]\ninterval = 1e6\n[solver]\nname = \"rk4\"\n", "solver.step", {"must be at least t_end/1e9 = 1.0 s", "got 0.05 (the default"}},
+    {"max_step_tiny",         kHead + kVoltage + "[solver]\nmax_step = 1e-300\n", "solver.max_step", {"must be 0 (no limit) or at least t_end/1e9 = 1e-08 s (at most 1e9 steps), got 1e-300"}},
+    {"controller_period_tiny", kHead + "[controller]\nlaw = \"tdc\"\nperiod = 1e-300\n", "controller.period", {"must be at least t_end/1e7 = 1e-06 s (at most 1e7 samples, one output row each), got 1e-300"}},
+    {"controller_period_default_for_huge_t_end", "name = \"x\"\nt_end = 1e9\n[controller]\nlaw = \"tdc\"\n", "controller.period", {"got 0.05 (the default, too small for t_end = 1e+09 s)"}},
     {"events_window_zero",    kHead + kVoltage + "[events]\nwindow = 0.0\n", "events.window", {"must be in (0.0, 1e+09] s"}},
     {"events_max_zero",       kHead + kVoltage + "[events]\nmax_events_in_window = 0\n", "events.max_events_in_window", {"in [1, 1000000]"}},
     // choices and lists

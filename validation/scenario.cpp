@@ -54,6 +54,30 @@ std::optional<models::InputProfile> read_profile(const TomlValue& root, const st
                                   : models::Interpolation::linear);
 }
 
+/// Where a setting's value came from.
+enum class Origin { defaulted, given, invalid };
+
+Origin origin(const TableReader& r, const std::string& key, const std::optional<double>& value) {
+  return value ? Origin::given : r.has(key) ? Origin::invalid : Origin::defaulted;
+}
+
+/// The work limits of scenario.h (data/scenarios/README.md, "Work limits"):
+/// `value` [s] at `key` makes something happen t_end / value times, at most
+/// `max_count` (a power of ten) times. `allowed` starts the message, `what`
+/// names the count. A value that was itself invalid is not checked again.
+void require_at_most(std::vector<std::string>& problems, const std::string& source,
+                     const std::string& key, double value, Origin from, double t_end, double max_count,
+                     const std::string& allowed, const std::string& what) {
+  // The same division as in the message, so that the value it prints is accepted.
+  if (from == Origin::invalid || value >= t_end / max_count) return;
+  const std::string count = "1e" + std::to_string(static_cast<int>(std::lround(std::log10(max_count))));
+  problems.push_back(io::input_problem(
+      source, key,
+      allowed + " at least t_end/" + count + " = " + io::format_float(t_end / max_count) + " s (at most " +
+          count + " " + what + "), got " + io::format_float(value) +
+          (from == Origin::given ? "" : " (the default, too small for t_end = " + io::format_float(t_end) + " s)")));
+}
+
 }  // namespace
 
 Scenario parse_scenario(const std::string& text, const std::string& source_name,
@@ -133,6 +157,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
       s.sigma_mpa = *p;
   }
 
+  // Where the settings of the work limits came from (checked at the end).
+  Origin period_origin = Origin::defaulted, interval_origin = Origin::defaulted;
+  Origin step_origin = Origin::defaulted;
   auto sub_table = [&](const std::string& key) -> const TomlValue* {
     if (!top.has(key)) return nullptr;
     const TomlValue& t = root.as_table().at(key);
@@ -150,7 +177,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
       if (auto v = r.choice("law", {"tdc", "smcte", "smcte_bl", "relay", "pid_zn", "pid_tdc"}, true))
         c.law = *v;
       if (auto v = r.number("reference", "deg", 0.0, 180.0, false)) c.reference_deg = *v;
-      if (auto v = r.number("period", "s", 0.0, 1.0, false, true)) c.period_s = *v;
+      const auto period = r.number("period", "s", 0.0, 1.0, false, true);
+      if (period) c.period_s = *period;
+      period_origin = origin(r, "period", period);
       if (auto v = r.choice("pid_form", {"parallel", "i_pd"}, false)) c.pid_form = *v;
       if (auto v = r.boolean("anti_windup", false)) c.anti_windup = *v;
       if (auto v = r.text("gains", false)) {
@@ -180,8 +209,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
     TableReader r(*t, "output", source_name, problems);
     r.reject_unknown({"interval"});
     // Checked against t_end only when t_end itself was read.
-    if (auto v = r.number("interval", "s", 0.0, t_end ? s.t_end_s : 1e9, false, true))
-      s.output_interval_s = *v;
+    const auto interval = r.number("interval", "s", 0.0, t_end ? s.t_end_s : 1e9, false, true);
+    if (interval) s.output_interval_s = *interval;
+    interval_origin = origin(r, "interval", interval);
   } else if (t_end) {
     s.output_interval_s = std::min(s.output_interval_s, s.t_end_s);
   }
@@ -189,7 +219,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
     TableReader r(*t, "solver", source_name, problems);
     r.reject_unknown({"name", "rtol", "atol", "max_steps", "max_step", "step"});
     if (auto v = r.choice("name", {"ida", "cvode", "rk4", "dopri5"}, false)) s.solver.name = *v;
-    if (auto v = r.number("step", "s", 0.0, 10.0, false, true)) s.solver.fixed_step_s = *v;
+    const auto step = r.number("step", "s", 0.0, 10.0, false, true);
+    if (step) s.solver.fixed_step_s = *step;
+    step_origin = origin(r, "step", step);
     if (auto v = r.number("rtol", "1", 1e-14, 1e-2, false)) s.solver.relative_tolerance = *v;
     if (auto v = r.number("atol", "1", 0.0, 1.0, false, true)) s.solver.absolute_tolerance = *v;
     if (auto v = r.integer("max_steps", 1, 100000000, false)) s.solver.max_steps = *v;
@@ -205,6 +237,25 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
 
   if (s.controller && s.t_end_s < s.controller->period_s)
     top.problem("t_end", "must cover at least one control period");
+  if (t_end) {
+    // On the values in effect, defaults included: t_end = 1e9 s with the
+    // default 0.05 s interval would be 2e10 rows. Checked only for what
+    // the run uses; a closed loop writes a row per sample, not per interval.
+    if (s.controller) {
+      require_at_most(problems, source_name, "controller.period", s.controller->period_s,
+                      period_origin, s.t_end_s, kMaxOutputRows, "must be",
+                      "samples, one output row each");
+    } else {
+      require_at_most(problems, source_name, "output.interval", s.output_interval_s,
+                      interval_origin, s.t_end_s, kMaxOutputRows, "must be", "output rows");
+    }
+    if (s.solver.name == "rk4")
+      require_at_most(problems, source_name, "solver.step", s.solver.fixed_step_s, step_origin,
+                      s.t_end_s, kMaxForcedSteps, "must be", "rk4 steps");
+    if (s.solver.max_step_s > 0.0)
+      require_at_most(problems, source_name, "solver.max_step", s.solver.max_step_s, Origin::given, s.t_end_s,
+                      kMaxForcedSteps, "must be 0 (no limit) or", "steps");
+  }
   if (!problems.empty()) throw io::InputError(io::join(problems));
   return s;
 }

@@ -22,6 +22,17 @@ enum class ScenarioKind {
   material_point,  ///< prescribed temperature and stress, no mechanics (MODEL.md §2)
 };
 
+/// Limits on the work a scenario may ask for, so that a tiny interval, period
+/// or step (1e-300) is refused instead of starting a run that never ends.
+/// Output rows: each costs about 180 bytes in memory until the run is
+/// written (measured: 1e6 rows, 180 MB), so 1e7 rows is about 1.8 GB.
+inline constexpr double kMaxOutputRows = 1e7;
+/// Integrator steps forced by a step size (rk4's `step`, ida's and cvode's
+/// `max_step`): rk4 takes about 0.25 µs a step on this model (measured), so
+/// 1e9 steps is a few minutes; an adaptive step is dearer, but then
+/// `max_steps` per output interval stops the run first.
+inline constexpr double kMaxForcedSteps = 1e9;
+
 struct SolverSettings {
   std::string name = "ida";
   double relative_tolerance = 1e-8;
