@@ -2,20 +2,22 @@
 # Fuzzes smasim's input parsers with libFuzzer (issue 6): builds the targets
 # in tests/fuzz/ with clang++ -fsanitize=fuzzer,address,undefined from just
 # the sources the parsers need (not the CMake project), then runs each
-# target for FUZZ_SECONDS (default 60) seconds, both at once, seeded with the
-# shipped scenario and parameter files. Fails if a target finds a crash, a
+# target for FUZZ_SECONDS (default 60) seconds, all at once, seeded with the
+# shipped scenario, parameter and measured-data files. Fails if a target finds a crash, a
 # sanitizer report, an exception other than io::InputError, a hang
 # (> 10 s on one input) or a memory blow-up (> 2 GB); the reproducing input
 # is left in $SMASIM_FUZZ_DIR/artifacts/.
 #
 #   scripts/fuzz.sh                  # build-fuzz/, 60 s per target
 #   FUZZ_SECONDS=600 scripts/fuzz.sh # longer
-#   scripts/fuzz.sh build-fuzz/artifacts/crash-…   # replay inputs through both targets
+#   scripts/fuzz.sh build-fuzz/artifacts/crash-…   # replay inputs through every target
 #   scripts/fuzz.sh tests/fuzz/known_crashes/*     # must now be rejected cleanly
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${SMASIM_FUZZ_DIR:-$root/build-fuzz}
 seconds=${FUZZ_SECONDS:-60}
+shared_data=${SMASIM_SHARED_DATA_DIR:-$root/../shared/data}
+targets=(scenario parameters measured_data)
 
 "$root/scripts/setup.sh"
 # clang 16 and its sanitizer/libFuzzer runtimes are only needed here, so
@@ -28,9 +30,9 @@ if ! dpkg-query -W -f='${Status}' clang-16 libclang-rt-16-dev 2>/dev/null | grep
 fi
 cxx=${SMASIM_FUZZ_CXX:-}
 if [ -z "$cxx" ]; then
-  # clang 16 (Debian 12: clang-16, libclang-rt-16-dev, installed above):
-  # clang 14 rejects io/parameter_file.cpp (structured bindings captured
-  # by lambdas, C++20).
+  # clang 16 (Debian 12: clang-16, libclang-rt-16-dev, installed above)
+  # for its newer libFuzzer and sanitizers; SMASIM_FUZZ_CXX=clang++-14
+  # builds the targets too.
   for c in clang++-16 clang++; do
     if command -v "$c" > /dev/null; then cxx=$c; break; fi
   done
@@ -40,8 +42,10 @@ fi
 mkdir -p "$out/obj" "$out/artifacts" "$out/corpus"
 common=(-std=c++20 -O2 -g -fno-omit-frame-pointer -fno-sanitize-recover=undefined
         -I"$root" -I/usr/include/hdf5/serial -isystem /usr/include/eigen3)
-library=(validation/scenario.cpp io/parameter_file.cpp io/toml_support.cpp io/utf8.cpp)
+library=(validation/scenario.cpp io/parameter_file.cpp io/toml_support.cpp io/utf8.cpp io/measured_data.cpp)
 for f in "$root"/models/*.cpp; do library+=("models/$(basename "$f")"); done
+# The HDF5 reader of measured data links against the serial HDF5 library.
+libs=(-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
 
 # The parsers' sources, instrumented for coverage (fuzzer-no-link) and the
 # sanitizers, compiled in parallel; an object is reused while it is newer
@@ -62,21 +66,21 @@ for src in "${library[@]}"; do
   if [ ${#pids[@]} -ge "$(nproc)" ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done
 for p in "${pids[@]}"; do wait "$p"; done
-for target in scenario parameters; do
+for target in "${targets[@]}"; do
   "$cxx" "${common[@]}" -fsanitize=fuzzer,address,undefined \
-    "$root/tests/fuzz/fuzz_$target.cpp" "${objects[@]}" -o "$out/fuzz_$target"
+    "$root/tests/fuzz/fuzz_$target.cpp" "${objects[@]}" "${libs[@]}" -o "$out/fuzz_$target"
 done
-echo "fuzz: built fuzz_scenario and fuzz_parameters with $cxx in $(( $(date +%s) - start )) s"
+echo "fuzz: built ${targets[*]/#/fuzz_} with $cxx in $(( $(date +%s) - start )) s"
 
 # Symbolised stack traces in sanitizer reports, when a symbolizer is there.
 for s in llvm-symbolizer-16 /usr/lib/llvm-16/bin/llvm-symbolizer llvm-symbolizer-14 llvm-symbolizer; do
   if command -v "$s" > /dev/null; then export ASAN_SYMBOLIZER_PATH=$(command -v "$s"); break; fi
 done
 
-# Replay mode: run the given inputs through both targets and stop.
+# Replay mode: run the given inputs through every target and stop.
 if [ $# -gt 0 ]; then
   status=0
-  for target in scenario parameters; do
+  for target in "${targets[@]}"; do
     "$out/fuzz_$target" "$@" || status=1
   done
   exit $status
@@ -85,12 +89,29 @@ fi
 # Seed corpora: copies, so that libFuzzer's new inputs never land in data/.
 seeds="$out/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds/scenario" "$seeds/parameters"
+for target in "${targets[@]}"; do mkdir -p "$seeds/$target"; done
 cp "$root"/data/scenarios/*.toml "$root"/data/scenarios/adversarial/*.toml "$seeds/scenario/"
 cp "$root"/data/params/*.toml "$root"/data/scenarios/adversarial/edge_start_params.toml "$seeds/parameters/"
+# Text data files cut to their first 60 lines (the targets take at most
+# 16 kB, -max_len); each description also paired with its first data file,
+# split by the line fuzz_measured_data.cpp looks for.
+n=0
+for data in "$root"/data/measured/*/*.txt "$shared_data"/flexinol-isobaric/*.txt; do
+  [ -f "$data" ] || continue
+  n=$((n + 1))
+  head -n 60 "$data" > "$seeds/measured_data/text_$n.txt"
+done
+for description in "$root"/data/measured/*.toml "$root"/data/measured/*/dataset.toml; do
+  [ -f "$description" ] || continue
+  n=$((n + 1))
+  first=$(sed -n 's/^file *= *"\(.*\)"/\1/p' "$description" | head -1)
+  { cat "$description"; printf '#---- data\n'
+    if [ -n "$first" ] && [ -f "$(dirname "$description")/$first" ]; then head -n 60 "$(dirname "$description")/$first"; fi
+  } > "$seeds/measured_data/description_$n.txt"
+done
 
 declare -A run_pid
-for target in scenario parameters; do
+for target in "${targets[@]}"; do
   mkdir -p "$out/corpus/$target"
   "$out/fuzz_$target" "$out/corpus/$target" "$seeds/$target" \
     -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
@@ -100,7 +121,7 @@ for target in scenario parameters; do
 done
 
 status=0
-for target in scenario parameters; do
+for target in "${targets[@]}"; do
   if wait "${run_pid[$target]}"; then result=ok; else result=FAILED; status=1; fi
   log="$out/fuzz_$target.log"
   runs=$(grep -o 'Done [0-9]* runs' "$log" | tail -1 || true)
