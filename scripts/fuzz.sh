@@ -1,23 +1,32 @@
 #!/usr/bin/env bash
-# Fuzzes smasim's input parsers with libFuzzer (issue 6): builds the targets
-# in tests/fuzz/ with clang++ -fsanitize=fuzzer,address,undefined from just
-# the sources the parsers need (not the CMake project), then runs each
-# target for FUZZ_SECONDS (default 60) seconds, all at once, seeded with the
-# shipped scenario, parameter and measured-data files. Fails if a target finds a crash, a
-# sanitizer report, an exception other than io::InputError, a hang
-# (> 10 s on one input) or a memory blow-up (> 2 GB); the reproducing input
-# is left in $SMASIM_FUZZ_DIR/artifacts/.
+# Fuzzes smasim's input parsers with libFuzzer (issue 6), fit for CI: builds
+# the targets in tests/fuzz/ with clang++ -fsanitize=fuzzer,address,undefined
+# from just the sources the parsers need (not the CMake project), replays
+# tests/fuzz/known_crashes/ through every target, then runs each target for
+# FUZZ_SECONDS (default 60) seconds, at most nproc targets at a time, seeded
+# with the shipped input files. Prints per target the inputs it executed and
+# exits non-zero on any finding: a crash, a sanitizer report, an exception
+# other than io::InputError, a broken contract (tests/fuzz/README.md), a hang
+# (> 10 s on one input), a memory blow-up (> 2 GB), a leak, a target that
+# overran its time; the reproducing input is left in $SMASIM_FUZZ_DIR/artifacts/.
+#
+# Total time: the build (about 70 s from scratch on 2 cores, objects are
+# reused) plus ceil(targets / nproc) * FUZZ_SECONDS, each target bounded by
+# `timeout` at FUZZ_SECONDS + 60 s.
 #
 #   scripts/fuzz.sh                  # build-fuzz/, 60 s per target
 #   FUZZ_SECONDS=600 scripts/fuzz.sh # longer
+#   FUZZ_JOBS=1 scripts/fuzz.sh      # one target at a time
 #   scripts/fuzz.sh build-fuzz/artifacts/crash-…   # replay inputs through every target
-#   scripts/fuzz.sh tests/fuzz/known_crashes/*     # must now be rejected cleanly
+#   scripts/fuzz.sh tests/fuzz/known_crashes/*     # must be rejected cleanly
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${SMASIM_FUZZ_DIR:-$root/build-fuzz}
 seconds=${FUZZ_SECONDS:-60}
+jobs=${FUZZ_JOBS:-$(nproc)}
 shared_data=${SMASIM_SHARED_DATA_DIR:-$root/../shared/data}
 targets=(scenario parameters measured_data)
+script_start=$(date +%s)
 
 "$root/scripts/setup.sh"
 # clang 16 and its sanitizer/libFuzzer runtimes are only needed here, so
@@ -30,9 +39,8 @@ if ! dpkg-query -W -f='${Status}' clang-16 libclang-rt-16-dev 2>/dev/null | grep
 fi
 cxx=${SMASIM_FUZZ_CXX:-}
 if [ -z "$cxx" ]; then
-  # clang 16 (Debian 12: clang-16, libclang-rt-16-dev, installed above)
-  # for its newer libFuzzer and sanitizers; SMASIM_FUZZ_CXX=clang++-14
-  # builds the targets too.
+  # clang 16 for its newer libFuzzer and sanitizers; clang 14 builds the
+  # targets too (SMASIM_FUZZ_CXX=clang++-14 with libclang-rt-14-dev).
   for c in clang++-16 clang++; do
     if command -v "$c" > /dev/null; then cxx=$c; break; fi
   done
@@ -66,10 +74,14 @@ for src in "${library[@]}"; do
   if [ ${#pids[@]} -ge "$(nproc)" ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done
 for p in "${pids[@]}"; do wait "$p"; done
+pids=()
 for target in "${targets[@]}"; do
   "$cxx" "${common[@]}" -fsanitize=fuzzer,address,undefined \
-    "$root/tests/fuzz/fuzz_$target.cpp" "${objects[@]}" "${libs[@]}" -o "$out/fuzz_$target"
+    "$root/tests/fuzz/fuzz_$target.cpp" "${objects[@]}" "${libs[@]}" -o "$out/fuzz_$target" &
+  pids+=($!)
+  if [ ${#pids[@]} -ge "$(nproc)" ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done
+for p in "${pids[@]}"; do wait "$p"; done
 echo "fuzz: built ${targets[*]/#/fuzz_} with $cxx in $(( $(date +%s) - start )) s"
 
 # Symbolised stack traces in sanitizer reports, when a symbolizer is there.
@@ -77,24 +89,35 @@ for s in llvm-symbolizer-16 /usr/lib/llvm-16/bin/llvm-symbolizer llvm-symbolizer
   if command -v "$s" > /dev/null; then export ASAN_SYMBOLIZER_PATH=$(command -v "$s"); break; fi
 done
 
-# Replay mode: run the given inputs through every target and stop.
-if [ $# -gt 0 ]; then
-  status=0
+# Replay: the given inputs (or the known crashes) through every target.
+replay() {
+  local status=0
   for target in "${targets[@]}"; do
-    "$out/fuzz_$target" "$@" || status=1
+    if "$out/fuzz_$target" "$@" > "$out/replay_$target.log" 2>&1; then
+      echo "fuzz_$target: replayed $# inputs: ok"
+    else
+      echo "fuzz_$target: replayed $# inputs: FAILED (log: $out/replay_$target.log)" >&2
+      grep -E 'ERROR|runtime error|threw|returned|SUMMARY' "$out/replay_$target.log" | head -10 >&2 || true
+      status=1
+    fi
   done
-  exit $status
+  return $status
+}
+if [ $# -gt 0 ]; then
+  replay "$@"
+  exit
 fi
+replay "$root"/tests/fuzz/known_crashes/*
 
 # Seed corpora: copies, so that libFuzzer's new inputs never land in data/.
+# Text data files are cut to their first 60 lines (the targets take at most
+# 16 kB, -max_len); a description is also paired with its first data file,
+# split by the line fuzz_measured_data.cpp looks for.
 seeds="$out/seeds"
 rm -rf "$seeds"
 for target in "${targets[@]}"; do mkdir -p "$seeds/$target"; done
 cp "$root"/data/scenarios/*.toml "$root"/data/scenarios/adversarial/*.toml "$seeds/scenario/"
 cp "$root"/data/params/*.toml "$root"/data/scenarios/adversarial/edge_start_params.toml "$seeds/parameters/"
-# Text data files cut to their first 60 lines (the targets take at most
-# 16 kB, -max_len); each description also paired with its first data file,
-# split by the line fuzz_measured_data.cpp looks for.
 n=0
 for data in "$root"/data/measured/*/*.txt "$shared_data"/flexinol-isobaric/*.txt; do
   [ -f "$data" ] || continue
@@ -110,28 +133,54 @@ for description in "$root"/data/measured/*.toml "$root"/data/measured/*/dataset.
   } > "$seeds/measured_data/description_$n.txt"
 done
 
-declare -A run_pid
+# Every target for $seconds, at most $jobs at a time. A finding is a
+# non-zero exit (libFuzzer stops at the first crash, leak, timeout or OOM),
+# a target that overran its time, or a new file in artifacts/.
+artifacts_before=$(find "$out/artifacts" -type f | wc -l)
+running=0
 for target in "${targets[@]}"; do
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
   mkdir -p "$out/corpus/$target"
-  "$out/fuzz_$target" "$out/corpus/$target" "$seeds/$target" \
-    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
-    -dict="$root/tests/fuzz/$target.dict" -artifact_prefix="$out/artifacts/$target-" \
-    -print_final_stats=1 > "$out/fuzz_$target.log" 2>&1 &
-  run_pid[$target]=$!
+  ( set +e
+    timeout -k 10 $((seconds + 60)) "$out/fuzz_$target" "$out/corpus/$target" "$seeds/$target" \
+      -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+      -dict="$root/tests/fuzz/$target.dict" -artifact_prefix="$out/artifacts/$target-" \
+      -print_final_stats=1 > "$out/fuzz_$target.log" 2>&1
+    echo $? > "$out/fuzz_$target.status" ) &
+  running=$((running + 1))
 done
+wait
 
 status=0
 for target in "${targets[@]}"; do
-  if wait "${run_pid[$target]}"; then result=ok; else result=FAILED; status=1; fi
   log="$out/fuzz_$target.log"
-  runs=$(grep -o 'Done [0-9]* runs' "$log" | tail -1 || true)
+  code=$(cat "$out/fuzz_$target.status" 2> /dev/null || echo "none")
+  case "$code" in
+    0) result=ok ;;
+    124|137) result="FAILED (overran $((seconds + 60)) s)"; status=1 ;;
+    *) result="FAILED (exit $code)"; status=1 ;;
+  esac
+  # libFuzzer's final stat line "stat::number_of_executed_units: N", else
+  # its last "#N" status line.
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  [ -n "$runs" ] || runs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
+  per_second=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
   parsed=$(grep -o 'parsed [0-9]* inputs.*' "$log" | tail -1 || true)
   corpus=$(find "$out/corpus/$target" -type f | wc -l)
-  echo "fuzz_$target: $result: ${runs:-no 'Done' line} in ${seconds} s (${parsed:-no tally}); corpus $corpus inputs (log: $log)"
-  if [ "$result" = FAILED ]; then
-    grep -E 'ERROR|runtime error|threw|Test unit written|SUMMARY' "$log" | head -20 >&2 || true
-    tail -40 "$log" >&2
+  echo "fuzz_$target: $result: ${runs:-?} inputs executed in ${seconds} s (${per_second:-?}/s; ${parsed:-no tally}); corpus $corpus (log: $log)"
+  if [ "$code" != 0 ]; then
+    grep -E 'ERROR|runtime error|threw|returned|Test unit written|SUMMARY' "$log" | head -20 >&2 || true
+    tail -30 "$log" >&2
   fi
 done
-ls "$out/artifacts" 2> /dev/null | sed 's/^/fuzz: artifact: /' || true
+artifacts_after=$(find "$out/artifacts" -type f | wc -l)
+if [ "$artifacts_after" -gt "$artifacts_before" ]; then
+  echo "fuzz: $((artifacts_after - artifacts_before)) new artifacts:" >&2
+  find "$out/artifacts" -type f -newermt "@$script_start" | sed 's/^/fuzz: artifact: /' >&2
+  status=1
+fi
+echo "fuzz: $([ $status = 0 ] && echo 'no findings' || echo 'FINDINGS'); total $(( $(date +%s) - script_start )) s (build, replay, ${#targets[@]} targets x ${seconds} s, $jobs at a time)"
 exit $status
