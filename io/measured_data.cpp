@@ -70,6 +70,18 @@ const UnitSpelling* find_unit(Quantity q, std::string_view unit) {
   return nullptr;
 }
 
+/// `value` converted to smasim's unit; nullopt when that is no longer a
+/// finite number (1e308 GPa in MPa): the header promises finite values.
+std::optional<double> converted(const UnitSpelling& u, double value) {
+  const double x = u.scale * value + u.shift;
+  return std::isfinite(x) ? std::optional<double>(x) : std::nullopt;
+}
+
+std::string conversion_problem(const UnitSpelling& u, double value) {
+  return "must be a finite number in " + std::string(smasim_unit(u.quantity)) + " after conversion from " +
+         std::string(u.spelling) + ", got " + format_float(value) + " " + std::string(u.spelling);
+}
+
 /// The quantity another spelling belongs to, for "a stress unit" in messages.
 std::optional<Quantity> quantity_of_unit(std::string_view unit) {
   for (const UnitSpelling& u : kUnits)
@@ -383,7 +395,13 @@ MeasuredTest read_hdf5_test(const TestDescription& d, TestKind kind) {
                                        ", a measured value must be a finite number"));
         continue;
       }
-      values[i] = unit->scale * values[i] + unit->shift;
+      const auto x = converted(*unit, values[i]);
+      if (!x) {
+        problems.add(input_problem(source, "row " + std::to_string(i + 1) + ", " + where,
+                                   conversion_problem(*unit, values[i])));
+        continue;
+      }
+      values[i] = *x;
     }
     t.columns[q] = std::move(values);
   }
@@ -732,8 +750,11 @@ MeasuredTest parse_text_test(const std::string& text, const std::string& source,
     const std::string& c = spec.column;
     const bool numeric = !c.empty() && std::all_of(c.begin(), c.end(), [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)); });
     if (numeric) {
-      const std::size_t k = std::stoul(c);
-      if (k < 1 || k > header.size())
+      // from_chars, not stoul: a number too large for size_t (a string
+      // column of 20 digits) is no column either, not std::out_of_range.
+      std::size_t k = 0;
+      const auto [end, ec] = std::from_chars(c.data(), c.data() + c.size(), k);
+      if (ec != std::errc() || end != c.data() + c.size() || k < 1 || k > header.size())
         problems.add(input_problem(source, header_where,
                                    "no column " + c + " for " + std::string(to_string(q)) +
                                        ": the header has " + std::to_string(header.size()) +
@@ -809,7 +830,13 @@ MeasuredTest parse_text_test(const std::string& text, const std::string& source,
         row_good = false;
         continue;
       }
-      row[q] = units[q]->scale * v.value + units[q]->shift;
+      const auto x = converted(*units[q], v.value);
+      if (!x) {
+        problems.add(input_problem(source, cell_where(line.number, k), conversion_problem(*units[q], v.value)));
+        row_good = false;
+        continue;
+      }
+      row[q] = *x;
     }
     if (!row_good) continue;
     t.line.push_back(line.number);

@@ -40,7 +40,8 @@
 /// Text files: '#' starts a comment line; blank lines are skipped; the first
 /// other line is the header. Every data row has exactly as many cells as the
 /// header. Bad files (empty, missing columns, truncated rows, extra cells,
-/// non-numeric cells, NaN or infinite values, a time column that does not
+/// non-numeric cells, NaN or infinite values (also after conversion to
+/// smasim's unit: 1e308 GPa), a time column that does not
 /// increase strictly, wrong or unknown units) throw InputError with one
 /// problem per line, each `<file>: line <n>, column <k> ("<name>"): <what>`
 /// (HDF5: `<file>: row <n>, dataset "<path>": <what>`), at most

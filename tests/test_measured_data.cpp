@@ -379,6 +379,51 @@ TEST_F(MeasuredDataTest, DevicesFifosAndOversizedFilesAreRefused) {
   EXPECT_EQ(message.rfind(big.string() + ": line 6", 0), 0u) << message.substr(0, 300);
 }
 
+// Both found with fuzz_measured_data's contract (tests/fuzz/known_crashes/measured_data_*).
+TEST_F(MeasuredDataTest, ColumnNumberTooLargeForAnIntegerIsNoColumn) {
+  // A string column of 20 digits made std::stoul throw std::out_of_range.
+  write("a.txt", kGood);
+  const std::string e = error_of(write(
+      "d.toml", "[columns]\ntemperature = { column = \"99999999999999999999\", unit = \"degC\" }\n"
+                "strain = { column = \"2\", unit = \"1\" }\n"
+                "[[tests]]\nfile = \"a.txt\"\nnominal_stress_mpa = 150\n"));
+  EXPECT_EQ(e, (dir_ / "a.txt").string() +
+                   ": line 1 (header): no column 99999999999999999999 for temperature: the header has 3 "
+                   "columns (\"Temperature\", \"Strain\", \"Stress\")");
+}
+
+TEST_F(MeasuredDataTest, ValuesThatOverflowInSmasimsUnitAreRejected) {
+  // 1e308 GPa is no finite number of MPa: it was returned as inf.
+  write("gpa.txt", "T e s\n30 0.04 0.15\n31 0.04 1e308\n32 0.04 0.15\n");
+  const std::string columns = "[columns]\ntemperature = { column = \"T\", unit = \"degC\" }\n"
+                              "strain = { column = \"e\", unit = \"1\" }\n"
+                              "stress = { column = \"s\", unit = \"GPa\" }\n";
+  EXPECT_EQ(error_of(write("t.toml", columns + "[[tests]]\nfile = \"gpa.txt\"\n")),
+            (dir_ / "gpa.txt").string() +
+                ": line 3, column 3 (\"s\"): must be a finite number in MPa after conversion from GPa, got 1e+308 GPa");
+  // The same through HDF5, and time in minutes.
+  const fs::path h5 = dir_ / "big.h5";
+  {
+    auto w = Hdf5Writer::create(h5, FileHeader{});
+    RunRecord run;
+    run.path = "r";
+    run.channels = {{"T", "degC", {30, 31, 32}}, {"e", "1", {0.04, 0.04, 0.04}}, {"s", "GPa", {0.15, -1e308, 0.15}}};
+    w.write_run(run);
+    w.finish();
+  }
+  const std::string e = error_of(write("h.toml", "format = \"hdf5\"\n" + columns +
+                                                     "[[tests]]\nfile = \"big.h5\"\ngroup = \"/r\"\n"));
+  EXPECT_NE(e.find(h5.string() + ": row 2, dataset \"/r/s\" (stress): must be a finite number in MPa after "
+                                 "conversion from GPa, got -1e+308 GPa"),
+            std::string::npos)
+      << e;
+  write("min.txt", "t T\n0 20\n1e307 21\n");
+  EXPECT_NE(error_of(write("m.toml", "kind = \"time_series\"\n[columns]\ntime = { column = \"t\", unit = \"min\" }\n"
+                                     "[[tests]]\nfile = \"min.txt\"\n"))
+                .find("line 3, column 1 (\"t\"): must be a finite number in s after conversion from min"),
+            std::string::npos);
+}
+
 TEST_F(MeasuredDataTest, DuplicateTestNamesAcrossPathsAreRefused) {
   write("a.txt", kGood);
   const fs::path d = description_for("a.txt");
