@@ -10,9 +10,10 @@
 # (> 10 s on one input), a memory blow-up (> 2 GB), a leak, a target that
 # overran its time; the reproducing input is left in $SMASIM_FUZZ_DIR/artifacts/.
 #
-# Total time: the build (about 70 s from scratch on 2 cores, objects are
-# reused) plus ceil(targets / nproc) * FUZZ_SECONDS, each target bounded by
-# `timeout` at FUZZ_SECONDS + 60 s.
+# Total time: the build (measured 1-2 min from scratch on 2 shared cores;
+# objects are reused) plus ceil(targets / nproc) * FUZZ_SECONDS, each target
+# bounded by `timeout` at FUZZ_SECONDS + 60 s. FUZZ_SECONDS=60 on 2 cores,
+# from scratch: 248 s in all.
 #
 #   scripts/fuzz.sh                  # build-fuzz/, 60 s per target
 #   FUZZ_SECONDS=600 scripts/fuzz.sh # longer
