@@ -40,7 +40,8 @@
 /// Text files: '#' starts a comment line; blank lines are skipped; the first
 /// other line is the header. Every data row has exactly as many cells as the
 /// header. Bad files (empty, missing columns, truncated rows, extra cells,
-/// non-numeric cells, NaN or infinite values, a time column that does not
+/// non-numeric cells, NaN or infinite values (also after conversion to
+/// smasim's unit: 1e308 GPa), a time column that does not
 /// increase strictly, wrong or unknown units) throw InputError with one
 /// problem per line, each `<file>: line <n>, column <k> ("<name>"): <what>`
 /// (HDF5: `<file>: row <n>, dataset "<path>": <what>`), at most
@@ -128,6 +129,13 @@ struct MeasuredTest {
 
 /// Problems beyond this many are counted, not listed.
 inline constexpr std::size_t kMaxReportedProblems = 20;
+
+/// Text data files above this size are refused (descriptions, TOML, have
+/// io::kMaxTomlFileBytes). A flexinol-isobaric row is 67 bytes, so 256 MiB is
+/// about 4 million rows, more than a test bench records in an hour at 1 kHz;
+/// the parsed columns take about half the text again, so one file stays
+/// well below 1 GB in memory while read.
+inline constexpr std::size_t kMaxTextDataBytes = std::size_t{256} << 20;
 
 /// Reads and checks a dataset description; InputError listing every problem.
 DatasetDescription load_dataset_description(const std::filesystem::path& path);

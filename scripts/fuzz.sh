@@ -1,26 +1,33 @@
 #!/usr/bin/env bash
-# Fuzzes smasim's input parsers with libFuzzer (issue 6): builds the targets
-# in tests/fuzz/ with clang++ -fsanitize=fuzzer,address,undefined from just
-# the sources the parsers need (not the CMake project), then runs each
-# target for FUZZ_SECONDS (default 60) seconds, both at once, seeded with the
-# shipped scenario and parameter files. Fails if a target finds a crash, a
-# sanitizer report, an exception other than io::InputError, a hang
-# (> 10 s on one input) or a memory blow-up (> 2 GB); the reproducing input
-# is left in $SMASIM_FUZZ_DIR/artifacts/.
+# Fuzzes smasim's input parsers with libFuzzer (issue 6), fit for CI: builds
+# the targets in tests/fuzz/ with clang++ -fsanitize=fuzzer,address,undefined
+# from just the sources the parsers need (not the CMake project), replays
+# tests/fuzz/known_crashes/ through every target, then runs each target for
+# FUZZ_SECONDS (default 60) seconds, at most nproc targets at a time, seeded
+# with the shipped input files. Prints per target the inputs it executed and
+# exits non-zero on any finding: a crash, a sanitizer report, an exception
+# other than io::InputError, a broken contract (tests/fuzz/README.md), a hang
+# (> 10 s on one input), a memory blow-up (> 2 GB), a leak, a target that
+# overran its time; the reproducing input is left in $SMASIM_FUZZ_DIR/artifacts/.
+#
+# Total time: the build (measured 1-2 min from scratch on 2 shared cores;
+# objects are reused) plus ceil(targets / nproc) * FUZZ_SECONDS, each target
+# bounded by `timeout` at FUZZ_SECONDS + 60 s. FUZZ_SECONDS=60 on 2 cores,
+# from scratch: 248 s in all.
 #
 #   scripts/fuzz.sh                  # build-fuzz/, 60 s per target
 #   FUZZ_SECONDS=600 scripts/fuzz.sh # longer
-#   scripts/fuzz.sh build-fuzz/artifacts/crash-…   # replay inputs through both targets
-#   FUZZ_KNOWN_BUGS=1 scripts/fuzz.sh tests/fuzz/known_crashes/*   # the known toml11 crash
-#
-# By default the targets skip inputs that are not valid UTF-8, which reach a
-# known out-of-bounds read in toml11 3.7.1 (tests/fuzz/fuzz_support.h);
-# FUZZ_KNOWN_BUGS=1 builds them without that filter.
+#   FUZZ_JOBS=1 scripts/fuzz.sh      # one target at a time
+#   scripts/fuzz.sh build-fuzz/artifacts/crash-…   # replay inputs through every target
+#   scripts/fuzz.sh tests/fuzz/known_crashes/*     # must be rejected cleanly
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${SMASIM_FUZZ_DIR:-$root/build-fuzz}
 seconds=${FUZZ_SECONDS:-60}
-known_bugs=${FUZZ_KNOWN_BUGS:-0}
+jobs=${FUZZ_JOBS:-$(nproc)}
+shared_data=${SMASIM_SHARED_DATA_DIR:-$root/../shared/data}
+targets=(scenario parameters measured_data)
+script_start=$(date +%s)
 
 "$root/scripts/setup.sh"
 # clang 16 and its sanitizer/libFuzzer runtimes are only needed here, so
@@ -33,9 +40,8 @@ if ! dpkg-query -W -f='${Status}' clang-16 libclang-rt-16-dev 2>/dev/null | grep
 fi
 cxx=${SMASIM_FUZZ_CXX:-}
 if [ -z "$cxx" ]; then
-  # clang 16 (Debian 12: clang-16, libclang-rt-16-dev, installed above):
-  # clang 14 rejects io/parameter_file.cpp (structured bindings captured
-  # by lambdas, C++20).
+  # clang 16 for its newer libFuzzer and sanitizers; clang 14 builds the
+  # targets too (SMASIM_FUZZ_CXX=clang++-14 with libclang-rt-14-dev).
   for c in clang++-16 clang++; do
     if command -v "$c" > /dev/null; then cxx=$c; break; fi
   done
@@ -45,8 +51,10 @@ fi
 mkdir -p "$out/obj" "$out/artifacts" "$out/corpus"
 common=(-std=c++20 -O2 -g -fno-omit-frame-pointer -fno-sanitize-recover=undefined
         -I"$root" -I/usr/include/hdf5/serial -isystem /usr/include/eigen3)
-library=(validation/scenario.cpp io/parameter_file.cpp io/toml_support.cpp)
+library=(validation/scenario.cpp io/parameter_file.cpp io/toml_support.cpp io/utf8.cpp io/measured_data.cpp)
 for f in "$root"/models/*.cpp; do library+=("models/$(basename "$f")"); done
+# The HDF5 reader of measured data links against the serial HDF5 library.
+libs=(-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
 
 # The parsers' sources, instrumented for coverage (fuzzer-no-link) and the
 # sanitizers, compiled in parallel; an object is reused while it is newer
@@ -67,58 +75,113 @@ for src in "${library[@]}"; do
   if [ ${#pids[@]} -ge "$(nproc)" ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done
 for p in "${pids[@]}"; do wait "$p"; done
-target_flags=()
-[ "$known_bugs" = 1 ] && target_flags+=(-DSMASIM_FUZZ_KNOWN_BUGS)
-for target in scenario parameters; do
-  "$cxx" "${common[@]}" "${target_flags[@]}" -fsanitize=fuzzer,address,undefined \
-    "$root/tests/fuzz/fuzz_$target.cpp" "${objects[@]}" -o "$out/fuzz_$target"
+pids=()
+for target in "${targets[@]}"; do
+  "$cxx" "${common[@]}" -fsanitize=fuzzer,address,undefined \
+    "$root/tests/fuzz/fuzz_$target.cpp" "${objects[@]}" "${libs[@]}" -o "$out/fuzz_$target" &
+  pids+=($!)
+  if [ ${#pids[@]} -ge "$(nproc)" ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done
-echo "fuzz: built fuzz_scenario and fuzz_parameters with $cxx in $(( $(date +%s) - start )) s" \
-     "$([ "$known_bugs" = 1 ] && echo '(known-bug filter off)')"
+for p in "${pids[@]}"; do wait "$p"; done
+echo "fuzz: built ${targets[*]/#/fuzz_} with $cxx in $(( $(date +%s) - start )) s"
 
 # Symbolised stack traces in sanitizer reports, when a symbolizer is there.
 for s in llvm-symbolizer-16 /usr/lib/llvm-16/bin/llvm-symbolizer llvm-symbolizer-14 llvm-symbolizer; do
   if command -v "$s" > /dev/null; then export ASAN_SYMBOLIZER_PATH=$(command -v "$s"); break; fi
 done
 
-# Replay mode: run the given inputs through both targets and stop.
-if [ $# -gt 0 ]; then
-  status=0
-  for target in scenario parameters; do
-    "$out/fuzz_$target" "$@" || status=1
+# Replay: the given inputs (or the known crashes) through every target.
+replay() {
+  local status=0
+  for target in "${targets[@]}"; do
+    if "$out/fuzz_$target" "$@" > "$out/replay_$target.log" 2>&1; then
+      echo "fuzz_$target: replayed $# inputs: ok"
+    else
+      echo "fuzz_$target: replayed $# inputs: FAILED (log: $out/replay_$target.log)" >&2
+      grep -E 'ERROR|runtime error|threw|returned|SUMMARY' "$out/replay_$target.log" | head -10 >&2 || true
+      status=1
+    fi
   done
-  exit $status
+  return $status
+}
+if [ $# -gt 0 ]; then
+  replay "$@"
+  exit
 fi
+replay "$root"/tests/fuzz/known_crashes/*
 
 # Seed corpora: copies, so that libFuzzer's new inputs never land in data/.
+# Text data files are cut to their first 60 lines (the targets take at most
+# 16 kB, -max_len); a description is also paired with its first data file,
+# split by the line fuzz_measured_data.cpp looks for.
 seeds="$out/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds/scenario" "$seeds/parameters"
+for target in "${targets[@]}"; do mkdir -p "$seeds/$target"; done
 cp "$root"/data/scenarios/*.toml "$root"/data/scenarios/adversarial/*.toml "$seeds/scenario/"
 cp "$root"/data/params/*.toml "$root"/data/scenarios/adversarial/edge_start_params.toml "$seeds/parameters/"
-
-declare -A run_pid
-for target in scenario parameters; do
-  mkdir -p "$out/corpus/$target"
-  "$out/fuzz_$target" "$out/corpus/$target" "$seeds/$target" \
-    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
-    -dict="$root/tests/fuzz/$target.dict" -artifact_prefix="$out/artifacts/$target-" \
-    -print_final_stats=1 > "$out/fuzz_$target.log" 2>&1 &
-  run_pid[$target]=$!
+n=0
+for data in "$root"/data/measured/*/*.txt "$shared_data"/flexinol-isobaric/*.txt; do
+  [ -f "$data" ] || continue
+  n=$((n + 1))
+  head -n 60 "$data" > "$seeds/measured_data/text_$n.txt"
 done
+for description in "$root"/data/measured/*.toml "$root"/data/measured/*/dataset.toml; do
+  [ -f "$description" ] || continue
+  n=$((n + 1))
+  first=$(sed -n 's/^file *= *"\(.*\)"/\1/p' "$description" | head -1)
+  { cat "$description"; printf '#---- data\n'
+    if [ -n "$first" ] && [ -f "$(dirname "$description")/$first" ]; then head -n 60 "$(dirname "$description")/$first"; fi
+  } > "$seeds/measured_data/description_$n.txt"
+done
+
+# Every target for $seconds, at most $jobs at a time. A finding is a
+# non-zero exit (libFuzzer stops at the first crash, leak, timeout or OOM),
+# a target that overran its time, or a new file in artifacts/.
+artifacts_before=$(find "$out/artifacts" -type f | wc -l)
+running=0
+for target in "${targets[@]}"; do
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+  mkdir -p "$out/corpus/$target"
+  ( set +e
+    timeout -k 10 $((seconds + 60)) "$out/fuzz_$target" "$out/corpus/$target" "$seeds/$target" \
+      -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+      -dict="$root/tests/fuzz/$target.dict" -artifact_prefix="$out/artifacts/$target-" \
+      -print_final_stats=1 > "$out/fuzz_$target.log" 2>&1
+    echo $? > "$out/fuzz_$target.status" ) &
+  running=$((running + 1))
+done
+wait
 
 status=0
-for target in scenario parameters; do
-  if wait "${run_pid[$target]}"; then result=ok; else result=FAILED; status=1; fi
+for target in "${targets[@]}"; do
   log="$out/fuzz_$target.log"
-  runs=$(grep -o 'Done [0-9]* runs' "$log" | tail -1 || true)
+  code=$(cat "$out/fuzz_$target.status" 2> /dev/null || echo "none")
+  case "$code" in
+    0) result=ok ;;
+    124|137) result="FAILED (overran $((seconds + 60)) s)"; status=1 ;;
+    *) result="FAILED (exit $code)"; status=1 ;;
+  esac
+  # libFuzzer's final stat line "stat::number_of_executed_units: N", else
+  # its last "#N" status line.
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  [ -n "$runs" ] || runs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
+  per_second=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
   parsed=$(grep -o 'parsed [0-9]* inputs.*' "$log" | tail -1 || true)
   corpus=$(find "$out/corpus/$target" -type f | wc -l)
-  echo "fuzz_$target: $result: ${runs:-no 'Done' line} in ${seconds} s (${parsed:-no tally}); corpus $corpus inputs (log: $log)"
-  if [ "$result" = FAILED ]; then
-    grep -E 'ERROR|runtime error|threw|Test unit written|SUMMARY' "$log" | head -20 >&2 || true
-    tail -40 "$log" >&2
+  echo "fuzz_$target: $result: ${runs:-?} inputs executed in ${seconds} s (${per_second:-?}/s; ${parsed:-no tally}); corpus $corpus (log: $log)"
+  if [ "$code" != 0 ]; then
+    grep -E 'ERROR|runtime error|threw|returned|Test unit written|SUMMARY' "$log" | head -20 >&2 || true
+    tail -30 "$log" >&2
   fi
 done
-ls "$out/artifacts" 2> /dev/null | sed 's/^/fuzz: artifact: /' || true
+artifacts_after=$(find "$out/artifacts" -type f | wc -l)
+if [ "$artifacts_after" -gt "$artifacts_before" ]; then
+  echo "fuzz: $((artifacts_after - artifacts_before)) new artifacts:" >&2
+  find "$out/artifacts" -type f -newermt "@$script_start" | sed 's/^/fuzz: artifact: /' >&2
+  status=1
+fi
+echo "fuzz: $([ $status = 0 ] && echo 'no findings' || echo 'FINDINGS'); total $(( $(date +%s) - script_start )) s (build, replay, ${#targets[@]} targets x ${seconds} s, $jobs at a time)"
 exit $status

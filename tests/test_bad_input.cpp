@@ -5,13 +5,15 @@
 // file that looks complete (none at -o, and nothing beside it whose status
 // attribute is "complete").
 //
-// Message fragments may use {scenario}, {params} and {out}, replaced by the
-// paths the row's files were written to.
+// Message fragments may use {scenario}, {params}, {out} and {dir}, replaced by
+// the paths the row's files were written to.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +40,13 @@ const std::string kPoint = kPointHead + kPointTables;
 /// An actuator scenario that reads its parameters from the row's parameter file.
 const std::string kWithParams = kName + kTend + "parameters = \"{params}\"\n" + kVoltage;
 
+/// A file the row's scenario reads, made before the run.
+enum class Input {
+  none,
+  fifo,       ///< {dir}/input.fifo, a FIFO nobody writes to
+  too_large,  ///< {dir}/input.toml, 4 MiB + 1 byte (sparse)
+};
+
 enum class Output {
   fresh,        ///< {dir}/out.h5, the directory exists and is writable
   missing_dir,  ///< {dir}/no_such_dir/out.h5
@@ -52,6 +61,7 @@ struct Case {
   std::string params;    ///< written to {dir}/params.toml when not empty
   std::vector<std::string> message;  ///< fragments stderr must contain
   Output output = Output::fresh;
+  Input input = Input::none;
 };
 
 std::string read(const fs::path& p) {
@@ -60,6 +70,8 @@ std::string read(const fs::path& p) {
   s << in.rdbuf();
   return s.str();
 }
+
+const fs::path kKnownCrashes = fs::path(SMASIM_SOURCE_DIR) / "tests" / "fuzz" / "known_crashes";
 
 /// A shipped scenario cut right after the first occurrence of `after`
 /// (inside an array, a table header, a key), and the 1-based line of the cut.
@@ -76,8 +88,8 @@ std::pair<std::string, int> truncated(const std::string& shipped, const std::str
 std::vector<Case> cases() {
   std::vector<Case> c;
   auto add = [&](std::string name, std::string scenario, std::vector<std::string> message,
-                 std::string params = "", Output output = Output::fresh) {
-    c.push_back({std::move(name), std::move(scenario), std::move(params), std::move(message), output});
+                 std::string params = "", Output output = Output::fresh, Input input = Input::none) {
+    c.push_back({std::move(name), std::move(scenario), std::move(params), std::move(message), output, input});
   };
 
   // --- empty and truncated files
@@ -100,7 +112,34 @@ std::vector<Case> cases() {
   }
   add("truncated_in_string", "name = \"minor_iso", {"{scenario}: not valid TOML", " 1 | name = \"minor_iso"});
   add("not_toml_at_all", "this is not a scenario\n", {"{scenario}: not valid TOML", " 1 | this is not"});
-  add("binary_garbage", std::string("\x89HDF\r\n\x1a\n\0\0\0\0", 12), {"{scenario}: not valid TOML"});
+  add("binary_garbage", std::string("\x89HDF\r\n\x1a\n\0\0\0\0", 12),
+      {"{scenario}: line 1, column 1: not valid UTF-8 (continuation byte without a lead byte); TOML files must be UTF-8, got the bytes 89"});
+
+  add("line_too_long", kName + kTend + "[voltage]\ntimes = [0" + std::string(20000, ' ') + "]\nvalues = [1.0]\n",
+      {"{scenario}: line 4: at most 16384 bytes (16 KiB) a line allowed", "got 20011 bytes"});
+
+  // --- inputs that made toml11 3.7.1 read past its buffer (tests/fuzz/known_crashes/):
+  // rejected as malformed UTF-8 before toml11 sees them, as scenario and as parameter file.
+  {
+    const std::string key = read(kKnownCrashes / "toml11_literal_key_truncated_utf8.toml");
+    const std::string value = read(kKnownCrashes / "toml11_literal_value_truncated_utf8.toml");
+    const std::string found = read(kKnownCrashes / "scenario_found_by_fuzzer.toml");
+    const std::string utf8 = "TOML files must be UTF-8, got the bytes ";
+    add("known_crash_literal_key", key,
+        {"{scenario}: line 1, column 2: not valid UTF-8 (truncated 2-byte sequence); " + utf8 + "CF 27"});
+    add("known_crash_literal_value", value,
+        {"{scenario}: line 1, column 9: not valid UTF-8 (truncated 2-byte sequence); " + utf8 + "CF 27"});
+    add("known_crash_found_by_fuzzer", found,
+        {"{scenario}: line 1, column 9: not valid UTF-8 (continuation byte without a lead byte); " + utf8 + "81"});
+    add("known_crash_literal_key_as_params", kWithParams,
+        {"{scenario}: parameters: names a parameter file that cannot be used",
+         "{params}: line 1, column 2: not valid UTF-8 (truncated 2-byte sequence)"},
+        key);
+    add("known_crash_literal_value_as_params", kWithParams,
+        {"{scenario}: parameters: names a parameter file that cannot be used",
+         "{params}: line 1, column 9: not valid UTF-8 (truncated 2-byte sequence)"},
+        value);
+  }
 
   // --- missing keys
   add("missing_name", kTend + kVoltage, {"{scenario}: name: is required"});
@@ -160,6 +199,19 @@ std::vector<Case> cases() {
       {"{scenario}: solver.step: must be in (0.0, 10.0] s, got 0.0"});
   add("interval_beyond_t_end", kActuator + "[output]\ninterval = 1.0\n",
       {"{scenario}: output.interval: must be in (0.0, 0.2] s, got 1.0"});
+  // --- work limits: a tiny interval, period or step would start a run that never ends
+  add("output_interval_tiny", kActuator + "[output]\ninterval = 1e-300\n",
+      {"{scenario}: output.interval: must be at least t_end/1e7 = 2e-08 s (at most 1e7 output rows), got 1e-300"});
+  add("output_interval_default_for_huge_t_end", kName + "t_end = 1e9\n" + kVoltage,
+      {"{scenario}: output.interval: must be at least t_end/1e7 = 100.0 s (at most 1e7 output rows), "
+       "got 0.05 (the default, too small for t_end = 1e+09 s)"});
+  add("rk4_step_tiny", kActuator + "[solver]\nname = \"rk4\"\nstep = 1e-300\n",
+      {"{scenario}: solver.step: must be at least t_end/1e9 = 2e-10 s (at most 1e9 rk4 steps), got 1e-300"});
+  add("max_step_tiny", kActuator + "[solver]\nname = \"cvode\"\nmax_step = 1e-300\n",
+      {"{scenario}: solver.max_step: must be 0 (no limit) or at least t_end/1e9 = 2e-10 s (at most 1e9 steps), got 1e-300"});
+  add("controller_period_tiny", kName + kTend + "[controller]\nlaw = \"tdc\"\nperiod = 1e-300\n",
+      {"{scenario}: controller.period: must be at least t_end/1e7 = 2e-08 s (at most 1e7 samples, one output row each), "
+       "got 1e-300"});
   add("guard_zero_events", kActuator + "[events]\nmax_events_in_window = 0\n",
       {"{scenario}: events.max_events_in_window: must be an integer in [1, 1000000], got an integer 0"});
   add("times_not_increasing", kName + kTend + "[voltage]\ntimes = [0, 2, 1]\nvalues = [0, 1, 2]\n",
@@ -178,6 +230,18 @@ std::vector<Case> cases() {
       {"{scenario}: parameters: names a parameter file that cannot be used", "no_such_params.toml: cannot be read: no such file"});
   add("params_is_directory", kName + kTend + "parameters = \".\"\n" + kVoltage,
       {"{scenario}: parameters: names a parameter file that cannot be used", "cannot be read: is a directory"});
+  // Special files would be read forever (/dev/zero) or block the reader (a FIFO).
+  add("params_dev_zero", kName + kTend + "parameters = \"/dev/zero\"\n" + kVoltage,
+      {"{scenario}: parameters: names a parameter file that cannot be used",
+       "/dev/zero: cannot be read: not a regular file (character device)"});
+  add("params_fifo", kName + kTend + "parameters = \"input.fifo\"\n" + kVoltage,
+      {"{scenario}: parameters: names a parameter file that cannot be used",
+       "{dir}/input.fifo: cannot be read: not a regular file (FIFO)"},
+      "", Output::fresh, Input::fifo);
+  add("params_too_large", kName + kTend + "parameters = \"input.toml\"\n" + kVoltage,
+      {"{scenario}: parameters: names a parameter file that cannot be used",
+       "{dir}/input.toml: cannot be read: at most 4194304 bytes (4 MiB) allowed, got 4194305 bytes"},
+      "", Output::fresh, Input::too_large);
   add("params_C_A_not_above_Theta", kWithParams, {"{params}: material.C_A: must be greater than material.Theta (0.55 MPa/°C), got 0.5"},
       "[material]\nC_A = 0.5\n");
   add("params_C_M_equal_Theta", kWithParams, {"{params}: material.C_M: must be greater than material.Theta (0.55 MPa/°C), got 0.55"},
@@ -258,8 +322,17 @@ TEST_P(BadInput, ExitsWithTwoNamesFileKeyAndAllowedAndLeavesNoCompleteFile) {
       out = dir_ / "a_directory";
       break;
   }
+  switch (c.input) {
+    case Input::none: break;
+    case Input::fifo: ASSERT_EQ(::mkfifo((dir_ / "input.fifo").c_str(), 0600), 0); break;
+    case Input::too_large:
+      std::ofstream(dir_ / "input.toml").put('#');
+      fs::resize_file(dir_ / "input.toml", (std::uintmax_t{4} << 20) + 1);
+      break;
+  }
   auto fill = [&](std::string s) {
     s = replace_all(std::move(s), "{scenario}", scenario.string());
+    s = replace_all(std::move(s), "{dir}", dir_.string());
     s = replace_all(std::move(s), "{params}", params.string());
     return replace_all(std::move(s), "{out}", out.string());
   };
