@@ -208,6 +208,7 @@ TEST(Scenario, MinimalFileTakesTheDocumentedDefaults) {
   EXPECT_EQ(s.solver.absolute_tolerance, 1e-10);
   EXPECT_EQ(s.solver.max_steps, 50000);
   EXPECT_EQ(s.solver.max_step_s, 0.0);
+  EXPECT_EQ(s.solver.double_crossings, smasim::solver::DoubleCrossingCheck::locate);
   EXPECT_EQ(s.chattering.max_events, 25);
   EXPECT_EQ(s.chattering.window_s, 1e-6);
   EXPECT_EQ(s.source, "m.toml");
@@ -220,6 +221,7 @@ TEST(Scenario, EveryOptionalKeyIsRead) {
       "[voltage]\ntimes = [0.0, 1.0, 2.5]\nvalues = [0.0, 4.0, 1]\ninterpolation = \"constant\"\n"
       "[output]\ninterval = 5.0\n"
       "[solver]\nname = \"ida\"\nrtol = 1e-6\natol = 1e-9\nmax_steps = 1000\nmax_step = 0.01\n"
+      "double_crossings = \"warn\"\n"
       "[events]\nmax_events_in_window = 7\nwindow = 0.5\n",
       "all.toml", "/nowhere");
   EXPECT_EQ(s.name, "All_keys_2");
@@ -235,6 +237,7 @@ TEST(Scenario, EveryOptionalKeyIsRead) {
   EXPECT_EQ(s.solver.absolute_tolerance, 1e-9);
   EXPECT_EQ(s.solver.max_steps, 1000);
   EXPECT_EQ(s.solver.max_step_s, 0.01);
+  EXPECT_EQ(s.solver.double_crossings, smasim::solver::DoubleCrossingCheck::warn);
   EXPECT_EQ(s.chattering.max_events, 7);
   EXPECT_EQ(s.chattering.window_s, 0.5);
 }
@@ -349,6 +352,8 @@ const BadScenario kBadScenarios[] = {
     {"unknown_top_level_key", kHead + "speed = 1\n" + kVoltage, "speed", {"unknown key", "allowed here: name, description, kind"}},
     {"unknown_top_level_table", kHead + kVoltage + "[plant]\nJ = 1e-6\n", "plant", {"unknown table"}},
     {"unknown_solver_key",    kHead + kVoltage + "[solver]\nmethod = \"bdf\"\n", "solver.method", {"unknown key", "allowed here: name, rtol, atol, max_steps, max_step"}},
+    {"double_crossings_bad",  kHead + kVoltage + "[solver]\ndouble_crossings = \"maybe\"\n", "solver.double_crossings", {"\"locate\"", "\"warn\"", "\"off\"", "maybe"}},
+    {"double_crossings_bool", kHead + kVoltage + "[solver]\ndouble_crossings = true\n", "solver.double_crossings", {"must be"}},
     {"unknown_output_key",    kHead + kVoltage + "[output]\nstep = 0.1\n", "output.step", {"unknown key", "allowed here: interval"}},
     {"unknown_voltage_key",   kHead + voltage("[0.0, 5.0]", "[0.0, 1.0]", "slope = 1.0\n"), "voltage.slope", {"unknown key", "allowed here: times, values, interpolation"}},
     {"unknown_voltage_table", kHead + kVoltage + "[voltage.extra]\na = 1\n", "voltage.extra", {"unknown table"}},
