@@ -12,7 +12,7 @@ namespace smasim::models {
 
 struct ProcessChange {
   double t;
-  std::string cause;  ///< the indicator(s) that fired, or "start", "breakpoint", "sample"
+  std::string cause;  ///< the indicator(s) that fired, "start", or "breakpoint" (every segment start: input breakpoints and control samples)
   TransformationProcess from;
   TransformationProcess to;
   double xi_before;

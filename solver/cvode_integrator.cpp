@@ -120,7 +120,7 @@ void CvodeIntegrator::reinitialize(double t, std::span<const double> y, std::spa
       sundials.check(CVodeSetMaxStep(m.cvode, m.options.max_step), "CVodeSetMaxStep");
     sundials.create_dense_linear_solver(m.x);
     // No CVodeSetJacFn: difference-quotient Jacobian.
-    sundials.check(CVodeSetLinearSolver(m.cvode, sundials.linear_solver(), sundials.matrix()),
+    sundials.check_linear(CVodeSetLinearSolver(m.cvode, sundials.linear_solver(), sundials.matrix()),
                    "CVodeSetLinearSolver");
     if (m.n_roots > 0)
       sundials.check(CVodeRootInit(m.cvode, static_cast<int>(m.n_roots), &Impl::roots), "CVodeRootInit");

@@ -31,7 +31,9 @@
 /// zero). Changes at roots and at segment starts both count. The message
 /// names the indicators that fired ("breakpoint"/"sample" for the latter).
 /// A change the system reports as `undid_previous_change` (a zero-length
-/// process at one instant) takes the previous one back from the count.
+/// process at one instant) takes the previous one back from the count;
+/// the before/after rows of both stay in the trajectory (they are states
+/// the run passed through, at one t).
 
 #include <algorithm>
 #include <cmath>

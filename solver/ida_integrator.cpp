@@ -119,10 +119,10 @@ void IdaIntegrator::reinitialize(double t, std::span<const double> y, std::span<
     if (m.options.max_step > 0.0)
       sundials.check(IDASetMaxStep(m.ida, m.options.max_step), "IDASetMaxStep");
     sundials.create_dense_linear_solver(m.y);
-    sundials.check(IDASetLinearSolver(m.ida, sundials.linear_solver(), sundials.matrix()),
+    sundials.check_linear(IDASetLinearSolver(m.ida, sundials.linear_solver(), sundials.matrix()),
                    "IDASetLinearSolver");
     if (m.system.provides_jacobian())
-      sundials.check(IDASetJacFn(m.ida, &Impl::jacobian), "IDASetJacFn");
+      sundials.check_linear(IDASetJacFn(m.ida, &Impl::jacobian), "IDASetJacFn");
     if (m.n_roots > 0)
       sundials.check(IDARootInit(m.ida, static_cast<int>(m.n_roots), &Impl::roots), "IDARootInit");
     m.initialised = true;

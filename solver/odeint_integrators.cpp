@@ -273,6 +273,7 @@ void Rk4Integrator::reinitialize(double t, std::span<const double> y, std::span<
   std::copy(yp.begin(), yp.end(), m.now.yp.begin());
   m.ode.gather(y, view(m.now.x));
   m.ode.gather(yp, view(m.now.dxdt));  // k1 of the next step
+  m.now.slope_valid = false;           // the input (and so g') may have jumped here
   m.ode.clear_problem();
   m.deferred_failure.clear();
   if (const int code = m.ode.indicators(t, m.now.y, m.now.yp, m.now.g))
@@ -306,21 +307,39 @@ StepResult Rk4Integrator::advance(double t_out, double t_stop) {
       return fail(code, m.ode.last_problem() +
                             (code > 0 ? "; a fixed-step method cannot retry with a smaller step" : ""));
     double hi = s, t_hi = t_end;
-    if (!any_crossing(m.now.g, m.trial.g)) {
+    const bool crossed = any_crossing(m.now.g, m.trial.g);
+    // The double-crossing check runs on steps with an ordinary crossing
+    // too: a hidden pair may lie before it, and the bisection below, which
+    // tests the step ends only, could step over the pair.
+    if (m.options.double_crossings != DoubleCrossingCheck::off && m.ode.indicator_count() > 0) {
       double hidden = s;  // where a hidden pair's indicator has crossed, s if nowhere
-      if (m.options.double_crossings != DoubleCrossingCheck::off)
-        if (const int code = m.find_hidden_pair(s, t_end, hidden, result.warnings))
-          return fail(code, m.ode.last_problem() + " (while checking for a double crossing)");
-      if (!(hidden < s)) {
-        m.accept(m.trial, t_end);
-        continue;
+      const int code = m.find_hidden_pair(s, t_end, hidden, result.warnings);
+      if (code < 0) return fail(code, m.ode.last_problem() + " (while checking for a double crossing)");
+      if (code > 0) {
+        // The check is an addition to the paper's method: a recoverable
+        // failure off the solution skips it for this step, and says so.
+        result.warnings.push_back("rk4: double-crossing check skipped for the step [" +
+                                  format_time(m.t) + ", " + format_time(t_end) +
+                                  "] s: " + m.ode.last_problem());
+        hidden = s;
       }
-      // The step of size `hidden` ends with the indicator crossed: the
-      // bracket's far end.
-      hi = hidden;
-      t_hi = m.t + hidden;
-      if (const int code = m.step_to(hi, t_hi, m.trial))
-        return fail(code, m.ode.last_problem() + " (while locating an event by bisection)");
+      if (hidden < s) {
+        // The step of size `hidden` ends with the indicator crossed, the
+        // bracket's far end. Repeated here, it must still cross (the
+        // algebraic solve's warm start may differ in the last bit from
+        // the search's); if it does not, the pair was a graze at round-off.
+        if (const int c = m.step_to(hidden, m.t + hidden, m.search))
+          return fail(c, m.ode.last_problem() + " (while locating an event by bisection)");
+        if (any_crossing(m.now.g, m.search.g)) {
+          hi = hidden;
+          t_hi = m.t + hidden;
+          std::swap(m.trial, m.search);
+        }
+      }
+    }
+    if (!crossed && hi == s) {
+      m.accept(m.trial, t_end);
+      continue;
     }
     // Prediction–correction: bisect the step size over (lo, hi], where a
     // step of size hi ends with an indicator changed and one of size lo
@@ -642,7 +661,7 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
     std::vector<Bracket> brackets;
     for (std::size_t i = 0; i < m.g_end.size(); ++i)
       if (crossing(m.g_ref[i], m.g_end[i]) != 0 && m.g_end[i] != 0.0) brackets.push_back({i, t_b, m.g_end[i]});
-    if (check_pairs) {
+    if (check_pairs && m.ode.indicator_count() > 0) {
       try {
         if (!m.slope_ref_valid) {
           const int c = indicator_slopes(m.ode, t_a, m.y_start, m.yp_start, m.g_ref, t_b - t_a,
@@ -665,14 +684,23 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
           else
             brackets.push_back({i, t_a + a.offset, a.value});
         }
+        m.slope_ref = m.slope_end;
+        m.slope_ref_valid = true;
       } catch (const EvaluationFailure& f) {
-        m.t = t_b;
-        m.y = m.y_end;
-        m.yp = m.yp_end;
-        return fail(f.code, m.ode.last_problem() + " (while checking for a double crossing)");
+        if (f.code < 0) {
+          m.t = t_b;
+          m.y = m.y_end;
+          m.yp = m.yp_end;
+          return fail(f.code, m.ode.last_problem() + " (while checking for a double crossing)");
+        }
+        // The step itself succeeded: a recoverable failure off the
+        // solution skips the check for this step (the brackets found so
+        // far stand), and says so.
+        result.warnings.push_back("dopri5: double-crossing check skipped for the step [" +
+                                  format_time(t_a) + ", " + format_time(t_b) +
+                                  "] s: " + m.ode.last_problem());
+        m.slope_ref_valid = false;
       }
-      m.slope_ref = m.slope_end;
-      m.slope_ref_valid = true;
     }
     if (brackets.empty() && !any_crossing(m.g_ref, m.g_end)) {
       m.g_ref = m.g_end;

@@ -45,10 +45,11 @@ namespace smasim::solver {
 struct Rk4Options {
   double step = 0.05;                   ///< the fixed step h (the paper's 0.05 s) [s]
   double event_time_tolerance = 1e-10;  ///< width of the final bisection bracket [s]
-  /// A pair of sign changes inside one step (hidden_crossing.h): `locate`
-  /// finds the first of them; `warn` keeps the paper's method (which
-  /// misses it) and says so; `off` does not look.
-  DoubleCrossingCheck double_crossings = DoubleCrossingCheck::locate;
+  /// A pair of sign changes inside one step (hidden_crossing.h): `warn`
+  /// (the default) keeps the paper's method, which misses the pair, and
+  /// says so; `locate` finds the first of the two; `off` does not look
+  /// (the paper's method at the paper's cost).
+  DoubleCrossingCheck double_crossings = DoubleCrossingCheck::warn;
 };
 
 /// Boost.Odeint `runge_kutta4` (vector_space_algebra on Eigen::VectorXd) at
@@ -69,15 +70,17 @@ struct Rk4Options {
 /// restarts at every root and every t_out. The paper's method sees only
 /// the step ends, so an indicator that changes sign twice inside one step
 /// (a boundary touched and left within h) goes unnoticed. Unless
-/// double_crossings is `off`, every accepted step is also checked for a
-/// hidden pair (hidden_crossing.h): the indicators' slopes at both ends
-/// (one difference quotient along x' into the step per step end: one
-/// completion per step), and for an indicator that moves towards 0 at the
-/// start and away at the end, its closest approach to 0 on the RK4 step
-/// polynomial (Brent; each trial re-integrates one step from t_k). If it
-/// crossed there, `locate` bisects (0, offset] as above, `warn` adds a
-/// warning to the result and accepts the step. With several indicators
-/// crossing inside one step the bisection finds the earliest.
+/// double_crossings is `off`, every step is also checked for a hidden pair
+/// (hidden_crossing.h), whether another indicator changed sign over it or
+/// not: the indicators' slopes at both ends (one difference quotient along
+/// x' into the step per step end: one completion per step, +28 % on the
+/// major loop), and for an indicator that moves towards 0 at the start and
+/// away at the end, its closest approach to 0 on the RK4 step polynomial
+/// (Brent; each trial re-integrates one step from t_k). If it crossed
+/// there, `locate` bisects (0, offset] as above, `warn` (the default: the
+/// paper's trajectory) adds a warning to the result. A recoverable failure
+/// inside the check skips it for that step, with a warning. With several
+/// indicators crossing inside one step the bisection finds the earliest.
 /// k1 of each step is the y' completed at its start (no extra evaluation).
 ///
 /// Statistics: steps are accepted steps (shortened ones included);

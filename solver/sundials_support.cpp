@@ -1,7 +1,9 @@
 #include "solver/sundials_support.h"
 
 #include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
 #include <ida/ida.h>
+#include <ida/ida_ls.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
@@ -12,6 +14,7 @@ namespace smasim::solver {
 const SundialsPackage& ida_package() {
   static constexpr SundialsPackage ida{.name = "IDA",
                                        .return_flag_name = &IDAGetReturnFlagName,
+                                       .linear_flag_name = &IDAGetLinReturnFlagName,
                                        .free_memory = &IDAFree,
                                        .set_error_handler = &IDASetErrHandlerFn,
                                        .set_error_handler_call = "IDASetErrHandlerFn"};
@@ -21,6 +24,7 @@ const SundialsPackage& ida_package() {
 const SundialsPackage& cvode_package() {
   static constexpr SundialsPackage cvode{.name = "CVODE",
                                          .return_flag_name = &CVodeGetReturnFlagName,
+                                         .linear_flag_name = &CVodeGetLinReturnFlagName,
                                          .free_memory = &CVodeFree,
                                          .set_error_handler = &CVodeSetErrHandlerFn,
                                          .set_error_handler_call = "CVodeSetErrHandlerFn"};
@@ -72,6 +76,12 @@ void SundialsWorkspace::check(int flag, const char* call) const {
        (last_error_->empty() ? "" : ": " + *last_error_));
 }
 
+void SundialsWorkspace::check_linear(int flag, const char* call) const {
+  if (flag >= 0) return;
+  fail(std::string(call) + " failed with " + solver::flag_name(package_->linear_flag_name, flag) +
+       (last_error_->empty() ? "" : ": " + *last_error_));
+}
+
 void SundialsWorkspace::fail(const std::string& what) const {
   throw SolverSetupError(std::string(package_->name) + " set-up: " + what);
 }
@@ -81,8 +91,13 @@ std::string SundialsWorkspace::flag_name(int flag) const {
 }
 
 void SundialsWorkspace::record_error(int, const char* module, const char* function, char* message,
-                                     void* data) {
-  *static_cast<std::string*>(data) = std::string(module) + "/" + function + ": " + message;
+                                     void* data) noexcept {
+  // Called from C: nothing may propagate through SUNDIALS' frames.
+  try {
+    *static_cast<std::string*>(data) = std::string(module) + "/" + function + ": " + message;
+  } catch (...) {
+    static_cast<std::string*>(data)->clear();
+  }
 }
 
 }  // namespace smasim::solver

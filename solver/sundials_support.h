@@ -41,6 +41,9 @@ using SundialsErrorHandler = void (*)(int error_code, const char* module, const 
 struct SundialsPackage {
   const char* name;                              ///< "IDA", "CVODE"
   char* (*return_flag_name)(long int);           ///< IDAGetReturnFlagName, CVodeGetReturnFlagName
+  /// The linear-solver interface's codes (IDALS_*, CVLS_*), which are
+  /// numbered apart from the package's: IDAGetLinReturnFlagName, …
+  char* (*linear_flag_name)(long int);
   void (*free_memory)(void**);                   ///< IDAFree, CVodeFree
   int (*set_error_handler)(void*, SundialsErrorHandler, void*);  ///< IDASetErrHandlerFn, …
   const char* set_error_handler_call;            ///< its name, for the set-up message
@@ -59,7 +62,8 @@ const SundialsPackage& cvode_package();
 ///
 /// The package's error handler writes its messages into `last_error()`,
 /// which set-up failures (`check`) and the integrators' failure messages
-/// quote. Move-constructible, not copyable.
+/// quote. Move-constructible, not copyable; a moved-from workspace may
+/// only be destroyed.
 class SundialsWorkspace {
  public:
   /// Creates the context. `package` must outlive the workspace (those above
@@ -94,6 +98,9 @@ class SundialsWorkspace {
   /// <return code in words>[: <package's message>]") if flag < 0, SUNDIALS'
   /// failures; 0 and the positive warnings pass.
   void check(int flag, const char* call) const;
+  /// The same for calls of the linear-solver interface (IDASetLinearSolver,
+  /// IDASetJacFn, CVodeSetLinearSolver), whose codes have their own names.
+  void check_linear(int flag, const char* call) const;
 
   /// The return code in words through the package's own lookup.
   std::string flag_name(int flag) const;
@@ -124,7 +131,7 @@ class SundialsWorkspace {
   /// Throws SolverSetupError("<package> set-up: <what>").
   [[noreturn]] void fail(const std::string& what) const;
   static void record_error(int error_code, const char* module, const char* function, char* message,
-                           void* data);
+                           void* data) noexcept;
 
   const SundialsPackage* package_;
   /// On the heap so that the error handler's pointer to it survives a move.

@@ -451,15 +451,55 @@ TEST_P(SimultaneousHandover, MAHandsOverToAMAtOneInstant) {
 //   Original: nothing else changes sign in that step. The step ends alone
 //   cannot show the pair; the slope check does (solver/hidden_crossing.h):
 //   g2 rises at 48.25 s and falls at 48.30 s, so its closest approach to 0
-//   on the step polynomial is searched, found positive, and the first
-//   crossing bisected: rk4 meets the sequence (48.2536 s against the
-//   reference's 48.2545 s: RK4's truncation error). dopri5 at rtol 1e-3,
-//   whose steps there are longer than 40 ms, the same on its dense output.
-//   With the check `off` (the paper's method, and both integrators before
-//   the check existed) they miss both crossings, M→A keeps running and ξ
-//   returns to ξ_br(τ_A) ≈ 4.1e-4 when τ_A falls back (the exact answer is
-//   0), silently; with `warn` the same, but the run says so
+//   on the step polynomial is searched and found positive. dopri5 at rtol
+//   1e-3 (default `locate`), whose steps there are longer than 40 ms,
+//   solves for the first crossing on its dense output and meets the
+//   sequence. rk4 at 0.05 s keeps the paper's method by default (`warn`):
+//   it misses both crossings, M→A keeps running and ξ returns to
+//   ξ_br(τ_A) ≈ 4.1e-4 when τ_A falls back (the exact answer is 0), and the
+//   run says so; with `locate` it bisects the first crossing (48.2536 s
+//   against the reference's 48.2545 s: RK4's truncation error); with `off`
+//   (both integrators before the check existed) the miss is silent
 //   (DoubleCrossingCheckModes below).
+namespace {
+/// The original model's exact sequence: band entry, then MA → none at A_f
+/// with ξ = 0 for good.
+void expect_pair_found(const SimulationResult& r, double t_entry, double t_af, double tol) {
+  ASSERT_TRUE(r.driver.completed) << r.driver.message;
+  expect_sequence(r.changes,
+                  {{t_entry, {"tau_A-A_s"}, P::none, P::martensite_to_austenite, 1.0},
+                   {t_af, {"tau_A-A_f"}, P::martensite_to_austenite, P::none, 0.0}},
+                  tol);
+  EXPECT_EQ(r.xi.back(), 0.0);
+  EXPECT_EQ(r.process.back(), static_cast<int>(P::none));
+  EXPECT_TRUE(r.driver.warnings.empty());
+}
+
+/// The pair missed: only the band entry, M→A still running at the end with
+/// ξ ≈ 4.1e-4 although the transformation had completed; with `said`, one
+/// warning naming the indicator (and the HDF5 group carries it), else none.
+void expect_pair_missed(const SimulationResult& r, const std::string& integrator, bool said) {
+  ASSERT_TRUE(r.driver.completed) << r.driver.message;
+  ASSERT_EQ(r.changes.size(), 1u) << describe(r.changes);
+  EXPECT_EQ(r.changes[0].cause, "tau_A-A_s");
+  EXPECT_EQ(r.process.back(), static_cast<int>(P::martensite_to_austenite));
+  EXPECT_NEAR(r.xi.back(), 4.1e-4, 0.5e-4);
+  if (!said) {
+    EXPECT_TRUE(r.driver.warnings.empty());
+    EXPECT_EQ(r.driver.statistics.double_crossings, 0);
+    return;
+  }
+  ASSERT_EQ(r.driver.warnings.size(), 1u);
+  const std::string& w = r.driver.warnings[0];
+  EXPECT_NE(w.find(integrator + ": indicator tau_A-A_f changed sign and back"), std::string::npos) << w;
+  EXPECT_NE(w.find("double_crossings = warn"), std::string::npos) << w;
+  EXPECT_EQ(r.driver.statistics.double_crossings, 1);
+  const io::RunRecord rec = validation::to_record(r, "x/original");
+  ASSERT_TRUE(rec.attributes.contains("warnings"));
+  EXPECT_EQ(rec.attributes.at("warnings"), w);
+}
+}  // namespace
+
 class DoubleCrossingInOneStep : public testing::TestWithParam<Integrator> {};
 
 TEST_P(DoubleCrossingInOneStep, ExcursionAboveAfInsideOneStep) {
@@ -503,57 +543,43 @@ TEST_P(DoubleCrossingInOneStep, ExcursionAboveAfInsideOneStep) {
   }
   {
     const SimulationResult r = run("double_crossing_in_one_step.toml", in, KineticsVariant::original);
-    ASSERT_TRUE(r.driver.completed) << r.driver.message;
-    expect_sequence(r.changes,
-                    {{t_entry, {"tau_A-A_s"}, P::none, P::martensite_to_austenite, 1.0},
-                     {t_af_original, {"tau_A-A_f"}, P::martensite_to_austenite, P::none, 0.0}},
-                    tol);
-    EXPECT_EQ(r.xi.back(), 0.0);
-    EXPECT_EQ(r.process.back(), static_cast<int>(P::none));
-    EXPECT_TRUE(r.driver.warnings.empty());
-    if (in.label == "rk4" || in.label == "dopri5_rtol1e3")  // the pair lies inside one step
-      EXPECT_GE(r.driver.statistics.double_crossings, 1);
+    if (in.label == "rk4") {
+      // The paper's RK4 (its default, double_crossings = warn) misses the
+      // pair and says so.
+      expect_pair_missed(r, in.name, true);
+      return;
+    }
+    expect_pair_found(r, t_entry, t_af_original, tol);
+    if (in.label == "dopri5_rtol1e3") EXPECT_GE(r.driver.statistics.double_crossings, 1);  // inside one step
   }
 }
 
 // The three settings of the check on the original model, for the two
 // integrators whose steps hold the whole excursion (rk4 at 0.05 s, dopri5
-// at rtol 1e-3): `locate` meets the sequence (above); `off` is the paper's
-// method: the pair is missed and nothing is said (ξ ≈ 4.1e-4 at the end
-// instead of 0); `warn` misses it too, but the run says where.
+// at rtol 1e-3): `locate` meets the sequence; `warn` misses the pair but
+// the run says where; `off` (the check as it was before, and the solver
+// study's rk4) misses it and says nothing.
 class DoubleCrossingCheckModes : public testing::TestWithParam<Integrator> {};
 
-TEST_P(DoubleCrossingCheckModes, OffMissesSilentlyWarnSaysSo) {
+TEST_P(DoubleCrossingCheckModes, LocateMeetsWarnSaysOffMissesSilently) {
   const Integrator& in = GetParam();
-  for (const auto mode : {solver::DoubleCrossingCheck::off, solver::DoubleCrossingCheck::warn}) {
+  const Integrator tight{"reference", "ida", 1e-10, 1e-12};
+  const SimulationResult ref = run("double_crossing_in_one_step.toml", tight, KineticsVariant::original);
+  ASSERT_EQ(ref.changes.size(), 2u);
+  const double tol = in.label == "rk4" ? 5e-3 : 2e-2;
+  using C = solver::DoubleCrossingCheck;
+  for (const C mode : {C::locate, C::warn, C::off}) {
     SCOPED_TRACE(std::string(solver::to_string(mode)));
     validation::Scenario sc = load("double_crossing_in_one_step.toml", in);
     sc.solver.double_crossings = mode;
     const SimulationResult r = validation::simulate(sc, KineticsVariant::original);
     dump("double_crossing_in_one_step.toml " + in.label + " " + std::string(solver::to_string(mode)), r);
-    ASSERT_TRUE(r.driver.completed) << r.driver.message;
-    // Only the band entry; M→A still running at the end with ξ > 0 although
-    // the transformation had completed.
-    ASSERT_EQ(r.changes.size(), 1u) << describe(r.changes);
-    EXPECT_EQ(r.changes[0].cause, "tau_A-A_s");
-    EXPECT_EQ(r.process.back(), static_cast<int>(P::martensite_to_austenite));
-    EXPECT_NEAR(r.xi.back(), 4.1e-4, 0.5e-4);
-    if (mode == solver::DoubleCrossingCheck::off) {
-      EXPECT_TRUE(r.driver.warnings.empty());
-      EXPECT_EQ(r.driver.statistics.double_crossings, 0);
-      continue;
+    if (mode == C::locate) {
+      expect_pair_found(r, ref.changes[0].t, ref.changes[1].t, tol);
+      EXPECT_EQ(r.driver.statistics.double_crossings, 1);
+    } else {
+      expect_pair_missed(r, in.name, mode == C::warn);
     }
-    // The run says so: one warning naming the indicator and a step that
-    // holds the excursion (48.2523, 48.292) s.
-    ASSERT_EQ(r.driver.warnings.size(), 1u);
-    const std::string& w = r.driver.warnings[0];
-    EXPECT_NE(w.find(in.name + ": indicator tau_A-A_f changed sign and back"), std::string::npos) << w;
-    EXPECT_NE(w.find("double_crossings = warn"), std::string::npos) << w;
-    EXPECT_EQ(r.driver.statistics.double_crossings, 1);
-    // and the HDF5 group carries it.
-    const io::RunRecord rec = validation::to_record(r, "x/original");
-    ASSERT_TRUE(rec.attributes.contains("warnings"));
-    EXPECT_EQ(rec.attributes.at("warnings"), w);
   }
 }
 

@@ -27,18 +27,24 @@ TEST(HiddenCrossing, SuspectsOnlyAnExtremumOnTheNearSide) {
 
 TEST(HiddenCrossing, FindsTheCrossingOfADipBelowZero) {
   // g(s) = (s − 0.3)² − 0.0004 on (0, 1): negative on (0.28, 0.32).
-  int calls = 0;
+  int calls = 0, crossed_calls = 0;
+  double last_value = 1.0;
   const ClosestApproach a = closest_approach(
       [&](double s) {
         ++calls;
-        return (s - 0.3) * (s - 0.3) - 0.0004;
+        last_value = (s - 0.3) * (s - 0.3) - 0.0004;
+        if (last_value <= 0.0) ++crossed_calls;
+        return last_value;
       },
       1.0, +1);
   EXPECT_TRUE(a.crossed);
   EXPECT_GT(a.offset, 0.28);
   EXPECT_LT(a.offset, 0.32);
   EXPECT_LE(a.value, 0.0);
-  EXPECT_EQ(a.evaluations, calls);  // stopped at the first crossed evaluation
+  // It stopped at the first evaluation that crossed: exactly one did, the last.
+  EXPECT_EQ(crossed_calls, 1);
+  EXPECT_EQ(a.value, last_value);
+  EXPECT_EQ(a.evaluations, calls);
   EXPECT_LE(calls, 40);
 }
 

@@ -208,7 +208,7 @@ TEST(Scenario, MinimalFileTakesTheDocumentedDefaults) {
   EXPECT_EQ(s.solver.absolute_tolerance, 1e-10);
   EXPECT_EQ(s.solver.max_steps, 50000);
   EXPECT_EQ(s.solver.max_step_s, 0.0);
-  EXPECT_EQ(s.solver.double_crossings, smasim::solver::DoubleCrossingCheck::locate);
+  EXPECT_FALSE(s.solver.double_crossings.has_value());  // each integrator its default
   EXPECT_EQ(s.chattering.max_events, 25);
   EXPECT_EQ(s.chattering.window_s, 1e-6);
   EXPECT_EQ(s.source, "m.toml");

@@ -49,14 +49,17 @@ inline solver::CvodeOptions cvode_options(const SolverSettings& s) {
 }
 
 inline solver::Rk4Options rk4_options(const SolverSettings& s) {
-  return {.step = s.fixed_step_s, .double_crossings = s.double_crossings};
+  solver::Rk4Options o{.step = s.fixed_step_s};
+  if (s.double_crossings) o.double_crossings = *s.double_crossings;
+  return o;
 }
 
 inline solver::Dopri5Options dopri5_options(const SolverSettings& s) {
-  return {.relative_tolerance = s.relative_tolerance,
-          .absolute_tolerance = s.absolute_tolerance,
-          .max_steps_per_call = s.max_steps,
-          .double_crossings = s.double_crossings};
+  solver::Dopri5Options o{.relative_tolerance = s.relative_tolerance,
+                          .absolute_tolerance = s.absolute_tolerance,
+                          .max_steps_per_call = s.max_steps};
+  if (s.double_crossings) o.double_crossings = *s.double_crossings;
+  return o;
 }
 
 /// Builds the integrator `s.name` on `system` and returns fn(integrator).

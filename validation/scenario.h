@@ -42,8 +42,10 @@ struct SolverSettings {
   double max_step_s = 0.0; ///< 0: no limit
   double fixed_step_s = 0.05;  ///< rk4's step h (the paper's 0.05 s)
   /// rk4 and dopri5: a pair of sign changes inside one step
-  /// (solver/hidden_crossing.h); `warn` keeps the paper's RK4 and says so.
-  solver::DoubleCrossingCheck double_crossings = solver::DoubleCrossingCheck::locate;
+  /// (solver/hidden_crossing.h); unset: the integrator's default (rk4
+  /// `warn`: the paper's method, which says when it missed a pair; dopri5
+  /// `locate`).
+  std::optional<solver::DoubleCrossingCheck> double_crossings;
 };
 
 /// A closed-loop drive (MODEL.md §2–3): the [controller] table with its

@@ -138,6 +138,10 @@ io::FileHeader file_header(const std::string& scenario_text, const SolverSetting
   h.attributes["solver"] = solver.name;
   h.attributes["rtol"] = std::to_string(solver.relative_tolerance);
   h.attributes["atol"] = std::to_string(solver.absolute_tolerance);
+  if (solver.name == "rk4" || solver.name == "dopri5")
+    h.attributes["double_crossings"] = std::string(solver::to_string(
+        solver.name == "rk4" ? rk4_options(solver).double_crossings : dopri5_options(solver).double_crossings));
+  if (solver.name == "rk4") h.attributes["step"] = std::to_string(solver.fixed_step_s);
   return h;
 }
 

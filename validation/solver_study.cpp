@@ -157,6 +157,10 @@ SolverSettings sweep_settings(const Scenario& scenario, const std::string& solve
   s.name = solver;
   if (solver == "rk4") {
     s.fixed_step_s = value;
+    // The paper's method at the paper's cost: the double-crossing check
+    // would add a completion per step, and a missed pair shows anyway as
+    // a different event sequence against the reference.
+    s.double_crossings = solver::DoubleCrossingCheck::off;
   } else {
     s.relative_tolerance = value;
     s.absolute_tolerance = value / 100.0;

@@ -159,7 +159,8 @@ std::vector<std::string> study_solvers();
 std::vector<double> sweep_values(const std::string& solver);
 
 /// The scenario's solver settings for one sweep point: rtol = value and
-/// atol = value/100, or rk4's h = value.
+/// atol = value/100, or rk4's h = value with double_crossings = off (the
+/// paper's method and cost; dopri5 keeps its default, locate).
 SolverSettings sweep_settings(const Scenario& scenario, const std::string& solver, double value);
 
 /// How a run compares with the reference.
