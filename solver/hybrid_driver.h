@@ -230,7 +230,8 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     }
     t = t_stop;
     if (t >= options.t_end - same_time) break;
-    if (std::abs(t - sample_time) <= same_time) on_sample(t, std::span<const double>(y));
+    const bool at_sample = std::abs(t - sample_time) <= same_time;  // never when open-loop (∞)
+    if (at_sample) on_sample(t, std::span<const double>(y));
     const std::vector<double> y_before = y, yp_before = yp;
     const auto discrete_before = system.discrete_state();
     const auto update = system.begin_segment(t, y, yp);
@@ -238,8 +239,7 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     if (update.process_changed) {
       record(y_before, yp_before, discrete_before, RowKind::before_event);
       record(y, yp, system.discrete_state(), RowKind::after_event);
-      const bool sample = options.sample_period > 0.0 && std::abs(t - sample_time) <= same_time;
-      if (!note_process_change(update, sample ? "sample" : "breakpoint")) return fail(t, chattering_message());
+      if (!note_process_change(update, at_sample ? "sample" : "breakpoint")) return fail(t, chattering_message());
     }
   }
   // The last row is always at t_end, on the output grid or not.

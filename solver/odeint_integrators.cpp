@@ -139,12 +139,20 @@ int indicator_slopes(ReducedOde& ode, double t, std::span<const double> y,
 
 std::string hidden_pair_warning(const char* integrator, const std::string& indicator, double t_a,
                                 double t_b, const ClosestApproach& a) {
-  std::ostringstream w;
-  w.precision(12);
-  w << integrator << ": indicator " << indicator << " changed sign and back inside the step ["
-    << t_a << ", " << t_b << "] s (" << a.value << " at t = " << t_a + a.offset
-    << " s): a pair of events was not located (double_crossings = warn)";
-  return w.str();
+  std::ostringstream value;
+  value.precision(12);
+  value << a.value;
+  return std::string(integrator) + ": indicator " + indicator + " changed sign and back inside the step [" +
+         format_time(t_a) + ", " + format_time(t_b) + "] s (" + value.str() + " at t = " +
+         format_time(t_a + a.offset) + " s): a pair of events was not located (double_crossings = warn)";
+}
+
+/// A recoverable evaluation failure inside the double-crossing check skips
+/// it for that step (the check is an addition to the step, which succeeded).
+std::string check_skipped_warning(const char* integrator, double t_a, double t_b,
+                                  const std::string& problem) {
+  return std::string(integrator) + ": double-crossing check skipped for the step [" + format_time(t_a) +
+         ", " + format_time(t_b) + "] s: " + problem;
 }
 
 }  // namespace
@@ -246,7 +254,7 @@ struct Rk4Integrator::Impl {
       if (!a.crossed) continue;
       ++double_crossings;
       if (options.double_crossings == DoubleCrossingCheck::warn)
-        warnings.push_back(hidden_pair_warning("rk4", ode.system().indicator_name(i), t, t_end, a));
+        warnings.push_back(hidden_pair_warning(Rk4Integrator::name(), ode.system().indicator_name(i), t, t_end, a));
       else
         earliest = std::min(earliest, a.offset);
     }
@@ -318,9 +326,7 @@ StepResult Rk4Integrator::advance(double t_out, double t_stop) {
       if (code > 0) {
         // The check is an addition to the paper's method: a recoverable
         // failure off the solution skips it for this step, and says so.
-        result.warnings.push_back("rk4: double-crossing check skipped for the step [" +
-                                  format_time(m.t) + ", " + format_time(t_end) +
-                                  "] s: " + m.ode.last_problem());
+        result.warnings.push_back(check_skipped_warning(name(), m.t, t_end, m.ode.last_problem()));
         hidden = s;
       }
       if (hidden < s) {
@@ -680,7 +686,7 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
           ++m.double_crossings;
           if (m.options.double_crossings == DoubleCrossingCheck::warn)
             result.warnings.push_back(
-                hidden_pair_warning("dopri5", m.ode.system().indicator_name(i), t_a, t_b, a));
+                hidden_pair_warning(name(), m.ode.system().indicator_name(i), t_a, t_b, a));
           else
             brackets.push_back({i, t_a + a.offset, a.value});
         }
@@ -696,9 +702,7 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
         // The step itself succeeded: a recoverable failure off the
         // solution skips the check for this step (the brackets found so
         // far stand), and says so.
-        result.warnings.push_back("dopri5: double-crossing check skipped for the step [" +
-                                  format_time(t_a) + ", " + format_time(t_b) +
-                                  "] s: " + m.ode.last_problem());
+        result.warnings.push_back(check_skipped_warning(name(), t_a, t_b, m.ode.last_problem()));
         m.slope_ref_valid = false;
       }
     }
