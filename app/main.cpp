@@ -1,5 +1,6 @@
-// The smasim command line. Exit codes: 0 success, 1 a run failed (its
-// file is kept and marked failed), 2 bad input or usage.
+// The smasim command line. Exit codes: 0 success, 1 a failure at run time
+// (a run's file is kept and marked failed; an I/O error), 2 bad input or
+// usage, always found before any output file exists.
 #include <CLI/CLI.hpp>
 
 #include <exception>
@@ -30,11 +31,19 @@ std::ostream& null_log() {
 int run_scenario(const std::filesystem::path& scenario_path, const std::filesystem::path& out,
                  bool quiet) {
   const validation::Scenario scenario = validation::load_scenario(scenario_path);
+  validation::check_runnable(scenario);
   std::error_code ec;
   if (std::filesystem::weakly_canonical(out, ec) == std::filesystem::weakly_canonical(scenario_path, ec))
     throw io::InputError(out.string() + ": output path is the scenario file; choose another -o");
-  io::Hdf5Writer writer =
-      io::Hdf5Writer::create(out, validation::file_header(scenario.text, scenario.solver));
+  // An output that cannot even be created is a bad -o: exit 2, like any
+  // other bad input found before the run; a write failure later is 1.
+  io::Hdf5Writer writer = [&] {
+    try {
+      return io::Hdf5Writer::create(out, validation::file_header(scenario.text, scenario.solver));
+    } catch (const io::Hdf5Error& e) {
+      throw io::InputError(std::string("cannot write output: ") + e.what());
+    }
+  }();
   int status = 0;
   for (const models::KineticsVariant variant : scenario.variants) {
     const std::string path = scenario.name + "/" + std::string(models::to_string(variant));
@@ -174,13 +183,16 @@ int main(int argc, char** argv) {
     std::cout << app.help();
     return 2;
   } catch (const io::InputError& e) {
+    // Every input is checked before any output exists: only this is exit 2.
     std::cerr << "smasim: bad input:\n" << e.what() << "\n";
     return 2;
   } catch (const io::Hdf5Error& e) {
     std::cerr << "smasim: cannot write output: " << e.what() << "\n";
-    return 2;
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "smasim: " << e.what() << "\n";
-    return 2;
+    // A failure at run time, not the user's input (a run's own failures are
+    // kept in its record and returned as 1 above).
+    std::cerr << "smasim: error: " << e.what() << "\n";
+    return 1;
   }
 }

@@ -17,7 +17,10 @@ InnerLoopOptions default_inner_loop(double heat_capacity_J_per_K, double conduct
   return {
       .proportional_gain_w_per_k = 0.5 * heat_capacity_J_per_K / period_s,
       .integral_time_s = 1.0,
-      .tracking_time_s = 0.1,
+      // MODEL.md §2's 0.1 s at the paper's 20 Hz; never below L, because the
+      // back-calculation diverges for T_t ≤ L/2 (so every period the
+      // scenario allows, up to 1 s, gets a working anti-windup).
+      .tracking_time_s = std::max(0.1, period_s),
       .period_s = period_s,
       .conductance_w_per_k = conductance_W_per_K,
       .ambient_c = ambient_c,

@@ -45,7 +45,9 @@ struct InnerLoopOptions {
 
 /// The defaults of MODEL.md §2 for a plant with heat capacity m c_p [J/K]:
 /// K_p = 0.5 m c_p / L (half the deadbeat gain of the integrator the
-/// feed-forward leaves), T_i = 1 s, T_t = 0.1 s, anti-windup on. The
+/// feed-forward leaves), T_i = 1 s, T_t = max(0.1 s, L) (MODEL.md's 0.1 s
+/// at 20 Hz, and never so short that the back-calculation diverges),
+/// anti-windup on. The
 /// simulation calls it with the plant's numbers; the loop stays plant-blind.
 InnerLoopOptions default_inner_loop(double heat_capacity_J_per_K, double conductance_W_per_K,
                                     double ambient_c, double resistance_ohm, double max_voltage,

@@ -6,6 +6,7 @@
 
 #include "models/parameters.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <numbers>
@@ -21,11 +22,30 @@ std::string format_number(double value) {
   return std::string(buffer, result.ptr);
 }
 
-/// One parameter as validation sees it: file key, unit for messages, value.
+/// The closed interval [low, high] (or (low, high] with low_open) of
+/// values that describe a real material or rig, and why.
+struct PhysicalRange {
+  double low;
+  double high;
+  bool low_open;
+  std::string_view why;
+};
+
+constexpr double kAbsoluteZeroC = -273.15;
+/// Above every transformation temperature of a known SMA (NiTiHf, NiTiZr,
+/// TiPd stay below 600 °C) and below the melting point of NiTi (1310 °C).
+constexpr double kHottestC = 1000.0;
+constexpr PhysicalRange kTemperature{kAbsoluteZeroC, kHottestC, true,
+                                     "above absolute zero, at most 1000 °C"};
+constexpr PhysicalRange kStressInfluence{0.0, 1000.0, true, "SMAs have 2 to 30 MPa/°C"};
+
+/// One parameter as validation sees it: file key, unit for messages, value,
+/// physically meaningful range.
 struct Entry {
   std::string_view key;
   std::string_view unit;  ///< empty for dimensionless values
   double value;
+  PhysicalRange range;
 };
 
 /// Collects violations; every check is skipped for a value that is not
@@ -52,13 +72,6 @@ class Checker {
     }
   }
 
-  void less_than(const Entry& e, double bound) {
-    if (std::isfinite(e.value) && !(e.value < bound)) {
-      add(e, "must be less than " + format_number(bound) + with_unit(e) + ", got " +
-                 format_number(e.value));
-    }
-  }
-
   /// `e` must exceed `other`; reported on `e`, naming `other` and its value.
   void greater_than(const Entry& e, const Entry& other) {
     if (std::isfinite(e.value) && std::isfinite(other.value) && !(e.value > other.value)) {
@@ -67,11 +80,28 @@ class Checker {
     }
   }
 
+  /// The physically meaningful range of a value that passed its sign
+  /// checks (a value already reported is not reported again).
+  void within(const Entry& e) {
+    const PhysicalRange& range = e.range;
+    if (!std::isfinite(e.value) || reported(e)) return;
+    const bool above_low = range.low_open ? e.value > range.low : e.value >= range.low;
+    if (above_low && e.value <= range.high) return;
+    add(e, "must be in " + std::string(range.low_open ? "(" : "[") + format_number(range.low) + ", " +
+               format_number(range.high) + "]" + with_unit(e) + " (" + std::string(range.why) +
+               "), got " + format_number(e.value));
+  }
+
   std::vector<ParameterViolation> take() { return std::move(violations_); }
 
  private:
   static std::string with_unit(const Entry& e) {
     return e.unit.empty() ? std::string() : " " + std::string(e.unit);
+  }
+
+  bool reported(const Entry& e) const {
+    return std::any_of(violations_.begin(), violations_.end(),
+                       [&](const ParameterViolation& v) { return v.key == e.key; });
   }
 
   void add(const Entry& e, std::string message) {
@@ -88,31 +118,43 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
   const WireParameters& w = p.wire;
   const RigParameters& r = p.rig;
 
-  const Entry E{"material.E", "MPa", m.youngs_modulus_mpa};
-  const Entry eps_L{"material.eps_L", "", m.max_recoverable_strain};
-  const Entry Theta{"material.Theta", "MPa/°C", m.thermal_coefficient_mpa_per_c};
-  const Entry M_f{"material.M_f", "°C", m.martensite_finish_c};
-  const Entry M_s{"material.M_s", "°C", m.martensite_start_c};
-  const Entry A_s{"material.A_s", "°C", m.austenite_start_c};
-  const Entry A_f{"material.A_f", "°C", m.austenite_finish_c};
-  const Entry C_M{"material.C_M", "MPa/°C", m.stress_influence_m_mpa_per_c};
-  const Entry C_A{"material.C_A", "MPa/°C", m.stress_influence_a_mpa_per_c};
+  const Entry E{"material.E", "MPa", m.youngs_modulus_mpa,
+                  {100.0, 1e6, false, "polymers to diamond; NiTi martensite: 20e3 to 40e3 MPa"}};
+  const Entry eps_L{"material.eps_L", "", m.max_recoverable_strain,
+                  {0.0, 0.2, true, "SMAs recover at most about 10 % strain"}};
+  const Entry Theta{"material.Theta", "MPa/°C", m.thermal_coefficient_mpa_per_c,
+                  {0.0, 100.0, false, "NiTi has about 0.55 MPa/°C"}};
+  const Entry M_f{"material.M_f", "°C", m.martensite_finish_c, kTemperature};
+  const Entry M_s{"material.M_s", "°C", m.martensite_start_c, kTemperature};
+  const Entry A_s{"material.A_s", "°C", m.austenite_start_c, kTemperature};
+  const Entry A_f{"material.A_f", "°C", m.austenite_finish_c, kTemperature};
+  const Entry C_M{"material.C_M", "MPa/°C", m.stress_influence_m_mpa_per_c, kStressInfluence};
+  const Entry C_A{"material.C_A", "MPa/°C", m.stress_influence_a_mpa_per_c, kStressInfluence};
 
-  const Entry diameter{"wire.diameter", "m", w.diameter};
-  const Entry length{"wire.length", "m", w.length};
-  const Entry density{"wire.density", "kg/m³", w.density};
-  const Entry c_p{"wire.c_p", "J/(kg K)", w.specific_heat};
-  const Entry r_e{"wire.r_e", "Ω/m", w.resistance_per_length};
-  const Entry h{"wire.h", "W/(m² K)", w.heat_transfer_coefficient};
-  const Entry H{"wire.H", "J/kg", w.latent_heat};
+  const Entry diameter{"wire.diameter", "m", w.diameter,
+                  {1e-6, 0.1, false, "from a 1 µm film to a 10 cm bar"}};
+  const Entry length{"wire.length", "m", w.length, {1e-4, 1e3, false, "from 0.1 mm to 1 km"}};
+  const Entry density{"wire.density", "kg/m³", w.density,
+                  {100.0, 3e4, false, "solids lie inside; NiTi has 6450 kg/m³"}};
+  const Entry c_p{"wire.c_p", "J/(kg K)", w.specific_heat,
+                  {10.0, 1e4, false, "solids lie inside; NiTi has about 840 J/(kg K)"}};
+  const Entry r_e{"wire.r_e", "Ω/m", w.resistance_per_length,
+                  {1e-6, 1e7, false, "a 150 µm NiTi wire has 55 Ω/m"}};
+  const Entry h{"wire.h", "W/(m² K)", w.heat_transfer_coefficient,
+                  {1e-3, 1e6, false, "near vacuum to boiling water; still air: 10 to 100"}};
+  const Entry H{"wire.H", "J/kg", w.latent_heat, {0.0, 1e6, false, "NiTi has about 24e3 J/kg"}};
 
-  const Entry R{"rig.R", "m", r.pulley_radius};
-  const Entry K{"rig.K", "N/m", r.spring_stiffness};
-  const Entry sigma_0{"rig.sigma_0", "MPa", r.preload_stress_mpa};
-  const Entry J{"rig.J", "kg m²", r.inertia};
-  const Entry rho{"rig.rho", "N m s/rad", r.damping};
-  const Entry T_amb{"rig.T_amb", "°C", r.ambient_temperature_c};
-  const Entry V_max{"rig.V_max", "V", r.max_voltage};
+  const Entry R{"rig.R", "m", r.pulley_radius, {1e-5, 10.0, false, "from 10 µm to 10 m"}};
+  const Entry K{"rig.K", "N/m", r.spring_stiffness,
+                  {0.0, 1e9, false, "from no spring to a rigid mount"}};
+  const Entry sigma_0{"rig.sigma_0", "MPa", r.preload_stress_mpa,
+                  {0.0, 2000.0, true, "above the tensile strength of any SMA wire"}};
+  const Entry J{"rig.J", "kg m²", r.inertia,
+                  {1e-15, 1e4, false, "from a micro-actuator to a heavy rotor"}};
+  const Entry rho{"rig.rho", "N m s/rad", r.damping,
+                  {0.0, 1e6, false, "from none to far beyond any viscous damper"}};
+  const Entry T_amb{"rig.T_amb", "°C", r.ambient_temperature_c, kTemperature};
+  const Entry V_max{"rig.V_max", "V", r.max_voltage, {0.0, 1e4, true, "a supply of up to 10 kV"}};
 
   Checker check;
   for (const Entry& e : {E, eps_L, Theta, M_f, M_s, A_s, A_f, C_M, C_A, diameter, length, density,
@@ -122,7 +164,6 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
 
   check.greater_than_zero(E);
   check.greater_than_zero(eps_L);
-  check.less_than(eps_L, 1.0);  // a recoverable strain of 100 % or more is not a wire
   // Liang–Rogers have Θ > 0; Θ = 0 (no thermoelastic coupling) is still a
   // well-posed model, so only a negative value is rejected.
   check.at_least_zero(Theta);
@@ -150,8 +191,15 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
   check.greater_than_zero(J);
   check.at_least_zero(rho);
   check.greater_than_zero(V_max);
-  // T_amb may be any finite temperature.
 
+  // Physically meaningful ranges (documented beside the defaults in
+  // data/params/default.toml): outside them the model describes no
+  // material, and the solvers meet overflow (E = 1e300) or underflow
+  // (d = 1e-300) instead of physics.
+  for (const Entry& e : {E, eps_L, Theta, M_f, M_s, A_s, A_f, C_M, C_A, diameter, length, density,
+                         c_p, r_e, h, H, R, K, sigma_0, J, rho, T_amb, V_max}) {
+    check.within(e);
+  }
   return check.take();
 }
 

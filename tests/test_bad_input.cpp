@@ -252,7 +252,7 @@ std::vector<Case> cases() {
       "[material]\nM_f = 20.0\n");
   add("params_diameter_negative", kWithParams, {"{params}: wire.diameter: must be greater than 0 m, got -0.00015"},
       "[wire]\ndiameter = -150e-6\n");
-  add("params_eps_L_one", kWithParams, {"{params}: material.eps_L: must be less than 1, got 1"},
+  add("params_eps_L_one", kWithParams, {"{params}: material.eps_L: must be in (0, 0.2] (", "got 1"},
       "[material]\neps_L = 1.0\n");
   add("params_J_nan", kWithParams, {"{params}: rig.J: must be a finite number (kg m²), got nan"}, "[rig]\nJ = nan\n");
   add("params_E_inf", kWithParams, {"{params}: material.E: must be a finite number (MPa), got inf"},
@@ -269,6 +269,42 @@ std::vector<Case> cases() {
   add("params_truncated", kWithParams, {"{params}: not valid TOML", " 2 | E = 26.3e"}, "[material]\nE = 26.3e");
   add("params_voltage_above_own_V_max", kName + kTend + "parameters = \"{params}\"\n[voltage]\ntimes = [0]\nvalues = [3.0]\n",
       {"{scenario}: voltage.values[0]: must be in [0.0, 2.0] V, got 3.0"}, "[rig]\nV_max = 2.0\n");
+
+  // --- closed-loop inputs, checked before anything is created (issue 10, §3):
+  // a gain file the scenario names (read through `gains = ...`, written to
+  // {params}), the reference, the physical range of every parameter
+  const std::string loop = kName + kTend + "[controller]\nlaw = \"tdc\"\n";
+  add("gains_missing_file", loop + "gains = \"nope.toml\"\n",
+      {"{scenario}: controller.gains: names a gain file that cannot be used",
+       "{dir}/nope.toml: cannot be read: no such file"});
+  add("gains_is_directory", loop + "gains = \".\"\n",
+      {"{scenario}: controller.gains: names a gain file that cannot be used", "cannot be read: is a directory"});
+  add("gains_out_of_range", loop + "gains = \"{params}\"\n",
+      {"{scenario}: controller.gains: names a gain file that cannot be used",
+       "{params}: tdc.b_hat: must be in (0.0, 1e+09] deg/s^2 per degC, got -1.0"},
+      "[tdc]\nb_hat = -1\nzeta = 1\nomega_n = 2.75\n[smcte]\nphi = 10\n");
+  add("gains_zeta_below_one", loop + "gains = \"{params}\"\n",
+      {"{params}: tdc.zeta: must be in [1.0, 100.0] 1, got 0.5"},
+      "[tdc]\nb_hat = 350\nzeta = 0.5\nomega_n = 2.75\n[smcte]\nphi = 10\n");
+  add("gains_missing_table", loop + "gains = \"{params}\"\n", {"{params}: smcte: table is required"},
+      "[tdc]\nb_hat = 350\nzeta = 1\nomega_n = 2.75\n");
+  add("reference_zero", loop + "reference = 0.0\n",
+      {"{scenario}: controller.reference: must be in (0.0, 180.0] deg, got 0.0"});
+  add("period_beyond_one", loop + "period = 1.5\n",
+      {"{scenario}: controller.period: must be in (0.0, 1.0] s, got 1.5"});
+  // Well-typed but unphysical parameters used to reach the solver ("IDA_ILL_INPUT …
+  // tstop is behind current t"): refused with the key and a physical range.
+  add("params_E_huge", kWithParams, {"{params}: material.E: must be in [100, 1e+06] MPa (", "got 1e+300"},
+      "[material]\nE = 1e300\n");
+  add("params_V_max_huge", kWithParams, {"{params}: rig.V_max: must be in (0, 10000] V (", "got 1e+300"},
+      "[rig]\nV_max = 1e300\n");
+  add("params_diameter_tiny", kWithParams, {"{params}: wire.diameter: must be in [1e-06, 0.1] m (", "got 1e-300"},
+      "[wire]\ndiameter = 1e-300\n");
+  add("params_T_amb_below_absolute_zero", kWithParams,
+      {"{params}: rig.T_amb: must be in (-273.15, 1000] °C (above absolute zero", "got -300"}, "[rig]\nT_amb = -300\n");
+  add("params_in_closed_loop", kName + kTend + "parameters = \"{params}\"\n[controller]\nlaw = \"tdc\"\n",
+      {"{scenario}: parameters: names a parameter file that cannot be used", "{params}: rig.J: must be in [1e-15, 10000]"},
+      "[rig]\nJ = 1e9\n");
 
   // --- output paths that cannot be written (the scenario itself is valid)
   add("output_dir_missing", kActuator, {"cannot write output", "{out}", "does not exist or is not a directory"}, "",
@@ -355,6 +391,15 @@ TEST_P(BadInput, ExitsWithTwoNamesFileKeyAndAllowedAndLeavesNoCompleteFile) {
   // the row made), and any file beside it is not a complete study.
   if (c.output != Output::directory) {
     EXPECT_FALSE(fs::exists(out)) << out;
+  }
+  // Bad input is found before any output exists (issue 10, §3): the row's
+  // directory holds only what the row made itself.
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    const std::string name = entry.path().filename().string();
+    const bool made_by_row = name == "scenario.toml" || name == "params.toml" || name == "stdout.log" ||
+                             name == "stderr.log" || name == "input.fifo" || name == "input.toml" ||
+                             name == "a_regular_file" || name == "a_directory";
+    EXPECT_TRUE(made_by_row) << name << " was created by a run refused as bad input";
   }
   const fs::path beside = out.parent_path();
   std::error_code ec;

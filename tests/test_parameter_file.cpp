@@ -130,16 +130,17 @@ TEST(ParameterFile, RoundTripOfAwkwardValuesIsExact) {
   p.material.youngs_modulus_mpa = 26300.000000000004;
   p.material.max_recoverable_strain = 1.0 / 30.0;
   p.material.thermal_coefficient_mpa_per_c = 0.1 + 0.2;
-  p.material.martensite_finish_c = -273.15;
+  // (Inside the physical ranges of models::validate, at their edges.)
+  p.material.martensite_finish_c = std::nextafter(-273.15, 0.0);
   p.material.martensite_start_c = std::nextafter(18.4, 100.0);
-  p.material.austenite_finish_c = 1e15;
-  p.material.stress_influence_a_mpa_per_c = 1e200;
-  p.wire.diameter = 1.2345678901234567e-300;
+  p.material.austenite_finish_c = 1000.0;
+  p.material.stress_influence_a_mpa_per_c = std::nextafter(1000.0, 0.0);
+  p.wire.diameter = 1.2345678901234567e-6;
   p.wire.density = 6450.5;
   p.wire.latent_heat = std::numeric_limits<double>::min();
   p.rig.spring_stiffness = 0.0;
   p.rig.damping = 0.0;
-  p.rig.inertia = 1e-6;
+  p.rig.inertia = 1.0000000000000002e-15;
   p.rig.ambient_temperature_c = -5.0;
   p.rig.max_voltage = 3.0;
   ASSERT_TRUE(models::validate(p).empty());
@@ -293,7 +294,7 @@ TEST(ParameterFile, LoadedFileSyntaxErrorShowsTheLine) {
 
 TEST(ParameterFile, WrittenFileLoads) {
   models::PlantParameters p;
-  p.rig.inertia = 1e-6;
+  p.rig.inertia = 1.0000000000000002e-15;
   const TempFile file("written.toml", to_toml(p, "stiff", "written by the test"));
   expect_same(load_parameters(file.path()), p);
 }

@@ -75,25 +75,34 @@ std::unique_ptr<controllers::SampledController> make_controller(const ClosedLoop
   throw std::invalid_argument("unknown control law");
 }
 
+ClosedLoopParts make_closed_loop_parts(const models::PlantParameters& p, const ClosedLoopSettings& s) {
+  const models::DerivedQuantities d = models::derive(p);
+  // MODEL.md §2: u ∈ [0, T_max − T_i], T_i the initial (ambient) temperature.
+  const double u_max = d.max_temperature_c - p.rig.ambient_temperature_c;
+  controllers::InnerLoopOptions inner_options = controllers::default_inner_loop(
+      d.heat_capacity, d.conductance, p.rig.ambient_temperature_c, d.electrical_resistance,
+      p.rig.max_voltage, s.period_s);
+  inner_options.anti_windup = s.anti_windup;
+  return {.controller = make_controller(s, u_max),
+          .sensor = controllers::AngleSensor(s.sensor),
+          .inner = controllers::InnerTemperatureLoop(inner_options),
+          .u_max = u_max};
+}
+
 ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
                                       models::KineticsVariant variant,
                                       const ClosedLoopSettings& s) {
   namespace ix = models::actuator_index;
   const models::RotaryActuator plant(p, variant);
-  const models::DerivedQuantities d = plant.derived();
   models::ActuatorDae system = models::ActuatorDae::with_held_voltage(plant);
 
   ClosedLoopResult out;
-  // MODEL.md §2: u ∈ [0, T_max − T_i], T_i the initial (ambient) temperature.
   const double initial_temperature = p.rig.ambient_temperature_c;
-  out.u_max = d.max_temperature_c - initial_temperature;
-  const auto controller = make_controller(s, out.u_max);
-  controllers::AngleSensor sensor(s.sensor);
-  controllers::InnerLoopOptions inner_options = controllers::default_inner_loop(
-      d.heat_capacity, d.conductance, p.rig.ambient_temperature_c, d.electrical_resistance,
-      p.rig.max_voltage, s.period_s);
-  inner_options.anti_windup = s.anti_windup;
-  controllers::InnerTemperatureLoop inner(inner_options);
+  ClosedLoopParts parts = make_closed_loop_parts(p, s);
+  out.u_max = parts.u_max;
+  const auto& controller = parts.controller;
+  controllers::AngleSensor& sensor = parts.sensor;
+  controllers::InnerTemperatureLoop& inner = parts.inner;
 
   auto on_sample = [&](double t, std::span<const double> y) {
     const double theta_deg = y[ix::theta] * kDegreesPerRadian;

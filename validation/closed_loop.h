@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "controllers/angle_sensor.h"
+#include "controllers/inner_temperature_loop.h"
 #include "controllers/pid.h"
 #include "controllers/sampled_controller.h"
 #include "models/liang_kinetics.h"
@@ -68,6 +69,21 @@ struct ClosedLoopResult {
 /// The law as a controller, with the output clamp [0, u_max].
 std::unique_ptr<controllers::SampledController> make_controller(const ClosedLoopSettings& s,
                                                                 double u_max);
+
+/// The sampled-data parts of the loop around the plant (MODEL.md §2):
+/// the law, the sensor and the inner temperature loop, with the command
+/// clamp u_max = T_max − T_i [°C].
+struct ClosedLoopParts {
+  std::unique_ptr<controllers::SampledController> controller;
+  controllers::AngleSensor sensor;
+  controllers::InnerTemperatureLoop inner;
+  double u_max;
+};
+
+/// Builds them from the plant's numbers; each constructor checks its
+/// options (std::invalid_argument), so calling this before a run refuses
+/// settings no run could use.
+ClosedLoopParts make_closed_loop_parts(const models::PlantParameters& p, const ClosedLoopSettings& s);
 
 ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
                                       models::KineticsVariant variant,

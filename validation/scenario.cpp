@@ -10,6 +10,7 @@
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
+#include "validation/gains_file.h"
 
 namespace smasim::validation {
 
@@ -176,7 +177,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
       ControllerSpec c;
       if (auto v = r.choice("law", {"tdc", "smcte", "smcte_bl", "relay", "pid_zn", "pid_tdc"}, true))
         c.law = *v;
-      if (auto v = r.number("reference", "deg", 0.0, 180.0, false)) c.reference_deg = *v;
+      // The settling band of MODEL.md §4 is 2 % of the reference: a zero
+      // step has no settling time.
+      if (auto v = r.number("reference", "deg", 0.0, 180.0, false, true)) c.reference_deg = *v;
       const auto period = r.number("period", "s", 0.0, 1.0, false, true);
       if (period) c.period_s = *period;
       period_origin = origin(r, "period", period);
@@ -188,6 +191,14 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
           std::filesystem::path g = c.gains;
           if (g.is_relative()) g = base_directory / g;
           c.gains = g.string();
+          // Read and checked now, not when the run starts: a bad gain file
+          // is bad input and must be refused before any output exists.
+          try {
+            c.gains_text = io::read_input_file(g);
+            parse_gains(c.gains_text, c.gains);
+          } catch (const io::InputError& e) {
+            r.problem("gains", std::string("names a gain file that cannot be used:\n") + e.what());
+          }
         }
       }
       if (r.has("sensor")) {

@@ -53,9 +53,13 @@ struct SolverSettings {
 /// (data/gains/; "default" is the embedded data/gains/default.toml).
 struct ControllerSpec {
   std::string law = "tdc";   ///< tdc, smcte, smcte_bl, relay, pid_zn, pid_tdc
-  double reference_deg = 80.0;
+  double reference_deg = 80.0;  ///< (0, 180]: MODEL.md §4's metrics are relative to it
   double period_s = 0.05;
   std::string gains = "default";  ///< "default" or a gain-file path (resolved)
+  /// The gain file's text, read and checked when the scenario is read (so
+  /// that a bad gain file is refused before any output exists); empty for
+  /// "default" (the embedded data/gains/default.toml).
+  std::string gains_text;
   std::string pid_form = "parallel";  ///< pid_tdc: "parallel" or "i_pd"
   bool anti_windup = true;
   double sensor_resolution_deg = 360.0 / 4096.0;

@@ -1,5 +1,8 @@
 #include "validation/scenario_run.h"
 
+#include <stdexcept>
+
+#include "io/input_error.h"
 #include "validation/gains_file.h"
 #include "validation/ziegler_nichols.h"
 
@@ -12,7 +15,7 @@ ClosedLoopSettings closed_loop_settings(const Scenario& s) {
   settings.reference_deg = c.reference_deg;
   settings.t_end_s = s.t_end_s;
   settings.period_s = c.period_s;
-  settings.gains = c.gains == "default" ? default_gains() : load_gains(c.gains);
+  settings.gains = c.gains == "default" ? default_gains() : parse_gains(c.gains_text, c.gains);
   settings.pid_form = c.pid_form == "i_pd" ? controllers::PidForm::i_pd : controllers::PidForm::parallel;
   settings.sensor = {.resolution_deg = c.sensor_resolution_deg,
                      .noise_std_deg = c.sensor_noise_std_deg,
@@ -21,6 +24,15 @@ ClosedLoopSettings closed_loop_settings(const Scenario& s) {
   settings.solver = s.solver;
   settings.chattering = s.chattering;
   return settings;
+}
+
+void check_runnable(const Scenario& s) {
+  if (!s.controller) return;
+  try {
+    make_closed_loop_parts(s.parameters, closed_loop_settings(s));
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(io::input_problem(s.source, "controller", e.what()));
+  }
 }
 
 ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant variant,

@@ -26,6 +26,12 @@ struct ScenarioRunResult {
 /// from its gain file; io::InputError naming that file if it is bad).
 ClosedLoopSettings closed_loop_settings(const Scenario& s);
 
+/// Builds what a run of `s` builds before it starts (for a closed loop the
+/// law, the sensor and the inner loop, each checking its options), so that
+/// settings no run could use are refused as bad input before any output
+/// file exists. Throws io::InputError naming the scenario file.
+void check_runnable(const Scenario& s);
+
 /// Simulates the scenario with one variant; `pid_zn` runs its ultimate-gain
 /// search first (reported on `log`).
 ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant variant,
