@@ -2,7 +2,9 @@
 // times against their analytic values.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "models/material_point.h"
 #include "solver/hybrid_driver.h"
@@ -87,4 +89,76 @@ TEST(MaterialPoint, StrainRecoversTheTransformationStrain) {
   EXPECT_NEAR(system.strain(20.0, 150.0, 1.0) - system.strain(20.0, 150.0, 0.0),
               p.material.max_recoverable_strain, 1e-15);
   EXPECT_DOUBLE_EQ(system.strain(20.0, 150.0, 1.0), 0.0);  // the reference state
+}
+
+// MaterialPointDae::jacobian (dF/dy + cj dF/dy', column-major) against
+// central difference quotients of its own residual, at states the
+// isobaric minor loop of MODEL.md §6 (a) visits: every process (none, MA,
+// AM) and both variants, including the original model's jumped branches.
+TEST(MaterialPoint, JacobianMatchesDifferenceQuotientsInEveryProcess) {
+  namespace ix = models::material_point_index;
+  using P = models::TransformationProcess;
+  const models::PlantParameters p;
+  const models::MaterialParameters& m = p.material;
+  for (const auto variant : {models::KineticsVariant::modified, models::KineticsVariant::original}) {
+    models::MaterialPointDae system(
+        p, variant,
+        models::InputProfile({0, 10, 20, 30, 40, 50, 60, 70, 80}, {20, 53, 50, 58, 32, 35, 30, 10, 20},
+                             models::Interpolation::linear),
+        models::InputProfile::constant(150.0));
+    solver::DaeAdapter<models::MaterialPointDae> view(system);
+    solver::IdaIntegrator ida(view, {.relative_tolerance = 1e-8, .absolute_tolerances = {1e-10}});
+    int checked[3] = {0, 0, 0};
+    double worst = 0, largest_coupling = 0;
+    const double cj = 23.0;  // any value: the residual is linear in y'
+    const solver::DriverResult result = solver::run_hybrid(
+        system, ida, {.t_start = 0.0, .t_end = 80.0, .output_interval = 0.5},
+        [&](double t, std::span<const double> y, std::span<const double> yp,
+            const models::KineticsState& k, solver::RowKind kind) {
+          // The system's own state must be the row's (the Jacobian reads it).
+          if (kind != solver::RowKind::output || !(system.kinetics_state() == k)) return;
+          // Not within a step of a band edge, where ξ_br has a kink in its
+          // second derivative and a difference quotient straddles it.
+          const double h = 1e-6;
+          const double tau_a = y[ix::temperature] - y[ix::sigma] / m.stress_influence_a_mpa_per_c;
+          const double tau_m = y[ix::temperature] - y[ix::sigma] / m.stress_influence_m_mpa_per_c;
+          for (double edge : {m.austenite_start_c, m.austenite_finish_c})
+            if (std::abs(tau_a - edge) < 1e3 * h) return;
+          for (double edge : {m.martensite_start_c, m.martensite_finish_c})
+            if (std::abs(tau_m - edge) < 1e3 * h) return;
+          std::vector<double> jac(9), rp(3), rm(3);
+          ASSERT_EQ(system.jacobian(t, cj, y, yp, jac), models::EvaluationStatus::ok);
+          for (std::size_t j = 0; j < 3; ++j) {
+            std::vector<double> yplus(y.begin(), y.end()), ypplus(yp.begin(), yp.end());
+            std::vector<double> yminus = yplus, ypminus = ypplus;
+            yplus[j] += h;
+            ypplus[j] += cj * h;
+            yminus[j] -= h;
+            ypminus[j] -= cj * h;
+            ASSERT_EQ(system.residual(t, yplus, ypplus, rp), models::EvaluationStatus::ok);
+            ASSERT_EQ(system.residual(t, yminus, ypminus, rm), models::EvaluationStatus::ok);
+            for (std::size_t i = 0; i < 3; ++i) {
+              const double fd = (rp[i] - rm[i]) / (2 * h);
+              // Central differences: error h²·|ξ_br'''|/C ≲ 1e-12 plus
+              // round-off 1e-16/h ≈ 1e-10.
+              const double error = std::abs(jac[j * 3 + i] - fd);
+              worst = std::max(worst, error);
+              EXPECT_LT(error, 1e-8 * std::max(1.0, std::abs(fd)))
+                  << to_string(variant) << " t = " << t << " process " << to_string(k.process)
+                  << " entry (" << i << ", " << j << ")";
+            }
+          }
+          largest_coupling = std::max(largest_coupling, std::abs(jac[ix::temperature * 3 + ix::xi]));
+          ++checked[static_cast<int>(k.process)];
+        });
+    ASSERT_TRUE(result.completed) << result.message;
+    // Every process was visited, with ξ_br' ≠ 0 in MA and AM.
+    EXPECT_GE(checked[static_cast<int>(P::none)], 10) << to_string(variant);
+    EXPECT_GE(checked[static_cast<int>(P::martensite_to_austenite)], 10) << to_string(variant);
+    EXPECT_GE(checked[static_cast<int>(P::austenite_to_martensite)], 10) << to_string(variant);
+    // The coupling entries ∂F_ξ/∂T = −ξ_br' were exercised, not only a
+    // diagonal against a diagonal (|ξ_br'| reaches a_A/2 ≈ 0.1 per °C).
+    EXPECT_GT(largest_coupling, 0.05) << to_string(variant);
+    EXPECT_LT(worst, 1e-8);
+  }
 }
