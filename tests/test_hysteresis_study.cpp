@@ -102,14 +102,85 @@ TEST(MinorLoops, ModifiedModelIsContinuousAtEveryProcessChange) {
   }
 }
 
+// The original model's jumps in the isobaric minor loop (MODEL.md §6 (a),
+// data/scenarios/minor_isobaric.toml) in closed form, from MODEL.md §1.4–1.5
+// alone. At constant σ = σ_0 the effective temperatures are T − σ/C, so with
+// a_A = π/(A_f − A_s), a_M = π/(M_s − M_f), u_A(T) = a_A (T − σ/C_A − A_s),
+// u_M(T) = a_M (T − σ/C_M − M_f), and the branches of §1.4:
+//   t = 0…10 s, 20 → 53 °C, heating from ξ = 1: MA from τ_A = A_s with
+//     ξ_M = ξ at the start of this heating = 1, so ξ(53) = (1 + cos u_A(53))/2.
+//   t = 10…20 s, 53 → 50 °C, cooling: MA needs heating, AM needs τ_M ≤ M_s
+//     (53 − 150/8 = 34.25 > 18.4): none, ξ_hold = ξ(53).
+//   t = 20 s, re-heating at 50 °C: MA is admissible at once (τ_A = 39.13 in
+//     the band) and its memory is ξ at the start of this heating, ξ_M = ξ(53),
+//     with no continuity correction, so ξ drops from ξ(53) to
+//     ξ(53)(1 + cos u_A(50))/2: a jump of ξ(53)(1 − cos u_A(50))/2 ≈ 0.106.
+//   t = 30…40 s, 58 → 32 °C, cooling: MA stops; AM from τ_M = M_s with
+//     ξ_A = ξ at the start of this cooling = ξ(58) = ξ(53)(1 + cos u_A(58))/2
+//     (continuous, since the cooling branch equals ξ_A at τ_M = M_s), so
+//     ξ(32) = (1 + ξ_A)/2 + (1 − ξ_A)/2 cos u_M(32).
+//   t = 40…50 s, 32 → 35 °C, heating below the A band: none, ξ_hold = ξ(32).
+//   t = 50 s, re-cooling at 35 °C (τ_M = 16.25 in the band): AM with
+//     ξ_A = ξ(32), ξ jumps from ξ(32) to (1 + ξ(32))/2 + (1 − ξ(32))/2 cos u_M(35).
+// Both jumps happen at breakpoints, where the prescribed T is exact, so the
+// simulation reproduces them to round-off whatever the tolerances.
+namespace {
+
+struct OriginalIsobaricJumps {
+  double reheat_xi_before, reheat_xi_after;  // t = 20 s
+  double recool_xi_before, recool_xi_after;  // t = 50 s
+};
+
+OriginalIsobaricJumps original_isobaric_jumps_closed_form() {
+  const models::MaterialParameters m = models::PlantParameters{}.material;
+  const double sigma = models::PlantParameters{}.rig.preload_stress_mpa;  // the scenario's 150 MPa
+  const double pi = std::acos(-1.0);
+  const double a_a = pi / (m.austenite_finish_c - m.austenite_start_c);
+  const double a_m = pi / (m.martensite_start_c - m.martensite_finish_c);
+  auto u_a = [&](double T) { return a_a * (T - sigma / m.stress_influence_a_mpa_per_c - m.austenite_start_c); };
+  auto u_m = [&](double T) { return a_m * (T - sigma / m.stress_influence_m_mpa_per_c - m.martensite_finish_c); };
+  auto cooling = [&](double T, double xi_a) { return 0.5 * (1 + xi_a) + 0.5 * (1 - xi_a) * std::cos(u_m(T)); };
+  const double xi_53 = 0.5 * (1 + std::cos(u_a(53.0)));
+  const double xi_58 = 0.5 * xi_53 * (1 + std::cos(u_a(58.0)));
+  const double xi_32 = cooling(32.0, xi_58);
+  return {xi_53, 0.5 * xi_53 * (1 + std::cos(u_a(50.0))), xi_32, cooling(35.0, xi_32)};
+}
+
+}  // namespace
+
+TEST(MinorLoops, OriginalModelIsobaricJumpsMatchTheClosedForm) {
+  const OriginalIsobaricJumps expected = original_isobaric_jumps_closed_form();
+  // The closed form is the "about 0.1" of MODEL.md §6 (a).
+  ASSERT_NEAR(expected.reheat_xi_before - expected.reheat_xi_after, 0.106, 0.001);
+  const SimulationResult r = run("minor_isobaric", models::KineticsVariant::original);
+  std::vector<models::ProcessChange> jumps;
+  for (const models::ProcessChange& c : r.changes)
+    if (std::abs(c.xi_after - c.xi_before) > 1e-9) jumps.push_back(c);
+  ASSERT_EQ(jumps.size(), 2u);  // the re-heating in the A band, the re-cooling in the M band
+  EXPECT_EQ(jumps[0].t, 20.0);
+  EXPECT_EQ(jumps[0].from, models::TransformationProcess::none);
+  EXPECT_EQ(jumps[0].to, models::TransformationProcess::martensite_to_austenite);
+  EXPECT_NEAR(jumps[0].xi_before, expected.reheat_xi_before, 1e-9);
+  EXPECT_NEAR(jumps[0].xi_after, expected.reheat_xi_after, 1e-9);
+  EXPECT_NEAR(jumps[0].xi_before - jumps[0].xi_after,
+              expected.reheat_xi_before - expected.reheat_xi_after, 1e-9);
+  EXPECT_EQ(jumps[1].t, 50.0);
+  EXPECT_EQ(jumps[1].to, models::TransformationProcess::austenite_to_martensite);
+  EXPECT_NEAR(jumps[1].xi_before, expected.recool_xi_before, 1e-9);
+  EXPECT_NEAR(jumps[1].xi_after, expected.recool_xi_after, 1e-9);
+}
+
 TEST(MinorLoops, OriginalModelJumpsAsMODEL6AndEveryJumpIsLogged) {
-  // MODEL.md §6: about 0.1 on re-heating at 50 °C at constant stress; about
-  // 0.02 in the actuator, where the spring-coupled stress damps it.
+  // The isobaric jumps are checked exactly above; the actuator's (about
+  // 0.02, MODEL.md §6 (b): the spring-coupled stress damps them) have no
+  // closed form and keep the band of the independent implementation.
   struct Expected {
     const char* name;
     double reheat_time, low, high;
   };
-  for (const Expected e : {Expected{"minor_isobaric", 20.0, 0.08, 0.13},
+  const OriginalIsobaricJumps isobaric = original_isobaric_jumps_closed_form();
+  const double isobaric_jump = isobaric.reheat_xi_before - isobaric.reheat_xi_after;
+  for (const Expected e : {Expected{"minor_isobaric", 20.0, isobaric_jump - 1e-9, isobaric_jump + 1e-9},
                            Expected{"minor_actuator", 20.0, 0.012, 0.035}}) {
     const SimulationResult r = run(e.name, models::KineticsVariant::original);
     const validation::Scenario s = validation::embedded_scenario(e.name);
@@ -198,7 +269,10 @@ TEST(HysteresisCommand, WritesACompleteFileReadableWithAndWithoutSmasim) {
   std::ofstream(py) << script;
   const std::string read = run_command("/usr/bin/python3 " + py.string() + " " + file.string(), &status);
   EXPECT_EQ(status, 0) << read;
-  EXPECT_EQ(read.rfind("complete 1 ", 0), 0u) << read;
+  // What h5py reads is the run: its row count, its two jumps, the larger
+  // the closed form's 0.106 (MinorLoops tests above).
+  const SimulationResult original = run("minor_isobaric", models::KineticsVariant::original);
+  EXPECT_EQ(read, "complete 1 " + std::to_string(original.t.size()) + " 2 0.106\n");
   fs::remove_all(dir);
 }
 
