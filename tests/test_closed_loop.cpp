@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "io/hdf5_file.h"
 #include "io/input_error.h"
@@ -130,10 +131,16 @@ TEST(ClosedLoop, NoiseIsSeededAndReproducible) {
 }
 
 TEST(GainsFile, DefaultGainsAreTheTunedOnesAndBadFilesAreRejected) {
+  // The embedded gains are the committed file's (which tests/test_tuning_study.cpp
+  // regenerates with `smasim tune`), ζ = 1 as the tuning fixes it.
   const validation::ControllerGains g = validation::default_gains();
-  EXPECT_GT(g.b_hat, 0.0);
-  EXPECT_GE(g.zeta, 1.0);
-  EXPECT_GT(g.phi, 0.0);
+  const validation::ControllerGains committed =
+      validation::load_gains(fs::path(SMASIM_SOURCE_DIR) / "data/gains/default.toml");
+  EXPECT_EQ(g.b_hat, committed.b_hat);
+  EXPECT_EQ(g.zeta, 1.0);
+  EXPECT_EQ(g.zeta, committed.zeta);
+  EXPECT_EQ(g.omega_n, committed.omega_n);
+  EXPECT_EQ(g.phi, committed.phi);
   EXPECT_THROW(validation::parse_gains("[tdc]\nb_hat = 1\nzeta = 0.5\nomega_n = 2\n[smcte]\nphi = 1\n", "g.toml"),
                io::InputError);
   try {
@@ -178,6 +185,42 @@ TEST(PaperCommand, EveryControllerGroupHoldsItsTrajectoriesAndMetrics) {
           << name << " " << metric;
     }
   }
+  // table1.txt is the file's metrics, formatted: the T_settle row holds each
+  // controller's "measured [true]" settling time, in Table 1's order.
+  std::ifstream table_file(dir / "table1.txt");
+  std::string line, settle_row;
+  while (std::getline(table_file, line))
+    if (line.rfind("T_settle (s)", 0) == 0) settle_row = line;
+  ASSERT_FALSE(settle_row.empty());
+  auto metric = [&](const io::RunRecord& r, const std::string& name) {
+    for (const io::Scalar& m : r.metrics)
+      if (m.name == name) return m.value;
+    ADD_FAILURE() << "no metric " << name << " in " << r.path;
+    return std::nan("");
+  };
+  auto seconds = [](double v) {
+    if (std::isinf(v)) return std::string(">100");
+    char text[32];
+    std::snprintf(text, sizeof text, "%.2f", v);
+    return std::string(text);
+  };
+  std::size_t at = 0;
+  for (const char* name : {"pid_zn", "tdc", "pid_tdc", "smcte", "smcte_bl", "relay"}) {
+    const io::RunRecord r = io::read_run(file, name);
+    const std::string cell = seconds(metric(r, "t_settle")) + " [" + seconds(metric(r, "true_t_settle")) + "]";
+    const std::size_t found = settle_row.find(cell, at);
+    EXPECT_NE(found, std::string::npos) << name << ": " << cell << " not in " << settle_row;
+    if (found != std::string::npos) at = found + cell.size();
+  }
+  // The tdc group is the default-gain TDC step simulated afresh.
+  ClosedLoopSettings tdc_settings;
+  tdc_settings.gains = validation::default_gains();
+  const ClosedLoopResult fresh = step(tdc_settings);
+  const io::RunRecord tdc_group = io::read_run(file, "tdc");
+  ASSERT_TRUE(fresh.measured_metrics.settled);
+  EXPECT_EQ(metric(tdc_group, "t_settle"), fresh.measured_metrics.t_settle_s);
+  EXPECT_EQ(metric(tdc_group, "delta_error"), fresh.measured_metrics.delta_error_deg);
+  EXPECT_EQ(metric(tdc_group, "chattering"), static_cast<double>(fresh.measured_metrics.chattering));
   // The metrics are attributes of the group too, for h5dump -a / h5py .attrs.
   const std::string dump = "h5dump -a /tdc/t_settle " + file.string() + " > /dev/null 2>&1";
   EXPECT_EQ(std::system(dump.c_str()), 0);
@@ -185,6 +228,9 @@ TEST(PaperCommand, EveryControllerGroupHoldsItsTrajectoriesAndMetrics) {
 }
 
 TEST(ClosedLoopScenario, AntiWindupAndPidFormAreScenarioOptions) {
+  // Each option reaches the closed loop: a scenario run with it is the
+  // settings-level run with it (sample for sample), and switching it
+  // changes the response by more than round-off.
   const validation::Scenario base = validation::embedded_scenario("step_tdc");
   std::ostringstream log;
   const auto tdc_run = validation::run_scenario(base, models::KineticsVariant::modified, "step/tdc", log);
@@ -192,16 +238,39 @@ TEST(ClosedLoopScenario, AntiWindupAndPidFormAreScenarioOptions) {
   validation::Scenario s = base;
   s.controller->law = "pid_tdc";
   s.t_end_s = 30.0;
-  auto peak = [](const io::RunRecord& r) {
+  auto samples = [](const io::RunRecord& r) {
     const auto it = std::find_if(r.channels.begin(), r.channels.end(),
                                  [](const io::Channel& c) { return c.name == "theta_sample_deg"; });
-    return *std::max_element(it->values.begin(), it->values.end());
+    EXPECT_NE(it, r.channels.end()) << r.path;
+    return it == r.channels.end() ? std::vector<double>{} : it->values;
   };
-  s.controller->anti_windup = true;
-  const double with = peak(validation::run_scenario(s, models::KineticsVariant::modified, "a", log).record);
-  s.controller->anti_windup = false;
-  const double without = peak(validation::run_scenario(s, models::KineticsVariant::modified, "b", log).record);
-  EXPECT_LT(with, without);
-  EXPECT_EQ(validation::run_scenario(s, models::KineticsVariant::modified, "c", log).record.attributes.at("anti_windup"),
-            "off");
+  auto peak = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  // The base scenario's settings (solver, sensor, gains) with the two
+  // options set here, not through the scenario.
+  ClosedLoopSettings settings = validation::closed_loop_settings(base);
+  settings.law = ControlLaw::pid_tdc;
+  settings.t_end_s = 30.0;
+  struct Case {
+    bool anti_windup;
+    const char* pid_form;
+  };
+  std::vector<std::vector<double>> runs;
+  for (const Case c : {Case{true, "parallel"}, Case{false, "parallel"}, Case{true, "i_pd"}}) {
+    s.controller->anti_windup = c.anti_windup;
+    s.controller->pid_form = c.pid_form;
+    const auto run = validation::run_scenario(s, models::KineticsVariant::modified, "x", log);
+    ASSERT_TRUE(run.completed) << run.message;
+    EXPECT_EQ(run.record.attributes.at("anti_windup"), c.anti_windup ? "on" : "off");
+    settings.anti_windup = c.anti_windup;
+    settings.pid_form = std::string(c.pid_form) == "i_pd" ? controllers::PidForm::i_pd : controllers::PidForm::parallel;
+    std::vector<double> direct = step(settings).theta_true_deg;
+    EXPECT_EQ(samples(run.record), direct) << c.anti_windup << " " << c.pid_form;
+    runs.push_back(std::move(direct));
+  }
+  // Anti-windup off: the saturated start winds the integrator up and the
+  // angle overshoots further (ClosedLoop.AntiWindupReduces… on the settings).
+  EXPECT_GT(peak(runs[1]) - peak(runs[0]), 0.5);
+  // I-PD has no proportional kick at the step (MODEL.md §3): a different
+  // response from the first sample on which the kick acts.
+  EXPECT_GT(std::abs(peak(runs[2]) - peak(runs[0])), 0.1);
 }
