@@ -324,6 +324,16 @@ TEST(SolverStudy, StudyWritesOneGroupPerCaseAndSolver) {
     EXPECT_EQ(channels["rtol_or_h"]->values, sweep_values(solver));
     EXPECT_TRUE(std::any_of(r.metrics.begin(), r.metrics.end(),
                             [](const io::Scalar& m) { return m.name == "least_evaluations_1e-03deg"; }));
+    // The rows are the runs: the coarsest point of the sweep, measured
+    // afresh against the same reference, gives the file's numbers.
+    const StudyCase& c = study_case("minor_isobaric/original");
+    const SweepPoint p = measure_point(c, reference(c.label).run, solver, sweep_values(solver).front(), 1);
+    ASSERT_TRUE(p.comparison.completed) << solver << ": " << p.comparison.message;
+    EXPECT_EQ(channels["steps"]->values.front(), static_cast<double>(p.statistics.steps)) << solver;
+    EXPECT_EQ(channels["evaluations"]->values.front(), static_cast<double>(p.statistics.residual_evaluations)) << solver;
+    EXPECT_EQ(channels["same_events"]->values.front(), p.comparison.same_events ? 1.0 : 0.0) << solver;
+    EXPECT_NEAR(channels["max_angle_error"]->values.front(), p.comparison.max_angle_error_deg,
+                1e-12 + 1e-9 * p.comparison.max_angle_error_deg) << solver;
   }
   const io::RunRecord ref = io::read_run(file, "minor_isobaric/original/reference");
   EXPECT_FALSE(ref.events.empty());
