@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +29,7 @@
 #include "io/hdf5_file.h"
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
+#include "tests/shared_data.h"
 
 using namespace smasim;
 using io::Quantity;
@@ -39,14 +41,6 @@ namespace {
 const fs::path kSynthetic = fs::path(SMASIM_SOURCE_DIR) / "data/measured/synthetic_isobaric";
 const fs::path kDefaultParams = fs::path(SMASIM_SOURCE_DIR) / "data/params/default.toml";
 const fs::path kDefaultFit = fs::path(SMASIM_SOURCE_DIR) / "data/fit/default.toml";
-
-/// ../shared/data/flexinol-isobaric: $SMASIM_SHARED_DATA, else the macro
-/// tests/CMakeLists.txt defines (<repo>/../shared/data); empty if absent.
-fs::path flexinol_dir() {
-  const char* env = std::getenv("SMASIM_SHARED_DATA");
-  const fs::path dir = fs::path(env && *env ? env : SMASIM_SHARED_DATA_DIR) / "flexinol-isobaric";
-  return fs::exists(dir / "filtered_data_50MPa.txt") ? dir : fs::path{};
-}
 
 class RegressionTest : public ::testing::Test {
  protected:
@@ -280,7 +274,11 @@ TEST_F(RegressionTest, RunCompareWritesOneGroupPerTestWithUnitsMetricsAndPlots) 
 
 // ---------------------------------------------------------------- fit ---
 
-TEST_F(RegressionTest, FitRecoversTheSyntheticParametersWithinTheirStandardErrors) {
+// From the parameter file (run_fit, its file and its parameter file), then
+// from the data's own estimates (fit_isobaric): the same optimum, sooner.
+// One test, because the fit from the file is the expensive part (about 30 s
+// of CPU) and the comparison needs it.
+TEST_F(RegressionTest, FitRecoversTheSyntheticParametersAndStartingFromTheDataIsSooner) {
   std::ostringstream log;
   const fs::path out = dir_ / "fit.h5", params_out = dir_ / "fitted.toml";
   const int status = validation::run_fit({kSynthetic / "dataset.toml"}, kDefaultFit, kDefaultParams, out,
@@ -319,10 +317,8 @@ TEST_F(RegressionTest, FitRecoversTheSyntheticParametersWithinTheirStandardError
   const io::RunRecord t = io::read_run(out, "tests/sigma_150MPa");
   EXPECT_EQ(metric(t, "offset"), metric(fit, "offset.sigma_150MPa"));
   EXPECT_NE(t.attributes.at("offset_method").find("fitted jointly"), std::string::npos);
-}
 
-TEST_F(RegressionTest, StartFromTheDataReachesTheSameOptimumSooner) {
-  const models::PlantParameters start = io::load_parameters(kDefaultParams);
+  // Starting from the data (fit specification from_data = true).
   std::string text = slurp(kDefaultFit);
   text.replace(text.rfind("from_data = false"), 17, "from_data = true");
   const validation::FitSpecification spec = validation::parse_fit_specification(text, "from_data.toml", start);
@@ -330,8 +326,6 @@ TEST_F(RegressionTest, StartFromTheDataReachesTheSameOptimumSooner) {
   const validation::FitResult r = validation::fit_isobaric(synthetic_tests(), spec, start);
   EXPECT_TRUE(r.converged) << r.termination;
   EXPECT_EQ(r.from_data.size(), 7u);  // A_s, A_f, M_s, M_f, C_A, C_M, eps_L
-  EXPECT_LT(r.iterations, 15);
-  const auto& m = validation::synthetic_isobaric_parameters().material;
   for (const validation::FittedValue& v : r.values) {
     if (v.name == "A_s") {
       EXPECT_NEAR(v.initial, m.austenite_start_c, 1.0);  // the estimate is already close
@@ -341,29 +335,20 @@ TEST_F(RegressionTest, StartFromTheDataReachesTheSameOptimumSooner) {
     }
     EXPECT_TRUE(std::isfinite(v.standard_error)) << v.name;
   }
-  // The same optimum as from the parameter file (FitRecovers… above): the
-  // known values within 4 standard errors.
-  for (const validation::FittedValue& v : r.values) {
-    double truth = std::nan("");
-    if (v.name == "A_s") truth = m.austenite_start_c;
-    if (v.name == "A_f") truth = m.austenite_finish_c;
-    if (v.name == "M_s") truth = m.martensite_start_c;
-    if (v.name == "M_f") truth = m.martensite_finish_c;
-    if (v.name == "C_A") truth = m.stress_influence_a_mpa_per_c;
-    if (v.name == "C_M") truth = m.stress_influence_m_mpa_per_c;
-    if (v.name == "E") truth = m.youngs_modulus_mpa;
-    if (v.name == "eps_L") truth = m.max_recoverable_strain;
-    if (std::isfinite(truth)) {
-      EXPECT_LE(std::abs(v.value - truth), 4 * v.standard_error) << v.name;
-    }
-  }
+  // Sooner (measured: 6 iterations against 29) …
+  std::printf("iterations: %d from the data, %g from the parameter file\n", r.iterations, metric(fit, "iterations"));
+  EXPECT_LT(r.iterations, metric(fit, "iterations"));
+  EXPECT_LT(r.iterations, 15);
+  // … and the same optimum: every value within a tenth of a standard error
+  // of the fit from the file.
+  for (const validation::FittedValue& v : r.values)
+    EXPECT_NEAR(v.value, metric(fit, v.name), 0.1 * metric(fit, v.name + "_stderr")) << v.name;
 }
 
 TEST_F(RegressionTest, FlexinolJointFitConvergesFromTheDefaultParameterFile) {
-  const fs::path dir = flexinol_dir();
-  if (dir.empty())
-    GTEST_SKIP() << "measured Flexinol data (../shared/data/flexinol-isobaric) not found at "
-                 << SMASIM_SHARED_DATA_DIR << " nor in $SMASIM_SHARED_DATA: skipping the measured fit";
+  // ../shared/data/flexinol-isobaric: skipped on a developer's machine
+  // without it, a failure in CI (tests/shared_data.h).
+  SMASIM_REQUIRE_SHARED_DATA(dir, "flexinol-isobaric", "filtered_data_50MPa.txt");
   std::string description = "kind = \"isobaric\"\n[columns]\n"
                             "temperature = { column = \"Temperature\", unit = \"degC\" }\n"
                             "strain = { column = \"Strain\", unit = \"1\" }\n"
