@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -217,6 +218,21 @@ TEST(StiffProblems, ProblemStudyChecksItselfAndWritesItsFile) {
   for (const io::Channel& c : hires.channels) names.push_back(c.name);
   for (const char* want : {"rtol_or_h", "scd", "steps", "evaluations", "jacobians", "wall_time", "completed"})
     EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
+  // What the study checks of itself is in the file: every IDA and CVODE
+  // sweep point completed, and the tightest reaches 8 significant digits
+  // (PublishedReferencesReachEightDigits… above), with more digits at the
+  // tightest tolerance than at the loosest.
+  for (const char* group : {"hires/cvode", "hires/ida", "rober/cvode", "rober/ida", "vdpolm/cvode", "vdpolm/ida"}) {
+    const io::RunRecord r = io::read_run(file, group);
+    std::map<std::string, std::vector<double>> c;
+    for (const io::Channel& ch : r.channels) c[ch.name] = ch.values;
+    ASSERT_FALSE(c["scd"].empty()) << group;
+    ASSERT_EQ(c["completed"].size(), c["scd"].size()) << group;
+    for (double done : c["completed"]) EXPECT_EQ(done, 1.0) << group;
+    EXPECT_GE(c["scd"].back(), 8.0) << group;
+    EXPECT_GT(c["scd"].back(), c["scd"].front() + 2.0) << group;
+    EXPECT_LT(c["rtol_or_h"].back(), c["rtol_or_h"].front()) << group;
+  }
   const io::RunRecord dae = io::read_run(file, "roberts_dae/ida");
   EXPECT_TRUE(std::any_of(dae.channels.begin(), dae.channels.end(),
                           [](const io::Channel& c) { return c.name == "root_time_digits"; }));
