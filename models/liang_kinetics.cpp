@@ -26,6 +26,36 @@ std::string_view to_string(KineticsVariant v) {
   return v == KineticsVariant::modified ? "modified" : "original";
 }
 
+std::string_view to_string(InitialPhaseRule r) {
+  switch (r) {
+    case InitialPhaseRule::from_cold: return "from_cold";
+    case InitialPhaseRule::from_hot: return "from_hot";
+    case InitialPhaseRule::given: return "given";
+  }
+  return "?";
+}
+
+std::string_view to_string(InitialHistory h) {
+  switch (h) {
+    case InitialHistory::rest: return "rest";
+    case InitialHistory::heating: return "heating";
+    case InitialHistory::cooling: return "cooling";
+  }
+  return "?";
+}
+
+namespace {
+/// Held at ξ with no heating or cooling under way: every memory at ξ. For
+/// ξ = 1 this is KineticsState{}.
+KineticsState at_rest(double xi) {
+  KineticsState s;
+  s.xi_hold = xi;
+  s.xi_at_heating_start = xi;
+  s.xi_at_cooling_start = xi;
+  return s;
+}
+}  // namespace
+
 LiangKinetics::LiangKinetics(const MaterialParameters& material, KineticsVariant variant)
     : m_(material),
       variant_(variant),
@@ -66,6 +96,57 @@ BranchValue LiangKinetics::branch(const KineticsState& s, double temperature_c,
     case TransformationProcess::none: break;
   }
   return {s.xi_hold, 0.0};
+}
+
+InitialKinetics LiangKinetics::initial_kinetics(double temperature_c, double sigma_mpa,
+                                               const InitialPhase& phase) const {
+  const double tau_a = tau_austenite(temperature_c, sigma_mpa);
+  const double tau_m = tau_martensite(temperature_c, sigma_mpa);
+  InitialKinetics k;
+  switch (phase.rule) {
+    case InitialPhaseRule::from_cold:
+      k.xi = heating_branch(tau_a, 1.0).xi;
+      k.history = InitialHistory::heating;
+      break;
+    case InitialPhaseRule::from_hot:
+      k.xi = cooling_branch(tau_m, 0.0).xi;
+      k.history = InitialHistory::cooling;
+      break;
+    case InitialPhaseRule::given:
+      k.xi = phase.xi;
+      k.history = phase.history;
+      break;
+  }
+  // Outside the history's band its memory can never be used before the
+  // next re-evaluation overwrites it (entering the band re-enters the
+  // process with new memory, and `original` records a new heating or
+  // cooling start at the first change of direction): such a start is
+  // at rest. This keeps every cold start exactly KineticsState{}.
+  const bool heating_inside = tau_a > m_.austenite_start_c && tau_a < m_.austenite_finish_c;
+  const bool cooling_inside = tau_m > m_.martensite_finish_c && tau_m < m_.martensite_start_c;
+  if ((k.history == InitialHistory::heating && !heating_inside) ||
+      (k.history == InitialHistory::cooling && !cooling_inside))
+    k.history = InitialHistory::rest;
+
+  k.state = at_rest(k.xi);
+  if (k.history == InitialHistory::heating) {
+    // On the heating branch through (τ_A, ξ), heating still under way: the
+    // `original` model takes ξ_M from the start of the current heating, so
+    // that start is the branch's ξ_M, and continuing to heat stays on the
+    // branch. from_cold: the branch from fully martensitic, ξ_M = 1 exactly.
+    k.state.xi_m = phase.rule == InitialPhaseRule::from_cold
+                       ? 1.0
+                       : continuous_heating_memory(k.xi, tau_a);
+    k.state.xi_at_heating_start = k.state.xi_m;
+    k.state.thermal_direction = +1;
+  } else if (k.history == InitialHistory::cooling) {
+    k.state.xi_a = phase.rule == InitialPhaseRule::from_hot
+                       ? 0.0
+                       : continuous_cooling_memory(k.xi, tau_m);
+    k.state.xi_at_cooling_start = k.state.xi_a;
+    k.state.thermal_direction = -1;
+  }
+  return k;
 }
 
 double LiangKinetics::stress_influence(TransformationProcess p) const {

@@ -39,6 +39,47 @@ struct KineticsState {
   bool operator==(const KineticsState&) const = default;
 };
 
+/// How a run's initial martensite fraction and kinetics history follow from
+/// the initial temperature and stress (data/scenarios/README.md, [initial]).
+/// Whatever the rule, a point above the A band (τ_A ≥ A_f) starts as
+/// austenite (ξ = 0) and one below the M band (τ_M ≤ M_f) as martensite
+/// (ξ = 1) as long as the bands do not overlap there (MODEL.md §6: they
+/// overlap only above σ ≈ 306 MPa at the defaults); in between the rule
+/// decides.
+enum class InitialPhaseRule {
+  from_cold,  ///< heated from fully martensitic at this stress: ξ = heating branch with ξ_M = 1 (the default)
+  from_hot,   ///< cooled from fully austenitic at this stress: ξ = cooling branch with ξ_A = 0
+  given,      ///< an explicit fraction `xi` with the history `history`
+};
+
+/// The path by which the initial state was reached, which fixes the branch
+/// memory (MODEL.md §1.5) that the first re-evaluation starts from.
+enum class InitialHistory {
+  rest,     ///< held there: ξ_hold = ξ, no heating or cooling under way (original: the next heating or cooling begins at ξ)
+  heating,  ///< on a heating branch through (τ_A, ξ), still heating (original: ξ_M of that branch)
+  cooling,  ///< on a cooling branch through (τ_M, ξ), still cooling (original: ξ_A of that branch)
+};
+
+std::string_view to_string(InitialPhaseRule r);  ///< "from_cold", "from_hot", "given"
+std::string_view to_string(InitialHistory h);    ///< "rest", "heating", "cooling"
+
+struct InitialPhase {
+  InitialPhaseRule rule = InitialPhaseRule::from_cold;
+  double xi = 1.0;                                 ///< `given` only [-], in [0, 1]
+  InitialHistory history = InitialHistory::rest;   ///< `given` only
+};
+
+/// The martensite fraction at t = 0 and the discrete state the first
+/// re-evaluation (MODEL.md §1.5) starts from. The process is always `none`
+/// (nothing has been selected yet); the memory is that of the history, so
+/// that the first re-evaluation keeps ξ continuous in `modified`, and in
+/// `original` continues the heating or cooling the history describes.
+struct InitialKinetics {
+  double xi = 1.0;
+  KineticsState state;
+  InitialHistory history = InitialHistory::rest;  ///< the history actually used (rest once fully transformed)
+};
+
 /// Value and slope of a branch at an effective temperature.
 struct BranchValue {
   double xi;        ///< ξ_br(τ) [-]
@@ -74,6 +115,15 @@ class LiangKinetics {
 
   /// ξ_br of the running process at (T, σ); for `none` {ξ_hold, 0}.
   BranchValue branch(const KineticsState& s, double temperature_c, double sigma_mpa) const;
+
+  /// The initial kinetics at (T, σ) under `phase` (InitialPhase). A fully
+  /// transformed start (ξ = 0 or 1) has no history: it is `rest` with every
+  /// memory at ξ, which for ξ = 1 is exactly KineticsState{}, the start of
+  /// every run before the initial phase followed the initial state.
+  /// Precondition (checked by the caller, e.g. the scenario reader):
+  /// `given` has 0 ≤ xi ≤ 1.
+  InitialKinetics initial_kinetics(double temperature_c, double sigma_mpa,
+                                   const InitialPhase& phase) const;
 
   /// The stress-influence coefficient of a process (C_A for MA, C_M for AM).
   double stress_influence(TransformationProcess p) const;

@@ -8,13 +8,15 @@ namespace smasim::models {
 namespace ix = material_point_index;
 
 MaterialPointDae::MaterialPointDae(const PlantParameters& p, KineticsVariant variant,
-                                   InputProfile temperature_c, InputProfile sigma_mpa)
+                                   InputProfile temperature_c, InputProfile sigma_mpa,
+                                   InitialPhase initial_phase)
     : p_(p),
       kinetics_(p.material, variant),
       temperature_(std::move(temperature_c)),
       sigma_(std::move(sigma_mpa)),
       temperature_piece_(temperature_.piece_at(0.0)),
       sigma_piece_(sigma_.piece_at(0.0)),
+      initial_phase_(initial_phase),
       active_indicators_{IndicatorId::austenite_start, IndicatorId::austenite_finish,
                          IndicatorId::martensite_start, IndicatorId::martensite_finish} {}
 
@@ -88,13 +90,14 @@ EvaluationStatus MaterialPointDae::indicators(double t, std::span<const double> 
 }
 
 void MaterialPointDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
-  state_ = KineticsState{};
   changes_.clear();
   temperature_piece_ = temperature_.piece_at(t0);
   sigma_piece_ = sigma_.piece_at(t0);
   y[ix::temperature] = temperature_piece_.value(t0);
   y[ix::sigma] = sigma_piece_.value(t0);
-  y[ix::xi] = state_.xi_hold;
+  initial_ = kinetics_.initial_kinetics(y[ix::temperature], y[ix::sigma], initial_phase_);
+  state_ = initial_.state;
+  y[ix::xi] = initial_.xi;
   reevaluate(t0, y, yp, {}, "start");
 }
 

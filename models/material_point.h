@@ -26,8 +26,10 @@ inline constexpr std::size_t size = 3;
 
 class MaterialPointDae {
  public:
+  /// `initial_phase` gives ξ and the kinetics history at (T(t0), σ(t0))
+  /// (LiangKinetics::initial_kinetics).
   MaterialPointDae(const PlantParameters& p, KineticsVariant variant, InputProfile temperature_c,
-                   InputProfile sigma_mpa);
+                   InputProfile sigma_mpa, InitialPhase initial_phase = {});
 
   std::size_t size() const { return material_point_index::size; }
   void differential_ids(std::span<double> ids) const;
@@ -55,8 +57,12 @@ class MaterialPointDae {
   const KineticsState& kinetics_state() const { return state_; }
   KineticsState discrete_state() const { return state_; }
   const std::vector<ProcessChange>& process_changes() const { return changes_; }
-  /// Strain of the constitutive law (paper Eq. 1) relative to the reference
-  /// state (σ_0, T_amb, ξ_0 = 1) of MODEL.md §1.2, ε_0 = 0.
+  /// The initial ξ and kinetics state of the last initial_state().
+  const InitialKinetics& initial_kinetics() const { return initial_; }
+  /// Strain of the constitutive law (paper Eq. 1) relative to the fixed
+  /// reference state (σ_0, T_amb, ξ = 1) of MODEL.md §1.2, ε_0 = 0, whatever
+  /// the initial phase: strains of runs that start in different phases (and
+  /// a strain offset fitted to measured data) stay on one scale.
   double strain(double temperature_c, double sigma_mpa, double xi) const;
 
  private:
@@ -70,6 +76,8 @@ class MaterialPointDae {
   InputProfile sigma_;
   InputPiece temperature_piece_;
   InputPiece sigma_piece_;
+  InitialPhase initial_phase_;
+  InitialKinetics initial_;
   KineticsState state_;
   std::vector<IndicatorId> active_indicators_;
   std::vector<ProcessChange> changes_;

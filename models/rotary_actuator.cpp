@@ -4,20 +4,29 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace smasim::models {
 
 namespace {
 constexpr double kPascalPerMegapascal = 1e6;
-constexpr double kInitialMartensiteFraction = 1.0;  // ξ_0, MODEL.md §1.2
 
 bool all_finite(std::span<const double> v) {
   return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
 }  // namespace
 
-RotaryActuator::RotaryActuator(const PlantParameters& p, KineticsVariant variant)
-    : p_(p), d_(derive(p)), kinetics_(p.material, variant) {}
+RotaryActuator::RotaryActuator(const PlantParameters& p, KineticsVariant variant,
+                               const ActuatorStart& start)
+    : p_(p),
+      d_(derive(p)),
+      kinetics_(p.material, variant),
+      initial_temperature_c_(start.temperature_c.value_or(p.rig.ambient_temperature_c)),
+      // σ = σ_0 at the initial equilibrium by the choice of reference, so
+      // the phase follows from (T_0, σ_0) without a circular solve.
+      initial_(kinetics_.initial_kinetics(initial_temperature_c_, p.rig.preload_stress_mpa,
+                                          start.phase)) {}
 
 double RotaryActuator::wire_strain_rate(double omega) const {
   return -p_.rig.pulley_radius * omega / p_.wire.length;
@@ -34,8 +43,8 @@ double RotaryActuator::constitutive_stress(double theta, double temperature_c, d
   // Eq. 1 with ε − ε_0 = −Rθ/L_w (MODEL.md §1.1–1.2).
   return p_.rig.preload_stress_mpa -
          m.youngs_modulus_mpa * p_.rig.pulley_radius * theta / p_.wire.length +
-         d_.omega_mpa * (xi - kInitialMartensiteFraction) +
-         m.thermal_coefficient_mpa_per_c * (temperature_c - p_.rig.ambient_temperature_c);
+         d_.omega_mpa * (xi - initial_.xi) +
+         m.thermal_coefficient_mpa_per_c * (temperature_c - initial_temperature_c_);
 }
 
 std::optional<AlgebraicState> RotaryActuator::solve_algebraic(double theta, double temperature_c,
@@ -282,7 +291,8 @@ EvaluationStatus ActuatorDae::complete_state(double t, std::span<double> y,
 }
 
 void ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
-  state_ = KineticsState{};
+  const InitialKinetics& initial = plant_.initial_kinetics();
+  state_ = initial.state;
   changes_.clear();
   piece_ = held_piece_ ? *held_piece_ : input_.piece_at(t0);
   y[ix::theta] = 0.0;
@@ -290,8 +300,15 @@ void ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double
   y[ix::temperature] = drive_ == ThermalDrive::prescribed_temperature
                            ? piece_.value(t0)
                            : plant_.parameters().rig.ambient_temperature_c;
-  y[ix::xi] = state_.xi_hold;
-  y[ix::sigma] = plant_.constitutive_stress(0.0, y[ix::temperature], state_.xi_hold);
+  // The initial phase was chosen at T_0: starting elsewhere would put the
+  // run off its own initial equilibrium.
+  if (y[ix::temperature] != plant_.initial_temperature_c())
+    throw std::invalid_argument(
+        "actuator: the run starts at T = " + std::to_string(y[ix::temperature]) +
+        " degC but the plant's initial state is at T_0 = " +
+        std::to_string(plant_.initial_temperature_c()) + " degC (ActuatorStart)");
+  y[ix::xi] = initial.xi;
+  y[ix::sigma] = plant_.constitutive_stress(0.0, y[ix::temperature], initial.xi);
   reevaluate(t0, y, yp, {}, "start");
 }
 

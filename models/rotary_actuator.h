@@ -43,9 +43,20 @@ struct StateRates {
   double xi;         ///< ξ' [1/s]
 };
 
+/// Where an actuator run starts, which is also the state the constitutive
+/// law (MODEL.md §1.2) is written about: at rest, θ = ω = 0 and σ = σ_0,
+/// at the initial temperature T_0 with the fraction ξ_0 that the initial
+/// phase gives at (T_0, σ_0). θ = 0 is thus the initial equilibrium
+/// whatever the phase; a wire that starts austenitic is ε_L shorter than a
+/// martensitic one, and its stroke is measured from there.
+struct ActuatorStart {
+  std::optional<double> temperature_c;  ///< T_0 [°C]; unset: T_amb (a voltage drive starts at ambient)
+  InitialPhase phase;
+};
+
 class RotaryActuator {
  public:
-  RotaryActuator(const PlantParameters& p, KineticsVariant variant);
+  RotaryActuator(const PlantParameters& p, KineticsVariant variant, const ActuatorStart& start = {});
 
   const PlantParameters& parameters() const { return p_; }
   const DerivedQuantities& derived() const { return d_; }
@@ -55,7 +66,12 @@ class RotaryActuator {
   double wire_strain_rate(double omega) const;
   /// T'_0 = (V²/R_e − h A_s (T − T_amb))/(m c_p): the heating rate without latent heat.
   double free_heating_rate(double temperature_c, double voltage) const;
-  /// σ of the constitutive law (paper Eq. 1) at (θ, T, ξ).
+  /// T_0, the initial temperature [°C].
+  double initial_temperature_c() const { return initial_temperature_c_; }
+  /// ξ_0 and the discrete state the first re-evaluation starts from.
+  const InitialKinetics& initial_kinetics() const { return initial_; }
+  /// σ of the constitutive law (paper Eq. 1) at (θ, T, ξ), relative to the
+  /// initial state (T_0, ξ_0, σ_0) at θ = 0.
   double constitutive_stress(double theta, double temperature_c, double xi) const;
 
   /// Solves g(σ) = 0 of MODEL.md §1.6 by a bracketed Newton iteration
@@ -82,6 +98,8 @@ class RotaryActuator {
   PlantParameters p_;
   DerivedQuantities d_;
   LiangKinetics kinetics_;
+  double initial_temperature_c_;
+  InitialKinetics initial_;
 };
 
 /// How the wire is heated (MODEL.md §2).
@@ -119,8 +137,10 @@ class ActuatorDae {
   std::string indicator_name(std::size_t i) const;
   EvaluationStatus indicators(double t, std::span<const double> y, std::span<const double> yp,
                               std::span<double> g) const;
-  /// The consistent state at t0: rest at the initial cold equilibrium
-  /// (MODEL.md §1.2), process selected, input piece frozen.
+  /// The consistent state at t0: rest at the plant's initial equilibrium
+  /// (RotaryActuator::initial_kinetics, ActuatorStart), process selected,
+  /// input piece frozen. Throws std::invalid_argument when a prescribed
+  /// T_p(t0) differs from the plant's T_0.
   void initial_state(double t0, std::span<double> y, std::span<double> yp);
   /// At a sample or input breakpoint: freeze the input piece that starts at
   /// t, re-evaluate the process, restore consistency of y and y'.

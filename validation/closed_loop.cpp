@@ -93,7 +93,7 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
                                       models::KineticsVariant variant,
                                       const ClosedLoopSettings& s) {
   namespace ix = models::actuator_index;
-  const models::RotaryActuator plant(p, variant);
+  const models::RotaryActuator plant(p, variant, {.phase = s.initial_phase});
   models::ActuatorDae system = models::ActuatorDae::with_held_voltage(plant);
 
   ClosedLoopResult out;
@@ -124,6 +124,8 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
   r.variant = variant;
   r.kind = ScenarioKind::actuator;
   r.drive = models::ThermalDrive::voltage;
+  r.initial_phase = s.initial_phase;
+  r.initial = plant.initial_kinetics();
   auto observe = [&](double t, std::span<const double> y, std::span<const double>,
                      const models::KineticsState& k, solver::RowKind kind) {
     r.append_actuator_row(t, y, k, kind);

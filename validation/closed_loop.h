@@ -50,6 +50,8 @@ struct ClosedLoopSettings {
   bool anti_windup = true;      ///< inner loop back-calculation
   SolverSettings solver{.relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
   solver::ChatteringGuard chattering;
+  /// The initial phase at (T_amb, σ_0) (scenario [initial]); the plant starts there.
+  models::InitialPhase initial_phase;
 };
 
 /// Per-sample record (t_k = kL) beside the solver's rows.

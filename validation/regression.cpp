@@ -146,15 +146,20 @@ IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models:
     s.driver.completed = false;
     s.driver.message = "internal: a data row got no output row from the driver";
   }
-  const models::LiangKinetics kinetics(p.material, options.variant);
-  const double sigma0 = options.stress == StressInput::measured
-                            ? test.column(Quantity::stress).front()
-                            : s.stress_used_mpa;
-  const double tau_a = kinetics.tau_austenite(temperature.front(), sigma0);
-  if (tau_a >= p.material.austenite_start_c)
+  s.initial_state_attributes = initial_state_attributes(r);
+  s.initial_xi = r.initial.xi;
+  if (r.initial.xi < 1.0) {
+    const models::LiangKinetics kinetics(p.material, options.variant);
+    const double tau_a = kinetics.tau_austenite(temperature.front(), scenario.sigma_mpa.value(0.0));
     s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_A = " +
-                   fixed(tau_a, 2) + " degC >= A_s = " + fixed(p.material.austenite_start_c, 2) +
-                   " degC: the fully martensitic start lies inside or above the A band";
+                   fixed(tau_a, 2) + " degC " +
+                   (tau_a >= p.material.austenite_finish_c ? ">= A_f = " + fixed(p.material.austenite_finish_c, 2) +
+                                                                 " degC: the test starts austenitic"
+                                                           : "inside the A band: the test starts at the " +
+                                                                 std::string(models::to_string(scenario.initial.rule)) +
+                                                                 " fraction") +
+                   ", xi = " + general(r.initial.xi);
+  }
   return s;
 }
 
@@ -353,8 +358,10 @@ io::RunRecord to_record(const TestComparison& c, const std::string& group_path) 
   rec.attributes["offset_method"] = c.offset_method;
   rec.attributes["pseudo_time"] = "row index: t_k = k s (the kinetics are rate-independent)";
   rec.attributes["initial_state"] =
-      "xi = 1, no process (fully martensitic), re-evaluated at the first row" +
+      "the initial phase rule at the first row's temperature and stress, re-evaluated there" +
       (c.simulation.start_note.empty() ? std::string() : "; " + c.simulation.start_note);
+  rec.attributes.insert(c.simulation.initial_state_attributes.begin(),
+                        c.simulation.initial_state_attributes.end());
   rec.attributes["transformation_temperatures"] =
       "tangent intersection: LS tangent through 25-75 % of the branch's strain range, baselines "
       "through >= 90 % (cold) and <= 10 % (hot)";

@@ -19,13 +19,14 @@
 ///  - Integration: models::MaterialPointDae through solver::run_hybrid with
 ///    IDA, i.e. validation::simulate on a material-point Scenario, exactly
 ///    as `smasim run` does; the strain at row k is the output row at t = k.
-///  - Initial state: ξ = 1, no process (MaterialPointDae::initial_state),
-///    re-evaluated at the first row. The tests start cold, ~30 °C below
-///    A_s, on the martensite plateau of the previous cycle's cooling, so a
-///    fully martensitic start is the state consistent with the first row.
-///    (If the parameters put the first row inside or above the A band the
-///    start is still ξ = 1 and heating transforms from there; the
-///    comparison's `start_note` says so.)
+///  - Initial state: the default initial-phase rule `from_cold` at the first
+///    row's temperature and stress (models::LiangKinetics::initial_kinetics,
+///    the same as `smasim run`): ξ = 1 below the A band, 0 above it, the
+///    heating branch from ξ_M = 1 inside; re-evaluated at the first row.
+///    Tests that start cold (the synthetic ones, ~30 °C below A_s) start
+///    fully martensitic; tests that start hot start austenitic. A start
+///    with ξ < 1 is reported in `start_note`; the rule and its result are
+///    attributes of each test's group (initial_phase_rule, initial_xi, …).
 ///  - Strain offset: the model's strain is relative to its reference state
 ///    (σ_0, T_amb, ξ = 1, MODEL.md §1.2), the data's to the hot austenitic
 ///    state of each test. Each test gets an explicit additive offset c,
@@ -59,6 +60,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <ostream>
 #include <span>
@@ -102,6 +104,8 @@ struct IsobaricSimulation {
   double stress_used_mpa = 0.0;       ///< the constant stress (nominal input), else the mean
   std::string stress_note;            ///< where the stress came from, in words
   std::string start_note;             ///< empty, or why the start is not on the M plateau
+  double initial_xi = 1.0;            ///< ξ at the first row, from the initial-phase rule
+  std::map<std::string, std::string> initial_state_attributes;  ///< validation::initial_state_attributes
   std::size_t process_changes = 0;
   solver::DriverResult driver;
   bool completed() const { return driver.completed; }

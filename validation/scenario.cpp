@@ -79,7 +79,63 @@ void require_at_most(std::vector<std::string>& problems, const std::string& sour
           (from == Origin::given ? "" : " (the default, too small for t_end = " + io::format_float(t_end) + " s)")));
 }
 
+/// The [initial] table (data/scenarios/README.md): `phase`, or `xi` with an
+/// optional `history`. An explicit ξ must agree with the phase the initial
+/// state forces: austenite above the A band, martensite below the M band.
+void read_initial(const TomlValue& table, Scenario& s, const std::string& source,
+                  std::vector<std::string>& problems) {
+  TableReader r(table, "initial", source, problems);
+  r.reject_unknown({"phase", "xi", "history"});
+  if (r.has("phase") && r.has("xi")) {
+    r.problem("xi", "give either phase or xi, not both");
+    return;
+  }
+  if (r.has("history") && !r.has("xi")) {
+    r.problem("history", "only with an explicit xi (phase = \"from_cold\" and \"from_hot\" imply "
+                         "their history)");
+    return;
+  }
+  using models::InitialPhaseRule;
+  if (auto phase = r.choice("phase", {"from_cold", "from_hot"}, false))
+    s.initial.rule = *phase == "from_hot" ? InitialPhaseRule::from_hot : InitialPhaseRule::from_cold;
+  if (!r.has("xi")) return;
+  const auto xi = r.number("xi", "1", 0.0, 1.0, false);
+  const auto history = r.choice("history", {"rest", "heating", "cooling"}, false);
+  if (!xi || (r.has("history") && !history)) return;
+  s.initial.rule = InitialPhaseRule::given;
+  s.initial.xi = *xi;
+  s.initial.history = history.value_or("rest") == "heating"   ? models::InitialHistory::heating
+                      : history.value_or("rest") == "cooling" ? models::InitialHistory::cooling
+                                                              : models::InitialHistory::rest;
+  const auto& m = s.parameters.material;
+  const models::LiangKinetics kinetics(m, models::KineticsVariant::modified);
+  const double temperature = initial_temperature_c(s), sigma = initial_stress_mpa(s);
+  const double tau_a = kinetics.tau_austenite(temperature, sigma);
+  const double tau_m = kinetics.tau_martensite(temperature, sigma);
+  const std::string where = "the run starts at T = " + io::format_float(temperature) +
+                            " degC, sigma = " + io::format_float(sigma) + " MPa";
+  if (tau_a >= m.austenite_finish_c && *xi != 0.0)
+    r.problem("xi", "must be 0 there: " + where + ", tau_A = " + io::format_float(tau_a) +
+                        " degC >= A_f = " + io::format_float(m.austenite_finish_c) +
+                        " degC (above the A band the wire is austenite), got " + io::format_float(*xi));
+  else if (tau_m <= m.martensite_finish_c && *xi != 1.0)
+    r.problem("xi", "must be 1 there: " + where + ", tau_M = " + io::format_float(tau_m) +
+                        " degC <= M_f = " + io::format_float(m.martensite_finish_c) +
+                        " degC (below the M band the wire is martensite), got " + io::format_float(*xi));
+}
+
 }  // namespace
+
+double initial_temperature_c(const Scenario& s) {
+  const bool prescribed = s.kind == ScenarioKind::material_point ||
+                          s.drive == models::ThermalDrive::prescribed_temperature;
+  return prescribed ? s.temperature_c.value(0.0) : s.parameters.rig.ambient_temperature_c;
+}
+
+double initial_stress_mpa(const Scenario& s) {
+  return s.kind == ScenarioKind::material_point ? s.sigma_mpa.value(0.0)
+                                                : s.parameters.rig.preload_stress_mpa;
+}
 
 Scenario parse_scenario(const std::string& text, const std::string& source_name,
                         const std::filesystem::path& base_directory) {
@@ -87,7 +143,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   std::vector<std::string> problems;
   TableReader top(root, "", source_name, problems);
   top.reject_unknown({"name", "description", "kind", "variants", "parameters", "t_end", "voltage",
-                      "temperature", "stress", "controller", "output", "solver", "events"});
+                      "temperature", "stress", "controller", "output", "solver", "events", "initial"});
 
   Scenario s;
   s.source = source_name;
@@ -249,6 +305,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
       s.chattering.max_events = static_cast<int>(*v);
     if (auto v = r.number("window", "s", 0.0, 1e9, false, true)) s.chattering.window_s = *v;
   }
+
+  if (const TomlValue* t = sub_table("initial")) read_initial(*t, s, source_name, problems);
 
   if (s.controller && s.t_end_s < s.controller->period_s)
     top.problem("t_end", "must cover at least one control period");

@@ -85,7 +85,17 @@ struct Scenario {
   double output_interval_s = 0.05;
   SolverSettings solver;
   solver::ChatteringGuard chattering;
+  /// [initial]: how ξ and the kinetics history at t = 0 follow from the
+  /// initial temperature and stress (default: from_cold).
+  models::InitialPhase initial;
 };
+
+/// The temperature a run of the scenario starts from: T_p(0) for a
+/// material point or a prescribed-temperature actuator, else T_amb [°C].
+double initial_temperature_c(const Scenario& s);
+/// The stress a run starts from: σ_p(0) for a material point, σ_0 for the
+/// actuator (its initial equilibrium, models::ActuatorStart) [MPa].
+double initial_stress_mpa(const Scenario& s);
 
 /// Reads and checks a scenario file; relative parameter paths are resolved
 /// against the scenario's folder. Throws io::InputError listing every

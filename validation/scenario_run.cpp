@@ -23,6 +23,7 @@ ClosedLoopSettings closed_loop_settings(const Scenario& s) {
   settings.anti_windup = c.anti_windup;
   settings.solver = s.solver;
   settings.chattering = s.chattering;
+  settings.initial_phase = s.initial;
   return settings;
 }
 

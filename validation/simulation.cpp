@@ -58,10 +58,11 @@ SimulationResult simulate(const Scenario& scenario, models::KineticsVariant vari
   r.variant = variant;
   r.kind = scenario.kind;
   r.drive = scenario.drive;
+  r.initial_phase = scenario.initial;
   if (scenario.kind == ScenarioKind::material_point) {
     namespace ix = models::material_point_index;
     models::MaterialPointDae system(scenario.parameters, variant, scenario.temperature_c,
-                                    scenario.sigma_mpa);
+                                    scenario.sigma_mpa, scenario.initial);
     r.driver = integrate(system, scenario,
                          [&](double t, std::span<const double> y, std::span<const double>,
                              const models::KineticsState& k, solver::RowKind kind) {
@@ -70,11 +71,15 @@ SimulationResult simulate(const Scenario& scenario, models::KineticsVariant vari
                                system.strain(y[ix::temperature], y[ix::sigma], y[ix::xi]));
                          });
     r.changes = system.process_changes();
+    r.initial = system.initial_kinetics();
     return r;
   }
 
   namespace ix = models::actuator_index;
-  const models::RotaryActuator plant(scenario.parameters, variant);
+  const models::RotaryActuator plant(scenario.parameters, variant,
+                                     {.temperature_c = initial_temperature_c(scenario),
+                                      .phase = scenario.initial});
+  r.initial = plant.initial_kinetics();
   const bool voltage_drive = scenario.drive == models::ThermalDrive::voltage;
   models::ActuatorDae system(plant, scenario.drive,
                              voltage_drive ? scenario.voltage : scenario.temperature_c);
@@ -121,9 +126,24 @@ io::RunRecord to_record(const SimulationResult& r, const std::string& group_path
   rec.attributes["variant"] = std::string(models::to_string(r.variant));
   rec.attributes["kind"] = r.kind == ScenarioKind::actuator ? "actuator" : "material_point";
   if (!r.driver.warnings.empty()) rec.attributes["warnings"] = io::join(r.driver.warnings);
+  rec.attributes.merge(initial_state_attributes(r));
   rec.failed = !r.driver.completed;
   rec.failure_message = r.driver.message;
   return rec;
+}
+
+std::map<std::string, std::string> initial_state_attributes(const SimulationResult& r) {
+  std::map<std::string, std::string> a;
+  a["initial_phase_rule"] = std::string(models::to_string(r.initial_phase.rule));
+  a["initial_history"] = std::string(models::to_string(r.initial.history));
+  a["initial_xi"] = io::format_float(r.initial.xi);
+  // After the start's re-evaluation (MODEL.md §1.5): the first row.
+  if (!r.process.empty()) {
+    a["initial_process"] = std::string(
+        models::to_string(static_cast<models::TransformationProcess>(r.process.front())));
+    a["initial_memory"] = io::format_float(r.memory.front());
+  }
+  return a;
 }
 
 std::string version_string() {

@@ -3,6 +3,7 @@
 /// the hybrid driver brought together (the only place they meet), and the
 /// conversion of the result to the physics-free io::RunRecord.
 
+#include <map>
 #include <span>
 #include <string>
 #include <vector>
@@ -29,12 +30,16 @@ struct SimulationResult {
   std::vector<double> sigma;        ///< [MPa]
   std::vector<double> xi;           ///< [-]
   std::vector<double> voltage;      ///< [V]
-  std::vector<double> strain;       ///< [-], material point: relative to (σ_0, T_amb, ξ = 1)
+  std::vector<double> strain;       ///< [-], material point: relative to (σ_0, T_amb, ξ = 1) whatever the initial phase
   std::vector<int> process;         ///< 0 none, 1 MA, 2 AM
   std::vector<double> memory;       ///< the running branch's memory: ξ_M, ξ_A or ξ_hold [-]
   std::vector<int> row_kind;        ///< solver::RowKind
   std::vector<models::ProcessChange> changes;
   solver::DriverResult driver;
+  /// The scenario's [initial] rule and what it gave at (T(0), σ(0)); the
+  /// process and memory at t = 0 are those of the first row.
+  models::InitialPhase initial_phase;
+  models::InitialKinetics initial;
 
   /// One row of the channels every kind has.
   void append_row(double time, double temperature_c, double sigma_mpa, double martensite_fraction,
@@ -49,6 +54,12 @@ SimulationResult simulate(const Scenario& scenario, models::KineticsVariant vari
 
 /// The run as an HDF5 group at `group_path`, with units on every channel.
 io::RunRecord to_record(const SimulationResult& r, const std::string& group_path);
+
+/// The run group's record of its initial state: `initial_phase_rule`
+/// (from_cold, from_hot, given), `initial_history` (rest, heating,
+/// cooling), `initial_xi`, and the `initial_process` and `initial_memory`
+/// selected at t = 0 (data/scenarios/README.md, [initial]).
+std::map<std::string, std::string> initial_state_attributes(const SimulationResult& r);
 
 /// File-level attributes for a study or run file.
 io::FileHeader file_header(const std::string& scenario_text, const SolverSettings& solver);
