@@ -22,6 +22,8 @@
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
 #include "models/rotary_actuator.h"
+#include "validation/closed_loop.h"
+#include "validation/gains_file.h"
 #include "validation/regression.h"
 #include "validation/scenario.h"
 #include "validation/simulation.h"
@@ -353,6 +355,28 @@ TEST(InitialStateActuator, ColdStartIsTheOldStart) {
   EXPECT_EQ(plant.initial_kinetics().xi, 1.0);
   EXPECT_EQ(plant.initial_kinetics().state, models::KineticsState{});
   EXPECT_EQ(plant.constitutive_stress(0.0, 20.0, 1.0), 150.0);
+}
+
+TEST(InitialStateActuator, ClosedLoopStartsFromTheRuleToo) {
+  // T_amb = 70 °C: the closed loop's plant starts austenitic (ξ = 0) at
+  // θ = 0; with from_hot at T_amb = 40 °C (between the bands at σ_0) too,
+  // while the default there is martensite.
+  validation::ClosedLoopSettings s;
+  s.t_end_s = 0.5;
+  s.gains = validation::default_gains();
+  models::PlantParameters p;
+  p.rig.ambient_temperature_c = 70.0;
+  const validation::ClosedLoopResult hot = validation::simulate_closed_loop(p, KineticsVariant::modified, s);
+  ASSERT_TRUE(hot.trajectory.driver.completed) << hot.trajectory.driver.message;
+  EXPECT_EQ(hot.trajectory.xi.front(), 0.0);
+  EXPECT_EQ(hot.trajectory.theta.front(), 0.0);
+  EXPECT_EQ(validation::to_record(hot, s, "hot").attributes.at("initial_xi"), "0.0");
+  p.rig.ambient_temperature_c = 40.0;
+  EXPECT_EQ(validation::simulate_closed_loop(p, KineticsVariant::modified, s).trajectory.xi.front(), 1.0);
+  s.initial_phase.rule = InitialPhaseRule::from_hot;
+  const validation::ClosedLoopResult warm = validation::simulate_closed_loop(p, KineticsVariant::modified, s);
+  EXPECT_EQ(warm.trajectory.xi.front(), 0.0);
+  EXPECT_EQ(validation::to_record(warm, s, "warm").attributes.at("initial_phase_rule"), "from_hot");
 }
 
 // ----------------------------------------------------- the [initial] table ---
