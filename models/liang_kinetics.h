@@ -41,10 +41,11 @@ struct KineticsState {
 
 /// How a run's initial martensite fraction and kinetics history follow from
 /// the initial temperature and stress (data/scenarios/README.md, [initial]).
-/// Whatever the rule, a point above the A band (τ_A ≥ A_f) starts as
-/// austenite (ξ = 0) and one below the M band (τ_M ≤ M_f) as martensite
-/// (ξ = 1) as long as the bands do not overlap there (MODEL.md §6: they
-/// overlap only above σ ≈ 306 MPa at the defaults); in between the rule
+/// `from_cold` always starts austenite (ξ = 0) above the A band (τ_A ≥ A_f)
+/// and martensite (ξ = 1) below the M band (τ_M ≤ M_f) while
+/// σ(1/C_M − 1/C_A) ≤ A_s − M_f (485 MPa at the defaults); `from_hot` does
+/// while σ(1/C_M − 1/C_A) ≤ A_f − M_s (582 MPa). Beyond, the bands cross
+/// and each rule follows its own branch. In between the bands the rule
 /// decides.
 enum class InitialPhaseRule {
   from_cold,  ///< heated from fully martensitic at this stress: ξ = heating branch with ξ_M = 1 (the default)
@@ -77,7 +78,7 @@ struct InitialPhase {
 struct InitialKinetics {
   double xi = 1.0;
   KineticsState state;
-  InitialHistory history = InitialHistory::rest;  ///< the history actually used (rest once fully transformed)
+  InitialHistory history = InitialHistory::rest;  ///< the history actually used (rest outside its band)
 };
 
 /// Value and slope of a branch at an effective temperature.
@@ -116,10 +117,12 @@ class LiangKinetics {
   /// ξ_br of the running process at (T, σ); for `none` {ξ_hold, 0}.
   BranchValue branch(const KineticsState& s, double temperature_c, double sigma_mpa) const;
 
-  /// The initial kinetics at (T, σ) under `phase` (InitialPhase). A fully
-  /// transformed start (ξ = 0 or 1) has no history: it is `rest` with every
-  /// memory at ξ, which for ξ = 1 is exactly KineticsState{}, the start of
-  /// every run before the initial phase followed the initial state.
+  /// The initial kinetics at (T, σ) under `phase` (InitialPhase). A start
+  /// outside its history's band (the branch clamped there: the cold and the
+  /// hot plateaus of the rules) has no history that can matter: it is
+  /// `rest` with every memory at ξ, which for ξ = 1 is exactly
+  /// KineticsState{}, the start of every run before the initial phase
+  /// followed the initial state.
   /// Precondition (checked by the caller, e.g. the scenario reader):
   /// `given` has 0 ≤ xi ≤ 1.
   InitialKinetics initial_kinetics(double temperature_c, double sigma_mpa,
