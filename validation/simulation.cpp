@@ -137,11 +137,14 @@ std::map<std::string, std::string> initial_state_attributes(const SimulationResu
   a["initial_phase_rule"] = std::string(models::to_string(r.initial_phase.rule));
   a["initial_history"] = std::string(models::to_string(r.initial.history));
   a["initial_xi"] = io::format_float(r.initial.xi);
-  // After the start's re-evaluation (MODEL.md §1.5): the first row.
+  // After the start's re-evaluation (MODEL.md §1.5): the last row at t = 0
+  // (a change there has a before and an after row).
   if (!r.process.empty()) {
+    std::size_t i = 0;
+    while (i + 1 < r.t.size() && r.t[i + 1] == r.t.front()) ++i;
     a["initial_process"] = std::string(
-        models::to_string(static_cast<models::TransformationProcess>(r.process.front())));
-    a["initial_memory"] = io::format_float(r.memory.front());
+        models::to_string(static_cast<models::TransformationProcess>(r.process[i])));
+    a["initial_memory"] = io::format_float(r.memory[i]);
   }
   return a;
 }

@@ -37,7 +37,7 @@ struct SimulationResult {
   std::vector<models::ProcessChange> changes;
   solver::DriverResult driver;
   /// The scenario's [initial] rule and what it gave at (T(0), σ(0)); the
-  /// process and memory at t = 0 are those of the first row.
+  /// process and memory selected at t = 0 are those of the last row at t = 0.
   models::InitialPhase initial_phase;
   models::InitialKinetics initial;
 
