@@ -1,13 +1,23 @@
 // The smasim command line. Exit codes: 0 success, 1 a run failed (its
-// file is kept and marked failed), 2 bad input or usage.
+// file is kept and marked failed) or an output could not be written (a full
+// disk), 2 bad input or usage.
+//
+// Before any command creates anything, every output it will write (the
+// `.failed.h5` name an abandoned HDF5 file is kept under and the PNGs
+// included) is checked against every input it reads (io::check_outputs): an
+// output that is an input, or an existing path that is not a regular file,
+// is refused with exit 2.
 #include <CLI/CLI.hpp>
 
 #include <exception>
 #include <filesystem>
+#include <initializer_list>
 #include <iostream>
+#include <vector>
 
 #include "io/hdf5_file.h"
 #include "io/input_error.h"
+#include "io/output_file.h"
 #include "validation/hysteresis_study.h"
 #include "validation/paper_study.h"
 #include "validation/regression.h"
@@ -27,12 +37,57 @@ std::ostream& null_log() {
   return sink;
 }
 
+namespace fs = std::filesystem;
+
+/// An HDF5 output and the name an abandoned writer keeps its data under.
+std::vector<fs::path> hdf5_outputs(const fs::path& out) {
+  fs::path failed = out;
+  failed += ".failed.h5";
+  return {out, failed};
+}
+
+/// The outputs of a study writing `dir/<hdf5>`, `dir/<each of files>` and,
+/// when `plots`, `dir/<each of pngs>` (the names the plot scripts save).
+std::vector<fs::path> study_outputs(const fs::path& dir, const char* hdf5,
+                                    std::initializer_list<const char*> files, bool plots,
+                                    std::initializer_list<const char*> pngs) {
+  std::vector<fs::path> out = hdf5_outputs(dir / hdf5);
+  for (const char* f : files) out.push_back(dir / f);
+  if (plots)
+    for (const char* f : pngs) out.push_back(dir / f);
+  return out;
+}
+
+/// compare's and fit's outputs: OUT, OUT.failed.h5 and, when `plots`, the
+/// PNGs validation/plots/regression.py draws beside OUT.
+std::vector<fs::path> regression_outputs(const fs::path& out, bool plots) {
+  std::vector<fs::path> outputs = hdf5_outputs(out);
+  if (plots) {
+    const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+    for (const char* suffix : {"_overlay.png", "_residuals.png"})
+      outputs.push_back(dir / (out.stem().string() + suffix));
+  }
+  return outputs;
+}
+
+/// compare's and fit's inputs: the data paths, the files their descriptions
+/// name, and the parameter file (and fit specification) when given.
+std::vector<fs::path> regression_inputs(const std::vector<fs::path>& data, const fs::path& params,
+                                        const fs::path& fit_spec = {}) {
+  std::vector<fs::path> inputs = validation::measured_data_files(data);
+  for (const fs::path& p : {params, fit_spec})
+    if (!p.empty()) inputs.push_back(p);
+  return inputs;
+}
+
 int run_scenario(const std::filesystem::path& scenario_path, const std::filesystem::path& out,
                  bool quiet) {
   const validation::Scenario scenario = validation::load_scenario(scenario_path);
-  std::error_code ec;
-  if (std::filesystem::weakly_canonical(out, ec) == std::filesystem::weakly_canonical(scenario_path, ec))
-    throw io::InputError(out.string() + ": output path is the scenario file; choose another -o");
+  std::vector<fs::path> inputs{scenario_path};
+  if (scenario.parameters_source != "default") inputs.emplace_back(scenario.parameters_source);
+  if (scenario.controller && scenario.controller->gains != "default")
+    inputs.emplace_back(scenario.controller->gains);
+  io::check_outputs(hdf5_outputs(out), inputs);
   io::Hdf5Writer writer =
       io::Hdf5Writer::create(out, validation::file_header(scenario.text, scenario.solver));
   int status = 0;
@@ -144,30 +199,53 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) return run_scenario(scenario_path, run_output, quiet);
-    if (*hysteresis)
+    if (*hysteresis) {
+      io::check_outputs(study_outputs(hysteresis_dir, "hysteresis.h5", {}, !no_plots,
+                                      {"major_loop.png", "minor_loops.png"}),
+                        {}, true);
       return validation::run_hysteresis_study({.output_directory = hysteresis_dir, .plots = !no_plots},
                                               std::cout);
-    if (*paper)
+    }
+    if (*paper) {
+      io::check_outputs(study_outputs(paper_dir, "paper.h5", {"table1.txt"}, !paper_no_plots,
+                                      {"major_loop.png", "minor_loops.png", "step_responses.png",
+                                       "phase_plots.png", "limit_cycles.png"}),
+                        {}, true);
       return validation::run_paper_study({.output_directory = paper_dir, .plots = !paper_no_plots},
                                          std::cout);
-    if (*tune)
+    }
+    if (*tune) {
+      io::check_outputs(study_outputs(tune_dir, "tune.h5", {"gains.toml"}, !tune_no_plots, {"tune.png"}),
+                        {}, true);
       return validation::run_tuning_study({.output_directory = tune_dir, .plots = !tune_no_plots},
                                           std::cout);
+    }
     if (*compare) {
+      io::check_outputs(regression_outputs(compare_out, !compare_no_plots),
+                        regression_inputs(compare_data, compare_params));
       validation::CompareOptions options;
       options.regression.stress = compare_stress == "measured" ? validation::StressInput::measured
                                                                : validation::StressInput::nominal;
       options.plots = !compare_no_plots;
       return validation::run_compare(compare_data, compare_params, compare_out, options, std::cout);
     }
-    if (*fit)
+    if (*fit) {
+      std::vector<fs::path> outputs = regression_outputs(fit_out, !fit_no_plots);
+      outputs.push_back(fit_params_out);
+      io::check_outputs(outputs, regression_inputs(fit_data, fit_params, fit_spec));
       return validation::run_fit(fit_data, fit_spec, fit_params, fit_out, fit_params_out,
                                  {.plots = !fit_no_plots}, std::cout);
+    }
     if (*solvers) {
       const validation::SolverStudyOptions options{.output_directory = solvers_dir,
                                                    .plots = !solvers_no_plots,
                                                    .problems = solvers_problems,
                                                    .repeats = solvers_repeats};
+      io::check_outputs(solvers_problems
+                            ? study_outputs(solvers_dir, "problems.h5", {}, !solvers_no_plots, {"problems.png"})
+                            : study_outputs(solvers_dir, "solvers.h5", {}, !solvers_no_plots,
+                                            {"work_precision_evaluations.png", "work_precision_wall_time.png"}),
+                        {}, true);
       return solvers_problems ? validation::run_problem_study(options, std::cout)
                               : validation::run_solver_study(options, std::cout);
     }
@@ -177,8 +255,13 @@ int main(int argc, char** argv) {
     std::cerr << "smasim: bad input:\n" << e.what() << "\n";
     return 2;
   } catch (const io::Hdf5Error& e) {
+    // io::check_outputs has refused every bad output path: what is left is
+    // a failure at run time (a full disk, an I/O error).
     std::cerr << "smasim: cannot write output: " << e.what() << "\n";
-    return 2;
+    return 1;
+  } catch (const io::OutputError& e) {
+    std::cerr << "smasim: cannot write output: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "smasim: " << e.what() << "\n";
     return 2;

@@ -1,6 +1,7 @@
 #include "io/hdf5_file.h"
 
 #include "io/hdf5_quiet.h"
+#include "io/output_file.h"
 
 #include <fcntl.h>
 #include <hdf5.h>
@@ -182,6 +183,16 @@ Handle file_access_plist(const Place& p) {
   // STRONG: closing the file closes everything in it, so once H5Fclose
   // returns the file on disk is complete and may be renamed.
   check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), p, "cannot set the file-close degree");
+  return fapl;
+}
+
+/// For the writer's temporary: HDF5's own flock(2) is not needed (nobody
+/// else opens the temporary; io/output_file.h's OFD lock guards it), and on
+/// NFS, where flock is emulated with fcntl locks, it would conflict with
+/// that lock.
+Handle temporary_file_access_plist(const Place& p) {
+  Handle fapl = file_access_plist(p);
+  check(H5Pset_file_locking(fapl.get(), false, true), p, "cannot turn HDF5's file locking off");
   return fapl;
 }
 
@@ -580,17 +591,6 @@ void validate_header(const FileHeader& header, const Place& p) {
   }
 }
 
-/// fsync(2) on a path: the rename must not reach the disk before the data.
-void sync_to_disk(const fs::path& path, bool is_directory, const Place& p) {
-  const int fd = ::open(path.c_str(), (is_directory ? O_DIRECTORY : 0) | O_RDONLY | O_CLOEXEC);
-  if (fd < 0) refuse(p, "cannot open '" + path.string() + "' to sync it: " + std::strerror(errno));
-  const int rc = ::fsync(fd);
-  const int saved_errno = errno;
-  ::close(fd);
-  if (rc != 0 && !(is_directory && saved_errno == EINVAL))  // some filesystems cannot sync directories
-    refuse(p, "cannot sync '" + path.string() + "' to disk: " + std::strerror(saved_errno));
-}
-
 // --------------------------------------------------------------- reading ---
 
 std::vector<Scalar> read_scalars(hid_t run_group, const Place& run_place, const char* name) {
@@ -696,11 +696,14 @@ std::vector<EventRow> read_events(hid_t run_group, const Place& run_place) {
 
 struct Hdf5Writer::State {
   fs::path final_path;
-  fs::path temporary_path;
-  Place root;  ///< names the temporary file, which starts with the final path
+  OutputFile output;  ///< the temporary, locked and registered for signals
+  Place root;  ///< names the temporary file, beside the final one
   Handle file;
   std::optional<std::string> first_failure;  ///< "<run path>: <message>"
   bool spent = false;                        ///< finish() got as far as the rename
+  /// HDF5 failed to close the file (a full disk): its content is not a
+  /// readable HDF5 file, so it is removed rather than kept.
+  bool close_failed = false;
 
   /// What the destructor does without finish(): keep the data, make the
   /// name and the status say it is not a finished study. Never throws.
@@ -726,12 +729,21 @@ void Hdf5Writer::State::abandon() noexcept {
       s.file.close(s.root, "cannot close file");
     }
   } catch (...) {
-    // Nothing more can be done from a destructor; rename what is there.
+    s.close_failed = true;
+  }
+  if (s.close_failed) {
+    s.output.discard();  // what HDF5 could not write is not worth a name
+    return;
   }
   fs::path failed_path = s.final_path;
   failed_path += ".failed.h5";
-  std::error_code ignored;
-  fs::rename(s.temporary_path, failed_path, ignored);
+  try {
+    // Never replaces a non-regular file; if the rename fails the data
+    // stays under the temporary name (see OutputFile::commit_as).
+    s.output.commit_as(failed_path);
+  } catch (...) {
+    // Nothing more can be done from a destructor.
+  }
 }
 
 Hdf5Writer::Hdf5Writer(std::unique_ptr<State> state) : state_(std::move(state)) {}
@@ -765,23 +777,24 @@ Hdf5Writer Hdf5Writer::create(const fs::path& final_path, const FileHeader& head
   std::error_code ec;
   if (!fs::is_directory(directory, ec))
     throw Hdf5Error(cannot + "directory '" + directory.string() + "' does not exist or is not a directory");
-  if (fs::is_directory(final_path, ec)) throw Hdf5Error(cannot + "a directory of that name exists");
   if (::access(directory.c_str(), W_OK | X_OK) != 0)
     throw Hdf5Error(cannot + "directory '" + directory.string() + "' is not writable: " + std::strerror(errno));
+  validate_header(header, Place{final_name, "/"});
 
   auto state = std::make_unique<State>();
   state->final_path = final_path;
-  state->temporary_path = final_path;
-  state->temporary_path += ".partial-" + std::to_string(::getpid());
-  state->root = Place{state->temporary_path.string(), "/"};
+  try {
+    // An existing final path that is not a regular file: io::InputError.
+    state->output = OutputFile::create(final_path);
+  } catch (const OutputError& e) {
+    throw Hdf5Error(cannot + e.what());
+  }
+  state->root = Place{state->output.temporary_path().string(), "/"};
   const Place& root = state->root;
-  validate_header(header, root);
 
-  Handle fapl = file_access_plist(root);
-  // TRUNC: a leftover of a killed process that had our pid is garbage; a
-  // second writer to the same file in this process is refused by HDF5
-  // because the file is open.
-  const hid_t file = H5Fcreate(state->temporary_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
+  Handle fapl = temporary_file_access_plist(root);
+  // TRUNC: the temporary exists (empty, created by OutputFile).
+  const hid_t file = H5Fcreate(state->output.temporary_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
   if (file < 0) fail(root, cannot + "creating the temporary file failed (is the directory writable?)");
   state->file = Handle(file, H5Fclose);
   try {
@@ -794,8 +807,8 @@ Hdf5Writer Hdf5Writer::create(const fs::path& final_path, const FileHeader& head
   } catch (...) {
     // Nothing was computed yet: leave no file behind.
     state->file = Handle();
-    std::error_code ignored;
-    fs::remove(state->temporary_path, ignored);
+    state->output.discard();
+    state->spent = true;
     throw;
   }
   return Hdf5Writer(std::move(state));
@@ -855,22 +868,19 @@ void Hdf5Writer::finish() {
     set_string_attribute(s.file.get(), s.root, kStatus, kComplete);
   }
   check(H5Fflush(s.file.get(), H5F_SCOPE_GLOBAL), s.root, "cannot flush file");
-  s.file.close(s.root, "cannot close file");
-  // Until the rename succeeds an error leaves the destructor to rename the
-  // file to ".failed.h5"; a failed sync means the data may not be on disk.
-  sync_to_disk(s.temporary_path, false, s.root);
-  s.spent = true;
-  std::error_code ec;
-  fs::rename(s.temporary_path, s.final_path, ec);
-  if (ec)
-    throw Hdf5Error("cannot rename finished HDF5 file '" + s.temporary_path.string() + "' to '" +
-                    s.final_path.string() + "': " + ec.message() + " (the file is kept under the first name)");
-  const fs::path directory = s.final_path.parent_path().empty() ? fs::path(".") : s.final_path.parent_path();
   try {
-    sync_to_disk(directory, true, Place{s.final_path.string(), "/"});  // make the rename itself durable
-  } catch (const Hdf5Error&) {
-    // The file is complete and in place; only its survival of a power cut
-    // right now is in doubt, which is no reason to fail the study.
+    s.file.close(s.root, "cannot close file");
+  } catch (...) {
+    s.close_failed = true;  // the destructor removes the unreadable temporary
+    throw;
+  }
+  // Sync, then rename (OutputFile::commit): if either fails, the data may
+  // not be on disk, the temporary is removed and nothing is at the final path.
+  s.spent = true;
+  try {
+    s.output.commit();
+  } catch (const OutputError& e) {
+    throw Hdf5Error(std::string("cannot finish HDF5 file '") + s.final_path.string() + "': " + e.what());
   }
 }
 
@@ -881,7 +891,7 @@ const fs::path& Hdf5Writer::final_path() const {
 
 const fs::path& Hdf5Writer::temporary_path() const {
   if (!state_) throw Hdf5Error("Hdf5Writer::temporary_path: the writer was moved from");
-  return state_->temporary_path;
+  return state_->output.temporary_path();
 }
 
 // ---------------------------------------------------------------- reader ---

@@ -29,12 +29,18 @@
 /// Every string attribute is a variable-length UTF-8 string (h5py reads it
 /// as `str`; no 64 KiB attribute limit on the scenario text).
 ///
-/// Crash safety: the file is written under a temporary name beside the final
-/// one and renamed by Hdf5Writer::finish(), so a file at the final path is
-/// always complete. A writer destroyed without finish() (an exception
-/// unwinding through the study) closes the file, marks it failed and renames
-/// it to `<final>.failed.h5`, keeping what was computed. A killed process
-/// leaves only `<final>.partial-<pid>`.
+/// Crash safety (io/output_file.h): the file is written under a unique,
+/// locked temporary name beside the final one and renamed by
+/// Hdf5Writer::finish() after fsync, so a file at the final path is always
+/// complete, and an existing final path that is not a regular file is never
+/// replaced. A writer destroyed without finish() (an exception unwinding
+/// through the study) closes the file, marks it failed and renames it to
+/// `<final>.failed.h5`, keeping what was computed (never over a non-regular
+/// file; app/ checks beforehand that it is no input either). When HDF5
+/// cannot even close the file (a full disk), the temporary is removed
+/// instead: nothing is left at either name. SIGINT, SIGTERM and SIGHUP
+/// remove the temporary; after SIGKILL only the temporary is left, and the
+/// next writer to the same final path removes it.
 ///
 /// Errors: every HDF5 call is checked. HDF5's automatic error printing is
 /// switched off for the duration of each call into this module (and restored
@@ -82,15 +88,17 @@ inline constexpr unsigned kChannelDeflateLevel = 4;
 ///     out.finish();                      // only now does study.h5 exist
 class Hdf5Writer {
  public:
-  /// Creates the file under the temporary name `temporary_path()` =
-  /// `final_path` + ".partial-<pid>" (same directory, so the final rename is
-  /// atomic) and writes the file attributes, with status "incomplete".
+  /// Creates the file under a temporary name `temporary_path()` (an
+  /// io::OutputFile in the same directory, so the final rename is atomic)
+  /// and writes the file attributes, with status "incomplete".
   /// An existing file at `final_path` is left untouched until finish()
   /// replaces it.
-  /// Throws Hdf5Error naming `final_path` when its directory does not exist
-  /// or is not writable, when `final_path` is a directory, when a header
-  /// attribute uses a reserved name (smasim_version, git_revision, scenario,
-  /// created, status, failure_message) or when any string holds a NUL.
+  /// Throws io::InputError when `final_path` exists and is not a regular
+  /// file (directory, FIFO, device, socket, symbolic link); Hdf5Error naming
+  /// `final_path` when its directory does not exist or is not writable,
+  /// when a header attribute uses a reserved name (smasim_version,
+  /// git_revision, scenario, created, status, failure_message) or when any
+  /// string holds a NUL.
   static Hdf5Writer create(const std::filesystem::path& final_path, const FileHeader& header);
 
   Hdf5Writer(Hdf5Writer&&) noexcept;
@@ -101,8 +109,9 @@ class Hdf5Writer {
 
   /// Without a successful finish(): closes the file with status "failed"
   /// and failure_message "abandoned: run did not finish" and renames it to
-  /// `final_path` + ".failed.h5". Never throws; if even that fails, the
-  /// temporary file is left where it is.
+  /// `final_path` + ".failed.h5" (unless that is a non-regular file). Never
+  /// throws; if the rename fails, the temporary file is left where it is;
+  /// if HDF5 cannot close the file, it is removed.
   ~Hdf5Writer();
 
   /// Writes `run` as the group `run.path` (relative to the root; a leading
@@ -128,9 +137,11 @@ class Hdf5Writer {
   /// Sets the file's status to "complete", or to "failed" with
   /// failure_message "<path>: <message>" of the first failed run; closes
   /// the file, syncs it to disk and renames it to `final_path` (replacing a
-  /// file there). Afterwards the writer is spent: write_run, flush and
-  /// finish throw. If the rename itself fails, the closed file stays at
-  /// temporary_path() and the error names both paths.
+  /// regular file there). Afterwards the writer is spent: write_run, flush
+  /// and finish throw. If closing fails, the destructor removes the
+  /// temporary; if syncing or renaming fails, it is removed at once; either
+  /// way Hdf5Error says why (e.g. "No space left on device") and nothing is
+  /// at `final_path`.
   void finish();
 
   /// The path the file will have after finish().

@@ -6,12 +6,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <thread>
 
 #include "io/hdf5_file.h"
+#include "io/output_file.h"
 
 using namespace smasim;
 namespace fs = std::filesystem;
@@ -64,7 +66,9 @@ TEST(CrashSafety, KilledRunLeavesNoCompleteLookingFileAndARerunSucceeds) {
     for (const auto& entry : fs::directory_iterator(dir)) {
       const std::string name = entry.path().filename().string();
       // Only the temporary file may be left, and it says it is incomplete.
-      ASSERT_NE(name.find(".partial-"), std::string::npos) << name;
+      ASSERT_TRUE(io::is_temporary_name_for(dir / "paper.h5", name) ||
+                  io::is_temporary_name_for(dir / "table1.txt", name))
+          << name;
       if (fs::file_size(entry.path()) > 0) {
         try {
           EXPECT_NE(io::read_file_status(entry.path()), "complete") << name;
@@ -76,6 +80,11 @@ TEST(CrashSafety, KilledRunLeavesNoCompleteLookingFileAndARerunSucceeds) {
   }
   EXPECT_EQ(wait_for(spawn({"paper", "--no-plots", "-o", dir.string()})), 0);
   EXPECT_EQ(io::read_file_status(dir / "paper.h5"), "complete");
+  // The rerun removed what the killed runs left.
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"paper.h5", "table1.txt"}));
   fs::remove_all(dir);
 }
 

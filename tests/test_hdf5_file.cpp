@@ -4,6 +4,7 @@
 // leaked HDF5 handles, and that h5dump (no smasim involved) reads the files.
 
 #include "io/hdf5_file.h"
+#include "io/output_file.h"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -231,9 +232,10 @@ TEST_F(Hdf5FileTest, FailedRunMarksRunAndFile) {
 TEST_F(Hdf5FileTest, FinalPathAppearsOnlyAtFinish) {
   const fs::path path = file("study.h5");
   auto writer = Hdf5Writer::create(path, sample_header());
-  fs::path expected_temp = path;
-  expected_temp += ".partial-" + std::to_string(::getpid());
-  EXPECT_EQ(writer.temporary_path(), expected_temp);
+  // A unique temporary beside the final file (io/output_file.h's naming).
+  const fs::path expected_temp = writer.temporary_path();
+  EXPECT_EQ(expected_temp.parent_path(), path.parent_path());
+  EXPECT_TRUE(is_temporary_name_for(path, expected_temp.filename().string())) << expected_temp;
   EXPECT_EQ(writer.final_path(), path);
   EXPECT_TRUE(fs::exists(expected_temp));
   EXPECT_FALSE(fs::exists(path));
@@ -292,7 +294,7 @@ TEST_F(Hdf5FileTest, MoveAssignmentAbandonsTheFileItReplaces) {
 }
 
 TEST_F(Hdf5FileTest, KilledWriterLeavesOnlyThePartialFileWithFlushedData) {
-  // A SIGKILL runs no destructor: the .partial file is all there is. After
+  // A SIGKILL runs no destructor: the temporary is all there is. After
   // flush() it holds the runs written so far; a byte copy stands in for it.
   const fs::path path = file("study.h5");
   auto writer = Hdf5Writer::create(path, sample_header());

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/hdf5_file.h"
+#include "io/output_file.h"
 #include "io/toml_support.h"
 #include "validation/closed_loop.h"
 #include "validation/embedded_data.h"
@@ -148,7 +149,7 @@ int run_paper_study(const PaperStudyOptions& options, std::ostream& log) {
   }
   const std::string table = format_table1(results);
   log << "\n" << table;
-  std::ofstream(options.output_directory / "table1.txt") << table;
+  io::write_text_file(options.output_directory / "table1.txt", table);
   writer.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   log << "wrote " << file.string() << " and table1.txt (" << std::setprecision(3) << wall << " s)\n";

@@ -9,6 +9,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -23,6 +24,7 @@
 #include <tuple>
 
 #include "io/hdf5_file.h"
+#include "io/output_file.h"
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
@@ -435,6 +437,19 @@ void plot(const fs::path& out, std::ostream& log) {
 }
 
 }  // namespace
+
+std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
+  std::vector<fs::path> files;
+  for (const fs::path& p : data) {
+    files.push_back(p);
+    // The same rule as io::load_measured_data: .toml (any case) is a description.
+    std::string extension = p.extension().string();
+    for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (extension != ".toml") continue;
+    for (const io::TestDescription& t : io::load_dataset_description(p).tests) files.push_back(t.file);
+  }
+  return files;
+}
 
 int run_compare(const std::vector<fs::path>& data, const fs::path& params, const fs::path& out,
                 std::ostream& log) {
@@ -1208,12 +1223,7 @@ int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const f
                                   " with " + fit_spec.string() + "; final cost " +
                                   general(r.final_cost) + ", " + r.termination.substr(0, r.termination.find(':'));
   const std::string text = io::to_toml(r.parameters, "fit", description);
-  {
-    std::ofstream f(params_out, std::ios::binary | std::ios::trunc);
-    f << text;
-    if (!f) throw std::runtime_error("cannot write the fitted parameter file " + params_out.string());
-  }
-  (void)io::load_parameters(params_out);  // every command must accept it
+  (void)io::parse_parameters(text, params_out.string());  // every command must accept it
 
   io::RunRecord fit;
   fit.path = "fit";
@@ -1275,7 +1285,17 @@ int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const f
   }
   writer.write_run(fit);
   writer.finish();
-  log << "wrote " << out.string() << (status ? " (marked failed)" : "") << " and " << params_out.string() << "\n";
+  // Only a converged fit becomes a parameter file: a file another command
+  // would read as if it were a result. Otherwise the values are kept in
+  // `out` (/fit, attribute parameters_out) and an existing file is untouched.
+  if (r.converged) {
+    io::write_text_file(params_out, text);
+    log << "wrote " << out.string() << (status ? " (marked failed)" : "") << " and " << params_out.string() << "\n";
+  } else {
+    log << "wrote " << out.string() << " (marked failed); " << params_out.string()
+        << " NOT written: the fit did not converge (its values are in " << out.string()
+        << ", /fit attribute parameters_out)\n";
+  }
   if (fit_options.plots) plot(out, log);
   return status;
 }
@@ -1359,11 +1379,10 @@ std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir,
     std::vector<double> strain(temperature.size()), sigma(temperature.size());
     for (std::size_t i = 0; i < strain.size(); ++i) strain[i] = s.strain_model[i] + st.true_offset + kStrainNoise * noise();
     for (std::size_t i = 0; i < sigma.size(); ++i) sigma[i] = stress + kStressNoiseMpa * noise();
-    std::ofstream f(dir / st.file, std::ios::binary | std::ios::trunc);
-    f << "Temperature Strain Stress\n";
+    std::string rows = "Temperature Strain Stress\n";
     for (std::size_t i = 0; i < strain.size(); ++i)
-      f << value18(temperature[i]) << ' ' << value18(strain[i]) << ' ' << value18(sigma[i]) << '\n';
-    if (!f) throw std::runtime_error("cannot write " + (dir / st.file).string());
+      rows += value18(temperature[i]) + ' ' + value18(strain[i]) + ' ' + value18(sigma[i]) + '\n';
+    io::write_text_file(dir / st.file, rows);
     tests.push_back(st);
   }
 
@@ -1387,11 +1406,11 @@ std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir,
     toml << "\n[[tests]]\nname = \"" << t.name << "\"\nfile = \"" << t.file
          << "\"\nnominal_stress_mpa = " << io::format_float(t.nominal_stress_mpa)
          << "\ndescription = \"synthetic; true strain offset " << io::format_float(t.true_offset) << "\"\n";
-  std::ofstream(dir / "dataset.toml", std::ios::binary | std::ios::trunc) << toml.str();
-  std::ofstream(dir / "true_parameters.toml", std::ios::binary | std::ios::trunc)
-      << io::to_toml(p, "synthetic_isobaric_truth",
-                     "the known parameters data/measured/synthetic_isobaric was generated from "
-                     "(validation::synthetic_isobaric_parameters)");
+  io::write_text_file(dir / "dataset.toml", toml.str());
+  io::write_text_file(dir / "true_parameters.toml",
+                      io::to_toml(p, "synthetic_isobaric_truth",
+                                  "the known parameters data/measured/synthetic_isobaric was generated from "
+                                  "(validation::synthetic_isobaric_parameters)"));
 
   std::ostringstream readme;
   readme << "# synthetic_isobaric: a SYNTHETIC dataset (not measured)\n\n"
@@ -1439,7 +1458,7 @@ std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir,
             "--params data/measured/synthetic_isobaric/true_parameters.toml -o compare.h5\n"
             "    smasim fit data/measured/synthetic_isobaric/dataset.toml --fit data/fit/default.toml "
             "-o fit.h5 --params-out fitted.toml\n";
-  std::ofstream(dir / "README.md", std::ios::binary | std::ios::trunc) << readme.str();
+  io::write_text_file(dir / "README.md", readme.str());
   return tests;
 }
 

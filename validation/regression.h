@@ -182,6 +182,12 @@ struct CompareOptions {
   bool plots = true;  ///< draw <out stem>_overlay.png, _residuals.png beside `out`
 };
 
+/// Every file `data` reads (for app/'s check that no output is an input):
+/// each path, and for each dataset description (.toml) the data files its
+/// tests name, resolved as io::load_dataset_description resolves them.
+/// Throws io::InputError for a description that cannot be read.
+std::vector<std::filesystem::path> measured_data_files(const std::vector<std::filesystem::path>& data);
+
 /// `smasim compare DATA... --params P.toml -o OUT.h5`: every test of every
 /// data path (dataset descriptions or bare text files, io::load_measured_data)
 /// simulated with the parameter file `params` (an empty path: the embedded
@@ -338,10 +344,12 @@ struct FitOptions {
 /// (empty: embedded defaults) with the specification `fit_spec`; writes
 /// `out` (group fit: values, standard errors, correlation, cost history;
 /// groups tests/<name> at the optimum) and the fitted parameter file
-/// `params_out` (io::to_toml; read back with io::load_parameters before
-/// returning). Returns 0 when Ceres converged and every simulation
-/// completed, 1 otherwise (files still written). Throws io::InputError for
-/// bad inputs.
+/// `params_out` (io::to_toml, checked with io::parse_parameters), written
+/// (io::write_text_file, atomically, after `out`) only when Ceres converged:
+/// a non-converged fit leaves `params_out` as it was (its values are in
+/// `out`, /fit attribute parameters_out). Returns 0 when Ceres converged and
+/// every simulation completed, 1 otherwise (`out` still written, marked
+/// failed). Throws io::InputError for bad inputs.
 int run_fit(const std::vector<std::filesystem::path>& data, const std::filesystem::path& fit_spec,
             const std::filesystem::path& params, const std::filesystem::path& out,
             const std::filesystem::path& params_out, std::ostream& log);

@@ -7,6 +7,7 @@
 #include <iomanip>
 
 #include "io/hdf5_file.h"
+#include "io/output_file.h"
 #include "validation/gains_file.h"
 #include "validation/hysteresis_study.h"
 
@@ -147,7 +148,7 @@ int run_tuning_study(const TuningStudyOptions& options, std::ostream& log) {
       "thinnest boundary layer whose SMCTE-BL settling time is within 10 % of TDC's.\n"
       "SMCTE, SMCTE-BL and relay gains follow from TDC's by paper Eq. 17 with phi; pid_tdc\n"
       "from TDC's by MODEL.md 3; pid_zn from the ultimate-gain search at run time.";
-  std::ofstream(options.output_directory / "gains.toml") << gains_to_toml(r.chosen, provenance);
+  io::write_text_file(options.output_directory / "gains.toml", gains_to_toml(r.chosen, provenance));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   log << "wrote " << file.string() << " and gains.toml (" << r.map.size() + grid.phi.size()
       << " closed-loop runs, " << std::setprecision(3) << wall << " s)\n";

@@ -16,6 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import safe_save  # noqa: E402  (beside this script)
+
 JUMP = 1e-9  # |Δξ| above this at a process change is a jump
 
 
@@ -51,7 +53,7 @@ def major_loop(f, out, prefix):
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(f"{out}/major_loop.png", dpi=130)
+    safe_save.save(fig, f"{out}/major_loop.png", dpi=130)
     plt.close(fig)
 
 
@@ -77,7 +79,7 @@ def minor_loops(f, out, prefix):
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(f"{out}/minor_loops.png", dpi=130)
+    safe_save.save(fig, f"{out}/minor_loops.png", dpi=130)
     plt.close(fig)
 
 
@@ -91,4 +93,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    safe_save.run(main)

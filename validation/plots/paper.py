@@ -15,6 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import safe_save  # noqa: E402  (beside this script)
+
 CONTROLLERS = ["pid_zn", "tdc", "pid_tdc", "smcte", "smcte_bl", "relay"]
 LABELS = {"pid_zn": "Z.N. PID", "tdc": "TDC", "pid_tdc": "PID (TDC gains)", "smcte": "SMCTE",
           "smcte_bl": "SMCTE-BL", "relay": "relay"}
@@ -44,7 +46,7 @@ def step_responses(f, out):
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("80° step responses (paper Figs. 6–9), first 20 s of 100 s")
     fig.tight_layout()
-    fig.savefig(f"{out}/step_responses.png", dpi=120)
+    safe_save.save(fig, f"{out}/step_responses.png", dpi=120)
     plt.close(fig)
 
 
@@ -65,7 +67,7 @@ def phase_plots(f, out):
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("Error / error-rate phase plots (paper Fig. 10)")
     fig.tight_layout()
-    fig.savefig(f"{out}/phase_plots.png", dpi=120)
+    safe_save.save(fig, f"{out}/phase_plots.png", dpi=120)
     plt.close(fig)
 
 
@@ -87,7 +89,7 @@ def limit_cycles(f, out):
         ax.legend(fontsize=7, ncol=2)
     fig.suptitle("Limit cycles over the last 20 s (MODEL.md §4 window)")
     fig.tight_layout()
-    fig.savefig(f"{out}/limit_cycles.png", dpi=120)
+    safe_save.save(fig, f"{out}/limit_cycles.png", dpi=120)
     plt.close(fig)
 
 
@@ -101,4 +103,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    safe_save.run(main)

@@ -20,6 +20,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import safe_save  # noqa: E402  (beside this script)
+
 
 def channel(group, name):
     return np.asarray(group[name][()])
@@ -87,7 +89,7 @@ def overlay(f, out):
         title += "\nfitted: " + fitted
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(out, dpi=130)
+    safe_save.save(fig, out, dpi=130)
     plt.close(fig)
 
 
@@ -110,7 +112,7 @@ def residuals(f, out):
         ax.legend(fontsize=7)
     axes[0].set_title("Residuals of the strain (simulated with its offset - measured)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(out, dpi=130)
+    safe_save.save(fig, out, dpi=130)
     plt.close(fig)
 
 
@@ -127,4 +129,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    safe_save.run(main, sys.argv)

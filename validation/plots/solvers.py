@@ -32,6 +32,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import safe_save  # noqa: E402  (beside this script)
+
 SOLVERS = ["ida", "cvode", "dopri5", "rk4"]
 STYLE = {"ida": ("C0", "o"), "cvode": ("C1", "s"), "dopri5": ("C2", "^"), "rk4": ("C3", "D")}
 THRESHOLDS = [1e-3, 1e-6, 1e-9]
@@ -123,7 +125,7 @@ def plant(path, out):
                 "reference accuracy",
                 fontsize=9)
             fig.tight_layout()
-            fig.savefig(f"{out}/{name}", dpi=120)
+            safe_save.save(fig, f"{out}/{name}", dpi=120)
             plt.close(fig)
 
 
@@ -163,7 +165,7 @@ def problems(path, out):
         fig.suptitle("Standard stiff problems: mixed significant correct digits (Bari test set) vs work; "
                      "×: failed", fontsize=9)
         fig.tight_layout()
-        fig.savefig(f"{out}/problems.png", dpi=120)
+        safe_save.save(fig, f"{out}/problems.png", dpi=120)
         plt.close(fig)
 
 
@@ -179,4 +181,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    safe_save.run(main, sys.argv[1:])

@@ -12,6 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import safe_save  # noqa: E402  (beside this script)
+
 
 def main():
     if len(sys.argv) != 3:
@@ -46,8 +48,8 @@ def main():
     axes[1].grid(alpha=0.3)
     axes[1].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(f"{sys.argv[2]}/tune.png", dpi=120)
+    safe_save.save(fig, f"{sys.argv[2]}/tune.png", dpi=120)
 
 
 if __name__ == "__main__":
-    main()
+    safe_save.run(main)
