@@ -39,8 +39,8 @@ constexpr std::size_t kMinEventStringBytes = 32;
 
 // ---------------------------------------------------------------- errors ---
 
-/// Where an HDF5 operation happens, for messages: the file (for a writer its
-/// temporary name, which begins with the final path) and the HDF5 path of
+/// Where an HDF5 operation happens, for messages: the file (for a writer the
+/// final path and the temporary it is written under) and the HDF5 path of
 /// the object.
 struct Place {
   std::string file;
@@ -697,7 +697,7 @@ std::vector<EventRow> read_events(hid_t run_group, const Place& run_place) {
 struct Hdf5Writer::State {
   fs::path final_path;
   OutputFile output;  ///< the temporary, locked and registered for signals
-  Place root;  ///< names the temporary file, beside the final one
+  Place root;  ///< names the final file and the temporary beside it
   Handle file;
   std::optional<std::string> first_failure;  ///< "<run path>: <message>"
   bool spent = false;                        ///< finish() got as far as the rename
@@ -789,7 +789,8 @@ Hdf5Writer Hdf5Writer::create(const fs::path& final_path, const FileHeader& head
   } catch (const OutputError& e) {
     throw Hdf5Error(cannot + e.what());
   }
-  state->root = Place{state->output.temporary_path().string(), "/"};
+  // Messages name the file the user asked for, and where it is being written.
+  state->root = Place{final_name + "', being written as '" + state->output.temporary_path().string(), "/"};
   const Place& root = state->root;
 
   Handle fapl = temporary_file_access_plist(root);
