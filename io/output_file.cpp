@@ -395,7 +395,9 @@ OutputFile::OutputFile(OutputFile&& other) noexcept
       temporary_name_(std::move(other.temporary_name_)),
       directory_fd_(std::exchange(other.directory_fd_, -1)),
       fd_(std::exchange(other.fd_, -1)),
-      registry_slot_(std::exchange(other.registry_slot_, -1)) {}
+      registry_slot_(std::exchange(other.registry_slot_, -1)) {
+  other.temporary_name_.clear();  // the moved-from object owns no file
+}
 
 OutputFile& OutputFile::operator=(OutputFile&& other) noexcept {
   if (this != &other) {
@@ -407,6 +409,7 @@ OutputFile& OutputFile::operator=(OutputFile&& other) noexcept {
     directory_fd_ = std::exchange(other.directory_fd_, -1);
     fd_ = std::exchange(other.fd_, -1);
     registry_slot_ = std::exchange(other.registry_slot_, -1);
+    other.temporary_name_.clear();
   }
   return *this;
 }
