@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <sys/random.h>
 #include <sys/stat.h>
+#include <pthread.h>
 #include <unistd.h>
 
 #include <array>
@@ -73,6 +74,26 @@ void install_handlers() {
     (void)::sigaction(signal_number, &action, nullptr);
   }
 }
+
+/// Blocks SIGINT, SIGTERM and SIGHUP for its lifetime (in this thread).
+class SignalsBlocked {
+ public:
+  SignalsBlocked() noexcept {
+    sigset_t set;
+    sigemptyset(&set);
+    for (const int s : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&set, s);
+    blocked_ = ::pthread_sigmask(SIG_BLOCK, &set, &saved_) == 0;
+  }
+  ~SignalsBlocked() {
+    if (blocked_) (void)::pthread_sigmask(SIG_SETMASK, &saved_, nullptr);
+  }
+  SignalsBlocked(const SignalsBlocked&) = delete;
+  SignalsBlocked& operator=(const SignalsBlocked&) = delete;
+
+ private:
+  sigset_t saved_{};
+  bool blocked_ = false;
+};
 
 /// Registers (directory_fd, name) for removal by a signal; -1 if the table
 /// is full (the file is then only cleaned by the next run).
@@ -209,8 +230,8 @@ int open_directory(const fs::path& final_path) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0) {
     const int error = errno;
-    throw OutputError(final_path.string() + ": cannot open its directory '" + dir.string() +
-                      "': " + errno_text(error));
+    throw InputError(final_path.string() + ": cannot open its directory '" + dir.string() +
+                     "': " + errno_text(error));
   }
   return fd;
 }
@@ -355,16 +376,24 @@ OutputFile OutputFile::create(const fs::path& final_path) {
   remove_stale_in(out.directory_fd_, final_path, nullptr);
 
   const std::string prefix = temporary_name_prefix(final_path);
+  std::call_once(g_handlers_installed, install_handlers);
   for (int attempt = 0; attempt < 100; ++attempt) {
     const std::string name = prefix + random_chars() + std::string(kSuffix);
+    // No signal between creating the file and registering it for removal.
+    const SignalsBlocked blocked;
     // 0666 & ~umask, as any other program's output (HDF5 creates so too).
     const int fd = ::openat(out.directory_fd_, name.c_str(),
                             O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
     if (fd < 0) {
       if (errno == EEXIST) continue;
       const int error = errno;
-      throw OutputError(final_path.string() + ": cannot create a temporary file in '" +
-                        directory_of(final_path).string() + "': " + errno_text(error));
+      const std::string message = final_path.string() + ": cannot create a temporary file in '" +
+                                  directory_of(final_path).string() + "': " + errno_text(error);
+      // A full disk or an I/O error is a failure at run time; anything else
+      // (no such directory, no permission, read-only) is a path that cannot
+      // be used, i.e. bad input, found before any work.
+      if (error == ENOSPC || error == EDQUOT || error == EIO) throw OutputError(message);
+      throw InputError(message);
     }
     const int lock_error = lock_whole_file(fd);
     struct stat by_fd {}, by_name {};

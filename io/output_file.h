@@ -94,8 +94,10 @@ class OutputFile {
   /// then creates a fresh, empty, locked temporary beside it and registers
   /// it for removal on SIGINT/SIGTERM/SIGHUP.
   /// Throws io::InputError if `final_path` names no file or exists and is
-  /// not a regular file (lstat); OutputError if the directory does not
-  /// exist, is not writable, or the temporary cannot be created.
+  /// not a regular file (lstat), or the temporary cannot be created for a
+  /// reason of the path (its directory cannot be opened; ENOENT, EACCES,
+  /// EROFS, …); OutputError if it cannot be created for a full disk or an
+  /// I/O error (ENOSPC, EDQUOT, EIO).
   static OutputFile create(const std::filesystem::path& final_path);
 
   /// Holds no file (a placeholder to move a created one into).

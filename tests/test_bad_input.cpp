@@ -271,12 +271,11 @@ std::vector<Case> cases() {
       {"{scenario}: voltage.values[0]: must be in [0.0, 2.0] V, got 3.0"}, "[rig]\nV_max = 2.0\n");
 
   // --- output paths that cannot be written (the scenario itself is valid)
-  add("output_dir_missing", kActuator, {"cannot write output", "{out}", "does not exist or is not a directory"}, "",
-      Output::missing_dir);
-  add("output_under_regular_file", kActuator, {"cannot write output", "{out}", "does not exist or is not a directory"},
-      "", Output::under_file);
-  add("output_in_proc", kActuator, {"cannot write output", "{out}", "is the directory writable?"}, "", Output::proc);
-  add("output_is_directory", kActuator, {"cannot write output", "{out}", "a directory of that name exists"}, "",
+  // Refused by io::check_outputs before anything is created.
+  add("output_dir_missing", kActuator, {"{out}: directory", "does not exist"}, "", Output::missing_dir);
+  add("output_under_regular_file", kActuator, {"{out}: ", "is not a directory"}, "", Output::under_file);
+  add("output_in_proc", kActuator, {"{out}", "cannot create a temporary file in '/proc'"}, "", Output::proc);
+  add("output_is_directory", kActuator, {"{out}: exists and is a directory", "replaces only regular files"}, "",
       Output::directory);
   return c;
 }

@@ -4,6 +4,7 @@
 // leaked HDF5 handles, and that h5dump (no smasim involved) reads the files.
 
 #include "io/hdf5_file.h"
+#include "io/input_error.h"
 #include "io/output_file.h"
 
 #include <gtest/gtest.h>
@@ -333,7 +334,16 @@ TEST_F(Hdf5FileTest, ErrorsNameThePathAndPrintNothing) {
   fs::permissions(read_only_dir, fs::perms::owner_read | fs::perms::owner_exec);
   if (::geteuid() == 0) read_only_dir = "/proc";
   const fs::path unwritable = read_only_dir / "smasim_study.h5";
-  message = error_of([&] { Hdf5Writer::create(unwritable, {}); });
+  // Where the temporary cannot be created for a reason of the path (root in
+  // /proc: ENOENT), the path is bad input: io::InputError, as for a FIFO.
+  try {
+    Hdf5Writer::create(unwritable, {});
+    ADD_FAILURE() << "no error for " << unwritable;
+  } catch (const Hdf5Error& e) {
+    message = e.what();
+  } catch (const InputError& e) {
+    message = e.what();
+  }
   EXPECT_NE(message.find(unwritable.string()), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(unwritable));
 
