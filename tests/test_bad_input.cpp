@@ -307,12 +307,11 @@ std::vector<Case> cases() {
       "[rig]\nJ = 1e9\n");
 
   // --- output paths that cannot be written (the scenario itself is valid)
-  add("output_dir_missing", kActuator, {"cannot write output", "{out}", "does not exist or is not a directory"}, "",
-      Output::missing_dir);
-  add("output_under_regular_file", kActuator, {"cannot write output", "{out}", "does not exist or is not a directory"},
-      "", Output::under_file);
-  add("output_in_proc", kActuator, {"cannot write output", "{out}", "is the directory writable?"}, "", Output::proc);
-  add("output_is_directory", kActuator, {"cannot write output", "{out}", "a directory of that name exists"}, "",
+  // Refused by io::check_outputs before anything is created.
+  add("output_dir_missing", kActuator, {"{out}: directory", "does not exist"}, "", Output::missing_dir);
+  add("output_under_regular_file", kActuator, {"{out}: ", "is not a directory"}, "", Output::under_file);
+  add("output_in_proc", kActuator, {"{out}", "cannot create a temporary file in '/proc'"}, "", Output::proc);
+  add("output_is_directory", kActuator, {"{out}: exists and is a directory", "replaces only regular files"}, "",
       Output::directory);
   return c;
 }
