@@ -89,15 +89,10 @@ int run_scenario(const std::filesystem::path& scenario_path, const std::filesyst
   if (scenario.controller && scenario.controller->gains != "default")
     inputs.emplace_back(scenario.controller->gains);
   io::check_outputs(hdf5_outputs(out), inputs);
-  // An output that cannot even be created is a bad -o: exit 2, like any
-  // other bad input found before the run; a write failure later is 1.
-  io::Hdf5Writer writer = [&] {
-    try {
-      return io::Hdf5Writer::create(out, validation::file_header(scenario.text, scenario.solver));
-    } catch (const io::Hdf5Error& e) {
-      throw io::InputError(std::string("cannot write output: ") + e.what());
-    }
-  }();
+  // check_outputs refused every bad -o (exit 2); a failure to create the
+  // file now is the machine's (a full disk), exit 1.
+  io::Hdf5Writer writer =
+      io::Hdf5Writer::create(out, validation::file_header(scenario.text, scenario.solver));
   int status = 0;
   for (const models::KineticsVariant variant : scenario.variants) {
     const std::string path = scenario.name + "/" + std::string(models::to_string(variant));
