@@ -7,11 +7,16 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cfloat>
 #include <charconv>
 #include <cstdint>
 #include <cstring>
+#include <limits>
+#include <optional>
+#include <string_view>
 #include <sstream>
 
+#include "io/toml_prescan.h"
 #include "io/utf8.h"
 
 namespace smasim::io {
@@ -44,6 +49,84 @@ struct Descriptor {
     if (fd >= 0) ::close(fd);
   }
 };
+
+/// The power of ten of the leading digit of a decimal float written
+/// `digits[.digits][e[+-]digits]` (no sign, no '_'): 2 for "123.4", -4 for
+/// "0.00012", 8 for "1.5e8"; saturates far beyond any double's range.
+long decimal_exponent(std::string_view text) {
+  const std::size_t e = text.find_first_of("eE");
+  const std::string_view mantissa = text.substr(0, e);
+  long exponent = 0;
+  if (e != std::string_view::npos) {
+    std::string_view power = text.substr(e + 1);
+    const bool negative = !power.empty() && power.front() == '-';
+    if (!power.empty() && (power.front() == '-' || power.front() == '+')) power.remove_prefix(1);
+    for (const char c : power) exponent = std::min(exponent * 10 + (c - '0'), 1L << 40);
+    if (negative) exponent = -exponent;
+  }
+  const std::size_t point = std::min(mantissa.find('.'), mantissa.size());
+  const std::size_t first = mantissa.find_first_not_of("0.");
+  if (first == std::string_view::npos) return exponent;  // zero: no leading digit
+  const long leading = first < point ? static_cast<long>(point - first) - 1 : -static_cast<long>(first - point);
+  return leading + exponent;
+}
+
+std::optional<std::string> number_out_of_range(const TomlValue& v) {
+  if (!v.is_integer() && !v.is_floating()) return std::nullopt;
+  std::string token;
+  for (const char c : written_text(v))
+    if (c != '_') token += c;  // TOML's digit separator
+  if (token.empty()) return std::nullopt;  // not from a file (a value made in code)
+  if (v.is_integer()) {
+    int base = 10;
+    std::string_view digits = token;
+    if (digits.front() == '+') digits.remove_prefix(1);
+    if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'o' || digits[1] == 'b')) {
+      base = digits[1] == 'x' ? 16 : digits[1] == 'o' ? 8 : 2;
+      digits.remove_prefix(2);
+    }
+    std::int64_t x = 0;
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), x, base);
+    if (ec != std::errc::result_out_of_range) return std::nullopt;
+    return "must be an integer from " + std::to_string(INT64_MIN) + " to " + std::to_string(INT64_MAX) +
+           " (TOML integers are 64-bit; a float such as 1e20 is a number too where one is meant), got " +
+           written_text(v);
+  }
+  std::string_view digits = token;
+  if (digits.front() == '+' || digits.front() == '-') digits.remove_prefix(1);
+  if (digits == "inf" || digits == "nan") return std::nullopt;  // what a reader's range allows
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), x);
+  if (ec != std::errc::result_out_of_range) return std::nullopt;
+  // Out of range either way: too large when its magnitude is at least 1.
+  if (decimal_exponent(digits) >= 0)
+    return "must be a number a double can hold (magnitude at most " + format_float(DBL_MAX) + "), got " +
+           written_text(v);
+  return "must be 0 or a number a double can hold (magnitude at least " +
+         format_float(std::numeric_limits<double>::denorm_min()) + "), got " + written_text(v) +
+         ", which would become 0";
+}
+
+/// Appends a problem for every number of `v` (and of its arrays and tables)
+/// that toml11 read out of range; counts those beyond kMaxNumberProblems.
+void check_numbers(const TomlValue& v, const std::string& key, const std::string& source,
+                   std::vector<std::string>& problems, std::size_t& more) {
+  constexpr std::size_t kMaxNumberProblems = 20;
+  if (v.is_array()) {
+    const auto& array = v.as_array();
+    for (std::size_t i = 0; i < array.size(); ++i)
+      check_numbers(array[i], key + "[" + std::to_string(i) + "]", source, problems, more);
+  } else if (v.is_table()) {
+    // Recursion is bounded: prescan_toml limits the nesting depth.
+    for (const auto& [name, value] : v.as_table())
+      check_numbers(value, key.empty() ? name : key + "." + name, source, problems, more);
+  } else if (const auto problem = number_out_of_range(v)) {
+    if (problems.size() < kMaxNumberProblems)
+      problems.push_back(input_problem(source, key, *problem + " (line " + std::to_string(v.location().line()) + ")"));
+    else
+      ++more;
+  }
+}
 
 }  // namespace
 
@@ -119,14 +202,40 @@ TomlValue parse_toml(const std::string& text, const std::string& source_name) {
               std::to_string(end - begin) + " bytes"));
     begin = end + 1;
   }
+  // toml11 overflows the stack on deep nesting (io/toml_prescan.h).
+  if (const auto problem = prescan_toml(text))
+    throw InputError(input_problem(
+        source_name, "line " + std::to_string(problem->line) + ", column " + std::to_string(problem->column),
+        problem->message));
+  TomlValue root;
   try {
     std::istringstream in(text);
-    return toml::parse<toml::discard_comments, std::map, std::vector>(in, source_name);
+    root = toml::parse<toml::discard_comments, std::map, std::vector>(in, source_name);
   } catch (const std::exception& e) {
     // toml11's message already names the file and shows the offending line.
     throw InputError(input_problem(source_name, "", std::string("not valid TOML: ") + e.what()));
   }
+  // toml11 clamps numbers out of range (1e400 to DBL_MAX, a 20-digit
+  // integer to INT64_MAX) without a word; every reader would then take them.
+  std::vector<std::string> problems;
+  std::size_t more = 0;
+  check_numbers(root, "", source_name, problems, more);
+  if (more > 0)
+    problems.push_back(input_problem(source_name, "", "... and " + std::to_string(more) +
+                                                          " more numbers out of range"));
+  if (!problems.empty()) throw InputError(join(problems));
+  return root;
 }
+
+std::string written_text(const TomlValue& v) {
+  // toml11's region of the value, not value::location(): that copies the
+  // whole line, at every number of a long array.
+  const auto* region = toml::detail::get_region(v);
+  if (!region || !region->is_ok()) return "";
+  std::string text = region->str();
+  return text.substr(0, text.find('\n'));
+}
+
 
 std::string describe(const TomlValue& v) {
   std::string what;

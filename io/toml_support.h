@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "io/input_error.h"
+#include "io/toml_prescan.h"
 
 namespace smasim::io {
 
@@ -49,10 +50,21 @@ std::string read_input_file(const std::filesystem::path& path, std::size_t max_b
 /// Parses TOML text. Before toml11 sees it, the text must be at most
 /// kMaxTomlFileBytes, well-formed UTF-8 (io/utf8.h; toml11 reads past its
 /// buffer on some malformed UTF-8) and in lines of at most
-/// kMaxTomlLineBytes; InputError `<source>: line L, column C: ...` or
-/// `<source>: line L: ...` otherwise, and with toml11's line information when
-/// it is not valid TOML.
+/// kMaxTomlLineBytes, nested at most kMaxTomlNestingDepth levels deep and
+/// free of binary integers toml11 overflows on (io/toml_prescan.h);
+/// InputError `<source>: line L, column C: ...` or `<source>: line L: ...`
+/// otherwise, and with toml11's line information when it is not valid TOML.
+/// After toml11, every number must be one its type can hold as written:
+/// toml11 reads `1e400` as DBL_MAX, a 20-digit integer as INT64_MAX and
+/// `1e-400` as 0 without a word; InputError `<source>: <key>: must be ...,
+/// got 1e400 (line L)` for each (`inf` and `nan` are left to the readers'
+/// ranges, which are finite).
 TomlValue parse_toml(const std::string& text, const std::string& source_name);
+
+/// The text of a value as its file wrote it (`1e400`, `0x_FF`, `[1, 2]`
+/// up to the end of its first line), for "got ..." in messages; "" for a
+/// value not read from text.
+std::string written_text(const TomlValue& v);
 
 /// What a value is, for "got ..." in messages ("a string \"abc\"", "a table").
 std::string describe(const TomlValue& v);

@@ -20,6 +20,7 @@
 #   FUZZ_JOBS=1 scripts/fuzz.sh      # one target at a time
 #   scripts/fuzz.sh build-fuzz/artifacts/crash-…   # replay inputs through every target
 #   scripts/fuzz.sh tests/fuzz/known_crashes/*     # must be rejected cleanly
+#   FUZZ_STACK_KB=8192 scripts/fuzz.sh             # the targets' stack (default 256 KiB)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${SMASIM_FUZZ_DIR:-$root/build-fuzz}
@@ -27,6 +28,14 @@ seconds=${FUZZ_SECONDS:-60}
 jobs=${FUZZ_JOBS:-$(nproc)}
 shared_data=${SMASIM_SHARED_DATA_DIR:-$root/../shared/data}
 targets=(scenario parameters measured_data)
+# The stack the targets run on, in KiB (`ulimit -s`). toml11 parses nested
+# values by recursion: in this sanitizer build 8 MiB overflow only at some
+# 1200 nested arrays (700 inline tables), which libFuzzer's mutations (runs
+# of at most 128 repeated bytes) hardly ever build, and 8000 nested brackets
+# crashed smasim (issue 10). At 256 KiB toml11 overflows at 69 arrays (44
+# inline tables), so a missing or too generous bound on nesting
+# (io/toml_prescan.h: 16 levels) is a finding.
+stack_kb=${FUZZ_STACK_KB:-256}
 script_start=$(date +%s)
 
 "$root/scripts/setup.sh"
@@ -51,7 +60,7 @@ fi
 mkdir -p "$out/obj" "$out/artifacts" "$out/corpus"
 common=(-std=c++20 -O2 -g -fno-omit-frame-pointer -fno-sanitize-recover=undefined
         -I"$root" -I/usr/include/hdf5/serial -isystem /usr/include/eigen3)
-library=(validation/scenario.cpp io/parameter_file.cpp io/toml_support.cpp io/utf8.cpp io/measured_data.cpp)
+library=(validation/scenario.cpp io/parameter_file.cpp io/toml_support.cpp io/toml_prescan.cpp io/utf8.cpp io/measured_data.cpp)
 for f in "$root"/models/*.cpp; do library+=("models/$(basename "$f")"); done
 # The HDF5 reader of measured data links against the serial HDF5 library.
 libs=(-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
@@ -94,7 +103,7 @@ done
 replay() {
   local status=0
   for target in "${targets[@]}"; do
-    if "$out/fuzz_$target" "$@" > "$out/replay_$target.log" 2>&1; then
+    if ( ulimit -s "$stack_kb" && exec "$out/fuzz_$target" "$@" ) > "$out/replay_$target.log" 2>&1; then
       echo "fuzz_$target: replayed $# inputs: ok"
     else
       echo "fuzz_$target: replayed $# inputs: FAILED (log: $out/replay_$target.log)" >&2
@@ -117,6 +126,8 @@ replay "$root"/tests/fuzz/known_crashes/*
 seeds="$out/seeds"
 rm -rf "$seeds"
 for target in "${targets[@]}"; do mkdir -p "$seeds/$target"; done
+# The known crashes seed every target too: near them lie their variants.
+for target in "${targets[@]}"; do cp "$root"/tests/fuzz/known_crashes/* "$seeds/$target/"; done
 cp "$root"/data/scenarios/*.toml "$root"/data/scenarios/adversarial/*.toml "$seeds/scenario/"
 cp "$root"/data/params/*.toml "$root"/data/scenarios/adversarial/edge_start_params.toml "$seeds/parameters/"
 n=0
@@ -146,6 +157,7 @@ for target in "${targets[@]}"; do
   fi
   mkdir -p "$out/corpus/$target"
   ( set +e
+    ulimit -s "$stack_kb"
     timeout -k 10 $((seconds + 60)) "$out/fuzz_$target" "$out/corpus/$target" "$seeds/$target" \
       -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
       -dict="$root/tests/fuzz/$target.dict" -artifact_prefix="$out/artifacts/$target-" \
@@ -183,5 +195,5 @@ if [ "$artifacts_after" -gt "$artifacts_before" ]; then
   find "$out/artifacts" -type f -newermt "@$script_start" | sed 's/^/fuzz: artifact: /' >&2
   status=1
 fi
-echo "fuzz: $([ $status = 0 ] && echo 'no findings' || echo 'FINDINGS'); total $(( $(date +%s) - script_start )) s (build, replay, ${#targets[@]} targets x ${seconds} s, $jobs at a time)"
+echo "fuzz: $([ $status = 0 ] && echo 'no findings' || echo 'FINDINGS'); total $(( $(date +%s) - script_start )) s (build, replay, ${#targets[@]} targets x ${seconds} s, $jobs at a time, stack ${stack_kb} KiB)"
 exit $status
