@@ -122,6 +122,12 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+/// `text` without a UTF-8 byte-order mark at its start.
+std::string_view without_bom(std::string_view text) {
+  constexpr std::string_view kBom = "\xEF\xBB\xBF";
+  return text.substr(0, kBom.size()) == kBom ? text.substr(kBom.size()) : text;
+}
+
 std::string_view unquote(std::string_view s) {
   if (s.size() >= 2 && ((s.front() == '"' && s.back() == '"') || (s.front() == '\'' && s.back() == '\'')))
     return s.substr(1, s.size() - 2);
@@ -571,7 +577,7 @@ DatasetDescription parse_dataset_description(const std::string& text, const std:
   const TomlValue root = parse_toml(text, source_name);
   std::vector<std::string> problems;
   TableReader top(root, "", source_name, problems);
-  top.reject_unknown({"name", "description", "kind", "format", "delimiter", "columns", "tests"});
+  top.reject_unknown({"name", "description", "kind", "format", "delimiter", "header", "columns", "tests"});
   DatasetDescription d;
   d.source = source_name;
   d.text = text;
@@ -581,6 +587,7 @@ DatasetDescription parse_dataset_description(const std::string& text, const std:
   d.kind = kind && *kind == "time_series" ? TestKind::time_series : TestKind::isobaric;
   const auto format = read_format(top);
   const Delimiter delimiter = read_delimiter(top).value_or(Delimiter::automatic);
+  const bool header = top.boolean("header", false).value_or(true);
 
   std::map<Quantity, ColumnSpec> columns;
   const auto& table = root.as_table();
@@ -602,7 +609,7 @@ DatasetDescription parse_dataset_description(const std::string& text, const std:
       }
       TableReader r(entry, prefix, source_name, problems);
       r.reject_unknown({"name", "file", "nominal_stress_mpa", "description", "group", "columns",
-                        "format", "delimiter"});
+                        "format", "delimiter", "header"});
       TestDescription t;
       const auto file = r.text("file", true);
       t.name = r.text("name", false).value_or(file ? sanitize_name(fs::path(*file).stem().string()) : "");
@@ -618,9 +625,18 @@ DatasetDescription parse_dataset_description(const std::string& text, const std:
                  : is_hdf5_extension(t.file) ? DataFormat::hdf5
                                              : DataFormat::text;
       t.delimiter = read_delimiter(r).value_or(delimiter);
+      t.header = r.boolean("header", false).value_or(header);
       t.columns = columns;
       if (const auto c = entry.as_table().find("columns"); c != entry.as_table().end())
         read_columns(c->second, prefix + ".columns", source_name, t.columns, problems);
+      if (!t.header && t.format == DataFormat::text) {
+        // Without a header line there are no names to find.
+        for (const auto& [q, spec] : t.columns)
+          if (spec.column.empty() || !std::all_of(spec.column.begin(), spec.column.end(),
+                                                  [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)); }))
+            r.problem("columns", "header = false: columns must be given by number (1-based), got \"" +
+                                     spec.column + "\" for " + std::string(to_string(q)));
+      }
       if (t.columns.empty())
         r.problem("columns", "no columns: give a [columns] table or tests.columns");
       for (const TestDescription& other : d.tests)
@@ -650,7 +666,7 @@ DatasetDescription describe_bare_text_file(const fs::path& path) {
   const std::string text = read_input_file(path, kMaxTextDataBytes);
   const std::string source = path.string();
   // The header: the first line that is neither blank nor a comment.
-  std::string_view rest = text;
+  std::string_view rest = without_bom(text);
   std::string_view header;
   while (!rest.empty()) {
     const std::size_t end = rest.find('\n');
@@ -711,14 +727,15 @@ MeasuredTest parse_text_test(const std::string& text, const std::string& source,
   MeasuredTest t = empty_test(d, source, kind);
   Problems problems;
 
-  // Lines with their 1-based numbers; '\r' of CRLF files dropped.
+  // Lines with their 1-based numbers; '\r' of CRLF files dropped, and a
+  // UTF-8 byte-order mark at the start (Excel's "CSV UTF-8" writes one).
   struct Line {
     std::size_t number;
     std::string_view text;
   };
   std::vector<Line> lines;
   {
-    std::string_view rest = text;
+    std::string_view rest = without_bom(text);
     std::size_t number = 0;
     while (!rest.empty()) {
       const std::size_t end = rest.find('\n');
@@ -734,13 +751,17 @@ MeasuredTest parse_text_test(const std::string& text, const std::string& source,
   if (lines.empty())
     throw InputError(input_problem(source, "line 1", "the file is empty: no header line and no data rows"));
 
+  // Without a header (MATLAB's dlmwrite, save -ascii) the first line is
+  // data: its cells name the columns "column 1", "column 2", ...
   const Line& header_line = lines.front();
   const bool comma = d.delimiter == Delimiter::comma ||
                      (d.delimiter == Delimiter::automatic &&
                       header_line.text.find(',') != std::string_view::npos);
   std::vector<std::string> header;
-  for (std::string_view cell : split(header_line.text, comma)) header.emplace_back(unquote(cell));
-  const std::string header_where = "line " + std::to_string(header_line.number) + " (header)";
+  for (std::string_view cell : split(header_line.text, comma))
+    header.emplace_back(d.header ? std::string(unquote(cell)) : "column " + std::to_string(header.size() + 1));
+  const std::string header_where =
+      "line " + std::to_string(header_line.number) + (d.header ? " (header)" : " (first data row)");
   std::string header_list;
   for (const std::string& h : header) header_list += (header_list.empty() ? "\"" : ", \"") + h + "\"";
 
@@ -783,7 +804,7 @@ MeasuredTest parse_text_test(const std::string& text, const std::string& source,
     }
   }
   problems.throw_if_any(source);
-  if (lines.size() == 1)
+  if (d.header && lines.size() == 1)
     throw InputError(input_problem(source, "line " + std::to_string(header_line.number + 1),
                                    "no data rows after the header (line " +
                                        std::to_string(header_line.number) + ")"));
@@ -802,14 +823,14 @@ MeasuredTest parse_text_test(const std::string& text, const std::string& source,
   }
   problems.throw_if_any(source);
 
-  for (std::size_t li = 1; li < lines.size(); ++li) {
+  for (std::size_t li = d.header ? 1 : 0; li < lines.size(); ++li) {
     const Line& line = lines[li];
     const std::vector<std::string_view> cells = split(line.text, comma);
     if (cells.size() < header.size()) {
       problems.add(input_problem(
           source, cell_where(line.number, cells.size()),
-          "missing: the row has " + std::to_string(cells.size()) + " cells, the header " +
-              std::to_string(header.size()) + " (truncated row)"));
+          "missing: the row has " + std::to_string(cells.size()) + " cells, the " +
+              (d.header ? "header " : "first row ") + std::to_string(header.size()) + " (truncated row)"));
       continue;
     }
     if (cells.size() > header.size()) {
@@ -817,8 +838,8 @@ MeasuredTest parse_text_test(const std::string& text, const std::string& source,
                                  "line " + std::to_string(line.number) + ", column " +
                                      std::to_string(header.size() + 1),
                                  "extra cell \"" + std::string(cells[header.size()]) +
-                                     "\": the row has " + std::to_string(cells.size()) +
-                                     " cells, the header " + std::to_string(header.size())));
+                                     "\": the row has " + std::to_string(cells.size()) + " cells, the " +
+                                     (d.header ? "header " : "first row ") + std::to_string(header.size())));
       continue;
     }
     bool row_good = true;

@@ -16,6 +16,9 @@
 ///                                   #   extension (.h5, .hdf5, .he5 → hdf5)
 ///     delimiter = "auto"            # text: "auto" (comma if the header line
 ///                                   #   has one, else whitespace) | "comma" | "whitespace"
+///     header = true                 # text: false when the first line is data
+///                                   #   (MATLAB dlmwrite, save -ascii); columns
+///                                   #   are then given by number
 ///     [columns]                     # default for every test
 ///     temperature = { column = "Temperature", unit = "degC" }
 ///     strain      = { column = "Strain", unit = "1" }
@@ -27,6 +30,7 @@
 ///     description = "..."           # optional
 ///     group = "/run1"               # HDF5 only: prefix of the dataset paths
 ///     columns = { ... }             # optional, replaces the listed quantities
+///     header = false                # optional, as above, for this test
 ///
 /// `column` is a header name (text; exact, else case-insensitive), a 1-based
 /// column number (text), or a dataset path (HDF5). Units accepted:
@@ -37,9 +41,10 @@
 /// is rejected. For HDF5, a dataset's own `units` attribute, when present,
 /// must agree with the description.
 ///
-/// Text files: '#' starts a comment line; blank lines are skipped; the first
-/// other line is the header. Every data row has exactly as many cells as the
-/// header. Bad files (empty, missing columns, truncated rows, extra cells,
+/// Text files: a UTF-8 byte-order mark at the start is skipped; '#' starts a
+/// comment line; blank lines are skipped; the first other line is the header
+/// (with header = false, the first data row). Every data row has exactly as
+/// many cells as the header (the first row). Bad files (empty, missing columns, truncated rows, extra cells,
 /// non-numeric cells, NaN or infinite values (also after conversion to
 /// smasim's unit: 1e308 GPa), a time column that does not
 /// increase strictly, wrong or unknown units) throw InputError with one
@@ -49,7 +54,10 @@
 ///
 /// Kinds: `isobaric` needs temperature and strain, and stress either as a
 /// column or as nominal_stress_mpa; `time_series` needs time. Whenever a
-/// time column is mapped it must increase strictly.
+/// time column is mapped it must increase strictly. Rows are never
+/// reordered: a time out of order, repeated or not finite is refused with
+/// its line (and the line before); without a time column the file's row
+/// order is the time order.
 
 #include <cstddef>
 #include <filesystem>
@@ -95,6 +103,7 @@ struct TestDescription {
   std::filesystem::path file;
   DataFormat format = DataFormat::text;
   Delimiter delimiter = Delimiter::automatic;
+  bool header = true;  ///< text: the first line names the columns (false: it is data)
   std::string group;  ///< HDF5 only: prefix of dataset paths ("" = root)
   std::map<Quantity, ColumnSpec> columns;
   std::optional<double> nominal_stress_mpa;  ///< [MPa]

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -287,6 +288,97 @@ TEST_F(MeasuredDataTest, EveryBadTextFileNamesFileLineAndColumn) {
       EXPECT_NE(bare.find(c.expect_what), std::string::npos) << c.name << " (bare): " << bare;
     }
   }
+}
+
+TEST_F(MeasuredDataTest, AUtf8ByteOrderMarkIsSkippedInDataFilesAndDescriptions) {
+  // Excel's "CSV UTF-8" starts with EF BB BF; it was read as part of the
+  // first header name ("needs a temperature column").
+  const std::string bom = "\xEF\xBB\xBF";
+  write("a.txt", bom + kGood);
+  const auto described = load_measured_data(description_for("a.txt"));
+  ASSERT_EQ(described.size(), 1u);
+  EXPECT_EQ(described[0].column(Quantity::temperature), (std::vector<double>{30.0, 31.0, 32.0, 31.5}));
+  const auto bare = load_measured_data(write("bare_150MPa.txt", bom + kGood));
+  ASSERT_EQ(bare.size(), 1u);
+  EXPECT_EQ(bare[0].column(Quantity::strain)[0], 0.044);
+  // A dataset description with a BOM (toml11 skips it).
+  const fs::path d = description_for("a.txt");
+  std::ifstream in(d, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  in.close();
+  write("dataset.toml", bom + text.str());
+  EXPECT_EQ(load_measured_data(d).at(0).rows(), 4u);
+  // Only at the start: elsewhere the bytes are part of a cell.
+  write("mid.txt", "Temperature Strain Stress\n" + bom + "30.0 0.044 150.1\n31 0.04 150\n32 0.04 150\n");
+  EXPECT_NE(error_of(description_for("mid.txt")).find("line 2, column 1 (\"Temperature\"): not a number"),
+            std::string::npos);
+}
+
+TEST_F(MeasuredDataTest, HeaderlessFilesReadColumnsByNumber) {
+  // MATLAB's save -ascii: no header, numbers in %.7e, whitespace-separated.
+  write("m.txt",
+        "   0.0000000e+00   3.0000000e+01   4.4000000e-02\n"
+        "   1.0000000e+00   3.1000000e+01   4.3000000e-02\n"
+        "   2.0000000e+00   3.2500000e+01   4.1000000e-02\n");
+  // dlmwrite(',' ...): comma-separated, and header = false per test.
+  write("m.csv", "0,30,0.044\n1,31,0.043\n2,32.5,0.041\n");
+  const fs::path d = write("m.toml",
+                           "kind = \"isobaric\"\nheader = false\n"
+                           "[columns]\n"
+                           "time = { column = 1, unit = \"s\" }\n"
+                           "temperature = { column = 2, unit = \"degC\" }\n"
+                           "strain = { column = 3, unit = \"1\" }\n"
+                           "[[tests]]\nfile = \"m.txt\"\nnominal_stress_mpa = 150\n"
+                           "[[tests]]\nname = \"dlmwrite\"\nfile = \"m.csv\"\nnominal_stress_mpa = 150\n");
+  const auto tests = load_measured_data(d);
+  ASSERT_EQ(tests.size(), 2u);
+  for (const MeasuredTest& t : tests) {
+    EXPECT_EQ(t.line, (std::vector<std::size_t>{1, 2, 3})) << t.name;  // the first line is data
+    EXPECT_EQ(t.column(Quantity::time), (std::vector<double>{0.0, 1.0, 2.0})) << t.name;
+    EXPECT_EQ(t.column(Quantity::temperature), (std::vector<double>{30.0, 31.0, 32.5})) << t.name;
+    EXPECT_EQ(t.column(Quantity::strain)[2], 0.041) << t.name;
+  }
+  // Read with a header, the first row would be the header: one data row less.
+  const fs::path with_header = write("h.toml",
+                                     "[columns]\ntemperature = { column = 2, unit = \"degC\" }\n"
+                                     "strain = { column = 3, unit = \"1\" }\n"
+                                     "[[tests]]\nfile = \"m.txt\"\nnominal_stress_mpa = 150\n");
+  EXPECT_NE(error_of(with_header).find("an isobaric test needs at least 3 data rows, got 2"), std::string::npos);
+}
+
+TEST_F(MeasuredDataTest, HeaderlessFilesRefuseNamesShortRowsAndTimesOutOfOrder) {
+  const fs::path names = write("n.toml",
+                               "header = false\n[columns]\ntemperature = { column = \"T\", unit = \"degC\" }\n"
+                               "strain = { column = 2, unit = \"1\" }\n"
+                               "[[tests]]\nfile = \"m.txt\"\nnominal_stress_mpa = 150\n");
+  EXPECT_NE(error_of(names).find(names.string() +
+                                 ": tests[0].columns: header = false: columns must be given by number "
+                                 "(1-based), got \"T\" for temperature"),
+            std::string::npos) << error_of(names);
+  const std::string columns =
+      "kind = \"time_series\"\nheader = false\n[columns]\ntime = { column = 1, unit = \"s\" }\n"
+      "temperature = { column = 2, unit = \"degC\" }\n";
+  write("short.txt", "0 30\n1\n2 32\n");
+  const std::string shorter = error_of(write("s.toml", columns + "[[tests]]\nfile = \"short.txt\"\n"));
+  EXPECT_NE(shorter.find((dir_ / "short.txt").string() +
+                         ": line 2, column 2 (\"column 2\"): missing: the row has 1 cells, the first row 2"),
+            std::string::npos) << shorter;
+  // Rows out of time order, a repeated time, a NaN time: refused with the line, never reordered.
+  write("order.txt", "0 30\n2 31\n1 32\n1 33\nnan 34\n");
+  const std::string order = error_of(write("o.toml", columns + "[[tests]]\nfile = \"order.txt\"\n"));
+  const std::string f = (dir_ / "order.txt").string();
+  EXPECT_NE(order.find(f + ": line 5, column 1 (\"column 1\"): NaN, a measured value must be a finite number"),
+            std::string::npos) << order;
+  write("order2.txt", "0 30\n2 31\n1 32\n1 33\n");
+  const std::string order2 = error_of(write("o2.toml", columns + "[[tests]]\nfile = \"order2.txt\"\n"));
+  const std::string f2 = (dir_ / "order2.txt").string();
+  EXPECT_NE(order2.find(f2 + ": line 3, column 1 (\"column 1\"): time must increase strictly from row to row, "
+                             "got 1.0 s after 2.0 s (line 2)"),
+            std::string::npos) << order2;
+  EXPECT_NE(order2.find(f2 + ": line 4, column 1 (\"column 1\"): time must increase strictly from row to row, "
+                             "got 1.0 s after 1.0 s (line 3)"),
+            std::string::npos) << order2;
 }
 
 TEST_F(MeasuredDataTest, NonMonotonicTimeNamesTheRow) {
