@@ -71,6 +71,9 @@ long decimal_exponent(std::string_view text) {
   return leading + exponent;
 }
 
+/// What is wrong with a number whose token, as written, its type cannot
+/// hold (toml11 has stored DBL_MAX, 0 or INT64_MAX/MIN instead); nullopt
+/// for every other value, `inf` and `nan` included.
 std::optional<std::string> number_out_of_range(const TomlValue& v) {
   if (!v.is_integer() && !v.is_floating()) return std::nullopt;
   std::string token;
