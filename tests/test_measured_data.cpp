@@ -6,6 +6,8 @@
 #include "io/measured_data.h"
 
 #include <gtest/gtest.h>
+
+#include "tests/shared_data.h"
 #include <hdf5.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -166,13 +168,10 @@ TEST_F(MeasuredDataTest, SyntheticDatasetShippedInData) {
   }
 }
 
-/// ../shared/data/flexinol-isobaric (skips when absent), read as bare files.
+/// ../shared/data/flexinol-isobaric, read as bare files (skipped when absent,
+/// except in CI: tests/shared_data.h).
 TEST_F(MeasuredDataTest, FlexinolFilesAsBareTextFiles) {
-  const char* env = std::getenv("SMASIM_SHARED_DATA");
-  const fs::path dir = fs::path(env && *env ? env : SMASIM_SHARED_DATA_DIR) / "flexinol-isobaric";
-  if (!fs::exists(dir / "filtered_data_50MPa.txt"))
-    GTEST_SKIP() << "measured Flexinol data not found at " << dir.string()
-                 << " (set SMASIM_SHARED_DATA to the folder holding flexinol-isobaric/)";
+  SMASIM_REQUIRE_SHARED_DATA(dir, "flexinol-isobaric", "filtered_data_50MPa.txt");
   for (const char* s : {"50", "150", "200"}) {
     const auto tests = load_measured_data(dir / (std::string("filtered_data_") + s + "MPa.txt"));
     ASSERT_EQ(tests.size(), 1u);
@@ -180,12 +179,15 @@ TEST_F(MeasuredDataTest, FlexinolFilesAsBareTextFiles) {
     EXPECT_EQ(*tests[0].nominal_stress_mpa, std::stod(s));
     EXPECT_NEAR(tests[0].column(Quantity::temperature).front(), 30.0, 1.0);
   }
-  // The description shipped in data/measured points at the same files.
-  if (fs::exists(fs::path(SMASIM_SOURCE_DIR) / "../shared/data/flexinol-isobaric")) {
-    const auto tests = load_measured_data(fs::path(SMASIM_SOURCE_DIR) / "data/measured/flexinol_isobaric.toml");
-    ASSERT_EQ(tests.size(), 3u);
-    EXPECT_EQ(tests[2].name, "flexinol_200MPa");
-  }
+}
+
+/// The description shipped in data/measured points at the same files, beside
+/// the project (../shared/data, where CI has them too).
+TEST_F(MeasuredDataTest, ShippedFlexinolDescriptionFindsTheSharedFiles) {
+  SMASIM_REQUIRE_SHARED_DATA(beside, "flexinol-isobaric", "filtered_data_50MPa.txt");
+  const auto tests = load_measured_data(fs::path(SMASIM_SOURCE_DIR) / "data/measured/flexinol_isobaric.toml");
+  ASSERT_EQ(tests.size(), 3u);
+  EXPECT_EQ(tests[2].name, "flexinol_200MPa");
 }
 
 TEST_F(MeasuredDataTest, Hdf5DatasetsWithUnitsAttributes) {
