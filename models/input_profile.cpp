@@ -7,6 +7,8 @@
 
 namespace smasim::models {
 
+double minimum_breakpoint_spacing(double t) { return 1e-9 * std::max(1.0, std::abs(t)); }
+
 InputProfile InputProfile::constant(double value) {
   return InputProfile({0.0}, {value}, Interpolation::constant);
 }
@@ -25,6 +27,11 @@ InputProfile::InputProfile(std::vector<double> times, std::vector<double> values
       throw std::invalid_argument("profile times must increase strictly: point " +
                                   std::to_string(k) + " (t = " + std::to_string(times_[k]) +
                                   ") is not after point " + std::to_string(k - 1));
+    if (k > 0 && times_[k] - times_[k - 1] < minimum_breakpoint_spacing(times_[k]))
+      throw std::invalid_argument("profile point " + std::to_string(k) +
+                                  " is closer to point " + std::to_string(k - 1) +
+                                  " than the least breakpoint spacing (1e-9 max(1 s, |t|)): an "
+                                  "input step no integrator resolves");
   }
 }
 

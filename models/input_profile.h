@@ -12,6 +12,13 @@ namespace smasim::models {
 
 enum class Interpolation { linear, constant };
 
+/// The least gap between two breakpoints t_{k−1} < t_k [s]: 1e-9 of
+/// max(1 s, |t_k|). A closer pair is an input step faster than any
+/// integrator resolves (a segment of a few ulp, that no integrator can step
+/// across), so the input between them would be skipped: such a profile is
+/// ill-posed and refused.
+double minimum_breakpoint_spacing(double t);
+
 /// The part of a profile that holds on one segment [t_start, next
 /// breakpoint): value(t) = value_at_start + slope·(t − t_start). Solvers
 /// evaluate it even a hair past the segment's end, so the input inside a
@@ -27,8 +34,9 @@ class InputProfile {
  public:
   /// A constant input.
   static InputProfile constant(double value);
-  /// Points (t_k, v_k) with strictly increasing t_k (at least one point).
-  /// Before t_0 and after t_last the value is held. Throws
+  /// Points (t_k, v_k) with strictly increasing t_k, each at least
+  /// minimum_breakpoint_spacing(t_k) after the one before (at least one
+  /// point). Before t_0 and after t_last the value is held. Throws
   /// std::invalid_argument naming the offending index otherwise.
   InputProfile(std::vector<double> times, std::vector<double> values, Interpolation kind);
 

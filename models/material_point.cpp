@@ -14,6 +14,7 @@ MaterialPointDae::MaterialPointDae(const PlantParameters& p, KineticsVariant var
       kinetics_(p.material, variant),
       temperature_(std::move(temperature_c)),
       sigma_(std::move(sigma_mpa)),
+      bounds_(material_point_bounds(temperature_, sigma_)),
       temperature_piece_(temperature_.piece_at(0.0)),
       sigma_piece_(sigma_.piece_at(0.0)),
       initial_phase_(initial_phase),
@@ -134,6 +135,12 @@ EvaluationStatus MaterialPointDae::complete_state(double t, std::span<double> y,
   return EvaluationStatus::ok;
 }
 
+std::optional<std::string> MaterialPointDae::violated_bound(double t,
+                                                           std::span<const double> y) const {
+  (void)t;
+  return violated_material_point_bound(bounds_, y[ix::temperature], y[ix::sigma], y[ix::xi]);
+}
+
 double MaterialPointDae::next_breakpoint(double t) const {
   return std::min(temperature_.next_breakpoint(t), sigma_.next_breakpoint(t));
 }
@@ -156,7 +163,14 @@ DiscreteUpdate MaterialPointDae::reevaluate(double t, std::span<double> y, std::
   const KineticsState before = state_;
   state_ = kinetics_.reevaluate(before, c, xi_before, kinetics_.tau_austenite(temperature, sigma),
                                 kinetics_.tau_martensite(temperature, sigma));
-  complete_state(t, y, yp);
+  if (complete_state(t, y, yp) != EvaluationStatus::ok) {
+    // T or σ not finite: there is no consistent state to go on from.
+    state_ = before;
+    DiscreteUpdate u;
+    u.failure = "the closed form for xi failed (T = " + std::to_string(temperature) +
+                " degC, sigma = " + std::to_string(sigma) + " MPa)";
+    return u;
+  }
 
   return note_reevaluation(changes_, t, std::move(cause), before, state_, xi_before, y[ix::xi],
                            active_memory(state_));

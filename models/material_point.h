@@ -16,6 +16,7 @@
 #include "models/parameters.h"
 #include "models/process_change.h"
 #include "models/rotary_actuator.h"
+#include "models/state_bounds.h"
 
 namespace smasim::models {
 
@@ -52,6 +53,9 @@ class MaterialPointDae {
   double next_breakpoint(double t) const;
   /// ODE form: given T and σ in y, fills ξ = ξ_br(τ) and all of y'.
   EvaluationStatus complete_state(double t, std::span<double> y, std::span<double> yp) const;
+  /// The first bound of the admissible region (models/state_bounds.h,
+  /// MaterialPointBounds) that y violates, nullopt inside.
+  std::optional<std::string> violated_bound(double t, std::span<const double> y) const;
 
   const LiangKinetics& kinetics() const { return kinetics_; }
   const KineticsState& kinetics_state() const { return state_; }
@@ -74,6 +78,7 @@ class MaterialPointDae {
   LiangKinetics kinetics_;
   InputProfile temperature_;
   InputProfile sigma_;
+  MaterialPointBounds bounds_;
   InputPiece temperature_piece_;
   InputPiece sigma_piece_;
   InitialPhase initial_phase_;

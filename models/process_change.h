@@ -50,6 +50,9 @@ struct DiscreteUpdate {
   /// The change undid the previous one at the same instant with ξ
   /// unchanged, and the log now holds neither (log_process_change).
   bool undid_previous_change = false;
+  /// Non-empty: the re-evaluation could not restore a consistent state
+  /// (an algebraic solve failed) and says why; the run must stop.
+  std::string failure;
 };
 
 /// The update a re-evaluation at t from `before` to `after` made, with the

@@ -140,7 +140,7 @@ IndicatorValues RotaryActuator::indicators(double omega, double temperature_c, d
 namespace ix = actuator_index;
 
 ActuatorDae::ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputProfile input)
-    : plant_(plant), drive_(drive), input_(std::move(input)), piece_(input_.piece_at(0.0)) {
+    : plant_(plant), bounds_(actuator_state_bounds(plant.parameters())), drive_(drive), input_(std::move(input)), piece_(input_.piece_at(0.0)) {
   using I = IndicatorId;
   active_indicators_ = {I::austenite_start, I::austenite_finish, I::martensite_start,
                         I::martensite_finish};
@@ -290,6 +290,11 @@ EvaluationStatus ActuatorDae::complete_state(double t, std::span<double> y,
                                                                    : EvaluationStatus::recoverable;
 }
 
+std::optional<std::string> ActuatorDae::violated_bound(double t, std::span<const double> y) const {
+  (void)t;
+  return violated_actuator_bound(bounds_, y[ix::theta], y[ix::omega], y[ix::temperature], y[ix::sigma], y[ix::xi]);
+}
+
 void ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
   const InitialKinetics& initial = plant_.initial_kinetics();
   state_ = initial.state;
@@ -333,11 +338,19 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
   const double temperature = y[ix::temperature];
   // Project onto the algebraic constraints of the state before the change:
   // an interpolated (σ, ξ) carries the integration error, and a fraction a
-  // hair below 0 would otherwise become the held ξ.
-  if (const auto a = plant_.solve_algebraic(y[ix::theta], temperature, state_)) {
-    y[ix::sigma] = a->sigma_mpa;
-    y[ix::xi] = a->xi;
-  }
+  // hair below 0 would otherwise become the held ξ. A solve that fails (a
+  // state that is not finite) leaves nothing to re-evaluate: the run stops.
+  auto failed_solve = [&](const char* when) {
+    DiscreteUpdate u;
+    u.failure = std::string("the algebraic solve for sigma and xi failed ") + when +
+                " (theta = " + std::to_string(y[ix::theta]) + " rad, T = " +
+                std::to_string(temperature) + " degC)";
+    return u;
+  };
+  const auto projected = plant_.solve_algebraic(y[ix::theta], temperature, state_);
+  if (!projected) return failed_solve("before the re-evaluation");
+  y[ix::sigma] = projected->sigma_mpa;
+  y[ix::xi] = projected->xi;
   const double xi_before = y[ix::xi];
   const IndicatorValues g = plant_.indicators(y[ix::omega], temperature, y[ix::sigma],
                                               free_heating_rate(t, temperature));
@@ -348,10 +361,13 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
 
   // Re-solve the algebraic pair with the (possibly new) branch: for
   // `modified` this reproduces ξ to round-off, for `original` it is the jump.
-  if (const auto a = plant_.solve_algebraic(y[ix::theta], temperature, state_)) {
-    y[ix::sigma] = a->sigma_mpa;
-    y[ix::xi] = a->xi;
+  const auto solved = plant_.solve_algebraic(y[ix::theta], temperature, state_);
+  if (!solved) {
+    state_ = before;
+    return failed_solve("with the new process");
   }
+  y[ix::sigma] = solved->sigma_mpa;
+  y[ix::xi] = solved->xi;
   consistent_rates(t, y, yp);
 
   return note_reevaluation(changes_, t, std::move(cause), before, state_, xi_before, y[ix::xi],

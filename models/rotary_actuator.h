@@ -19,6 +19,7 @@
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
 #include "models/process_change.h"
+#include "models/state_bounds.h"
 
 namespace smasim::models {
 
@@ -154,6 +155,9 @@ class ActuatorDae {
   /// components of y, fills σ, ξ by the algebraic solve and all of y'.
   /// Used by the ODE integrators (CVODE, Boost.Odeint).
   EvaluationStatus complete_state(double t, std::span<double> y, std::span<double> yp) const;
+  /// The first bound of the admissible region (models/state_bounds.h) that
+  /// y violates, nullopt inside: the driver fails a run that leaves it.
+  std::optional<std::string> violated_bound(double t, std::span<const double> y) const;
 
   // --- what studies use ---
   const RotaryActuator& plant() const { return plant_; }
@@ -175,6 +179,7 @@ class ActuatorDae {
   void consistent_rates(double t, std::span<const double> y, std::span<double> yp) const;
 
   const RotaryActuator& plant_;
+  StateBounds bounds_;
   ThermalDrive drive_;
   InputProfile input_;
   InputPiece piece_;

@@ -5,25 +5,46 @@
 ///
 ///   y⁺, y'⁺ ← system.initial_state(t_start)
 ///   sampled: on_sample(t_start, y⁺); y⁺ ← system.begin_segment(t_start)
-///   integrator.reinitialize(t_start, y⁺)
+///   admissible(y⁺)?; integrator.reinitialize(t_start, y⁺)
 ///   record(t_start, output)
 ///   while t < t_end:
 ///     t_stop ← min(next sample, system.next_breakpoint(t), t_end)
+///     two breakpoints closer than same_time → failed (the input between them
+///                                              cannot be integrated)
 ///     repeat:                                    (one segment: input held smooth)
 ///       t_out ← min(next output time, t_stop)
 ///       result ← integrator.advance(t_out, t_stop)
 ///       failure → record(t, y); return failed(t, state, message)   (what was recorded is kept)
+///       y not admissible → record(t, y); return failed("diverged: …")
+///       work > max_evaluations → return failed("too much work: …")
 ///       root at t → x⁺ ← system.handle_event(t, x⁻, fired)      (fired counts as crossed)
+///                   update failed or x⁺ not admissible → record(t, x⁻); failed
 ///                   integrator.reinitialize(t, x⁺)             (after every root)
 ///                   if process changed: record(t, x⁻, before_event), record(t, x⁺,
 ///                                       after_event); chattering guard
 ///       reached t_out → record(t_out, output) when it is an output time
 ///     until t = t_stop
 ///     if t < t_end: on_sample(t, y) at samples;  x⁺ ← system.begin_segment(t, x⁻)
+///                   update failed or x⁺ not admissible → record(t, x⁻); failed
 ///                   integrator.reinitialize(t, x⁺)  (the input's slope jumped)
 ///                   if process changed: record(t, x⁻, before); record(t, x⁺, after);
 ///                                       chattering guard
 ///   record(t_end, output)
+///
+/// Any exception from the system, the integrator (a SolverSetupError from a
+/// re-initialisation mid-run), the sample hook or the observer ends the run
+/// as failed too, with what was recorded kept: a failed run is a result
+/// with a message, never an escape that loses the record.
+///
+/// Admissible: every component of y and y' finite and, when the system
+/// declares its admissible region (hybrid_system.h, DeclaresStateBounds),
+/// y inside it. A state outside is a run that diverged (an explicit method
+/// past its stability limit, say), not an answer.
+///
+/// Work: the integrator's residual/right-hand-side plus root-function
+/// evaluations, plus one for every root stop that changed no process (so a
+/// run that stops at roots for ever without doing anything ends too),
+/// checked after every advance against `max_evaluations`.
 ///
 /// The chattering guard stops a run whose events pile up: more than
 /// `max_events` process changes inside `window_s` of simulated time, which a
@@ -64,13 +85,30 @@ struct ChatteringGuard {
   double window_s = 1e-6;  ///< … inside this much simulated time stop the run [s]
 };
 
+/// The default work bound of a run (DriverOptions::max_evaluations): ten
+/// times the most any shipped scenario or study makes (measured: rk4 on
+/// Van der Pol in `smasim solvers --problems`, 8e7; the plant's studies at
+/// most 2.2e7, rk4 on the stiff major loop), and about a minute of work.
+inline constexpr long kDefaultMaxEvaluations = 1'000'000'000;
+
 struct DriverOptions {
   double t_start = 0.0;          ///< [s]
   double t_end = 1.0;            ///< [s]
   double output_interval = 0.1;  ///< spacing of the regular output rows [s]
   double sample_period = 0.0;    ///< control period L; 0 for an open loop [s]
   ChatteringGuard chattering;
+  /// The run fails ("too much work") once the integrator has made more
+  /// residual/right-hand-side plus root-function evaluations (plus root
+  /// stops that changed no process) than this.
+  long max_evaluations = kDefaultMaxEvaluations;
 };
+
+/// Times closer than this count as the same instant in run_hybrid (sample
+/// vs. output grid, reaching a stop) [s]. Two input breakpoints closer than
+/// this cannot both be integrated to: the run fails.
+inline double time_resolution(const DriverOptions& options) {
+  return 1e-12 * std::max(1.0, std::abs(options.t_end));
+}
 
 enum class RowKind : int { output = 0, before_event = 1, after_event = 2 };
 
@@ -92,6 +130,7 @@ template <HybridDae S, Integrator I, class Observer, class OnSample>
 DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, Observer&& observe,
                         OnSample&& on_sample) {
   const std::size_t n = system.size();
+  double t = options.t_start;
   std::vector<double> y(n), yp(n);
   DriverResult result;
   long process_changes = 0;
@@ -116,25 +155,57 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     if (warnings_dropped > 0)
       result.warnings.push_back("… and " + std::to_string(warnings_dropped) + " more warnings");
   };
-  auto fail = [&](double t, const std::string& why) {
+  auto fail_with_state = [&](double t_fail, const std::vector<double>& y_fail, const std::string& why) {
     std::ostringstream msg;
-    msg << why << "; state at t = " << t << " s: y = [";
-    for (std::size_t i = 0; i < n; ++i) msg << (i ? ", " : "") << y[i];
+    msg.precision(12);
+    msg << why << "; state at t = " << t_fail << " s: y = [";
+    for (std::size_t i = 0; i < n; ++i) msg << (i ? ", " : "") << y_fail[i];
     msg << "]";
     finish_warnings();
     result.completed = false;
-    result.t_reached = t;
+    result.t_reached = t_fail;
     result.message = msg.str();
     result.statistics = integrator.statistics();
     result.statistics.events = process_changes;
     return result;
+  };
+  auto fail = [&](double t_fail, const std::string& why) { return fail_with_state(t_fail, y, why); };
+  // The first bound (y, y') leaves, in words; empty when admissible.
+  auto inadmissible = [&](const std::vector<double>& ys, const std::vector<double>& yps) -> std::string {
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isfinite(ys[i]) || !std::isfinite(yps[i]))
+        return "component " + std::to_string(i) + " of the state is not finite";
+    if constexpr (DeclaresStateBounds<S>) {
+      if (auto why = system.violated_bound(t, std::span<const double>(ys))) return *why;
+    }
+    return {};
+  };
+  auto diverged = [&](const std::string& why) { return "diverged: " + why; };
+  long quiet_root_stops = 0;  // root stops that changed no process
+  auto work_done = [&] {
+    const IntegratorStatistics s = integrator.statistics();
+    return s.residual_evaluations + s.indicator_evaluations + quiet_root_stops;
+  };
+  auto too_much_work = [&] {
+    const IntegratorStatistics s = integrator.statistics();
+    std::ostringstream why;
+    why << "too much work: " << s.residual_evaluations << " residual/right-hand-side and "
+        << s.indicator_evaluations << " root-function evaluations and " << quiet_root_stops
+        << " root stops that changed no process exceed the bound of " << options.max_evaluations
+        << " (solver.max_evaluations)";
+    return why.str();
+  };
+  // A failure a system reports from a re-evaluation (hybrid_system.h,
+  // ReportsUpdateFailure); empty when it went well.
+  auto update_failure = [&](const auto& update) -> std::string {
+    if constexpr (requires { update.failure; }) return std::string(update.failure);
+    return {};
   };
   auto load = [&] {
     std::copy(integrator.y().begin(), integrator.y().end(), y.begin());
     std::copy(integrator.yp().begin(), integrator.yp().end(), yp.begin());
   };
 
-  double t = options.t_start;
   // Counts a process change at t and applies the chattering guard, to
   // changes at roots and at segment starts (breakpoints, samples) alike.
   // A change that undid the previous one at the same instant (the system
@@ -168,11 +239,17 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
                     const auto& discrete, RowKind kind) {
     observe(t, std::span<const double>(ys), std::span<const double>(yps), discrete, kind);
   };
+  try {
   system.initial_state(t, y, yp);
   if (options.sample_period > 0.0) {
     // The first sample is at t_start: the controller acts before anything moves.
     on_sample(t, std::span<const double>(y));
-    system.begin_segment(t, y, yp);
+    const auto update = system.begin_segment(t, y, yp);
+    if (const std::string why = update_failure(update); !why.empty()) return fail(t, why);
+  }
+  if (const std::string why = inadmissible(y, yp); !why.empty()) {
+    record(y, yp, system.discrete_state(), RowKind::output);
+    return fail(t, "the initial state is outside the region the model allows: " + why);
   }
   integrator.reinitialize(t, y, yp);
   record(y, yp, system.discrete_state(), RowKind::output);
@@ -186,11 +263,22 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     return options.t_start + k * options.sample_period;
   };
   // Times closer than this count as the same instant (sample vs. output grid).
-  const double same_time = 1e-12 * std::max(1.0, std::abs(options.t_end));
+  const double same_time = time_resolution(options);
+  // The last stop that was an input breakpoint (NaN before the first).
+  double last_breakpoint = std::numeric_limits<double>::quiet_NaN();
 
   while (t < options.t_end - same_time) {
     const double sample_time = next_sample(t);
-    const double t_stop = std::min({sample_time, system.next_breakpoint(t), options.t_end});
+    const double breakpoint = system.next_breakpoint(t);
+    if (t == last_breakpoint && breakpoint - t <= same_time && breakpoint < options.t_end - same_time) {
+      std::ostringstream why;
+      why.precision(17);
+      why << "input breakpoints at t = " << t << " s and " << breakpoint
+          << " s are closer than the driver resolves (" << same_time
+          << " s): the input between them cannot be integrated";
+      return fail(t, why.str());
+    }
+    const double t_stop = std::min({sample_time, breakpoint, options.t_end});
     while (t < t_stop - same_time) {
       const double t_out = std::min(next_output(), t_stop);
       const StepResult step = integrator.advance(t_out, t_stop);
@@ -202,10 +290,23 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
         record(y, yp, system.discrete_state(), RowKind::output);
         return fail(t, step.message);
       }
+      if (const std::string why = inadmissible(y, yp); !why.empty()) {
+        record(y, yp, system.discrete_state(), RowKind::output);
+        return fail(t, diverged(why));
+      }
       if (step.outcome == StepOutcome::root) {
         const std::vector<double> y_before = y, yp_before = yp;
         const auto discrete_before = system.discrete_state();
         const auto update = system.handle_event(t, y, yp, step.root_directions);
+        if (std::string why = update_failure(update); !why.empty()) {
+          record(y_before, yp_before, discrete_before, RowKind::output);
+          return fail_with_state(t, y_before, "the event (" + fired_names(step.root_directions) +
+                                                  ") could not be handled: " + why);
+        }
+        if (const std::string why = inadmissible(y, yp); !why.empty()) {
+          record(y_before, yp_before, discrete_before, RowKind::output);
+          return fail(t, diverged(why) + " (after the event handler)");
+        }
         // Re-initialise after every root, not only when the discrete state
         // changed: SUNDIALS' root finder treats a component that sits at
         // exactly 0 at the start of an integration as inactive until it moves
@@ -220,6 +321,8 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
           record(y_before, yp_before, discrete_before, RowKind::before_event);
           record(y, yp, system.discrete_state(), RowKind::after_event);
           if (!note_process_change(update, fired_names(step.root_directions))) return fail(t, chattering_message());
+        } else {
+          ++quiet_root_stops;
         }
       }
       while (next_output() <= t + same_time && next_output() <= options.t_end + same_time) {
@@ -227,14 +330,26 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
           record(y, yp, system.discrete_state(), RowKind::output);
         ++output_index;
       }
+      if (work_done() > options.max_evaluations) return fail(t, too_much_work());
     }
     t = t_stop;
     if (t >= options.t_end - same_time) break;
+    if (t == breakpoint) last_breakpoint = t;
     const bool at_sample = std::abs(t - sample_time) <= same_time;  // never when open-loop (∞)
     if (at_sample) on_sample(t, std::span<const double>(y));
     const std::vector<double> y_before = y, yp_before = yp;
     const auto discrete_before = system.discrete_state();
     const auto update = system.begin_segment(t, y, yp);
+    if (std::string why = update_failure(update); !why.empty()) {
+      record(y_before, yp_before, discrete_before, RowKind::output);
+      return fail_with_state(t, y_before, std::string("the segment start (") +
+                                              (at_sample ? "sample" : "breakpoint") +
+                                              ") could not be handled: " + why);
+    }
+    if (const std::string why = inadmissible(y, yp); !why.empty()) {
+      record(y_before, yp_before, discrete_before, RowKind::output);
+      return fail(t, diverged(why) + " (at the segment start)");
+    }
     integrator.reinitialize(t, y, yp);
     if (update.process_changed) {
       record(y_before, yp_before, discrete_before, RowKind::before_event);
@@ -245,6 +360,10 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
   // The last row is always at t_end, on the output grid or not.
   if (options.t_start + static_cast<double>(output_index - 1) * dt_out < t - same_time)
     record(y, yp, system.discrete_state(), RowKind::output);
+  } catch (const std::exception& e) {
+    // Whatever was recorded stays; the state is the last one the driver held.
+    return fail(t, std::string("the run stopped on an error: ") + e.what());
+  }
   finish_warnings();
   result.completed = true;
   result.t_reached = t;

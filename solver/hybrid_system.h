@@ -14,6 +14,7 @@
 
 #include <concepts>
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -41,6 +42,21 @@ concept HybridDae = requires(S& s, const S& cs, double t, double cj, std::span<c
   { cs.next_breakpoint(t) } -> std::convertible_to<double>;
   /// A copy of the discrete state, for recording rows (Drake: the context).
   { cs.discrete_state() } -> std::copy_constructible;
+};
+
+/// Optional: a system that declares the region of states its model allows
+/// (bounds on temperature, stress, position, …): `violated_bound(t, y)`
+/// describes the first bound y violates, nullopt inside. The driver checks
+/// it (and finiteness, for every system) after every advance, every event
+/// and every segment start, and fails the run as diverged outside.
+///
+/// Optional too: the update `begin_segment` and `handle_event` return may
+/// carry `failure`, a string, non-empty when the system could not restore a
+/// consistent state (an algebraic solve that failed); the driver then fails
+/// the run with it instead of integrating on.
+template <class S>
+concept DeclaresStateBounds = requires(const S& cs, double t, std::span<const double> y) {
+  { cs.violated_bound(t, y) } -> std::convertible_to<std::optional<std::string>>;
 };
 
 /// A hybrid DAE whose algebraic components follow from the differential

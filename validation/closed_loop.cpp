@@ -137,7 +137,8 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
   r.driver = with_integrator(system, s.solver, [&](auto& integrator) {
     return solver::run_hybrid(system, integrator,
                               {.t_start = 0.0, .t_end = s.t_end_s, .output_interval = s.period_s,
-                               .sample_period = s.period_s, .chattering = s.chattering},
+                               .sample_period = s.period_s, .chattering = s.chattering,
+                               .max_evaluations = s.solver.max_evaluations},
                               observe, on_sample);
   });
   r.changes = system.process_changes();

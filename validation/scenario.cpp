@@ -22,7 +22,7 @@ using io::TomlValue;
 /// A [voltage], [temperature] or [stress] table.
 std::optional<models::InputProfile> read_profile(const TomlValue& root, const std::string& table,
                                                  std::string_view unit, double low, double high,
-                                                 const std::string& source,
+                                                 double t_end_s, const std::string& source,
                                                  std::vector<std::string>& problems) {
   const TomlValue& t = root.as_table().at(table);
   if (!t.is_table()) {
@@ -36,9 +36,22 @@ std::optional<models::InputProfile> read_profile(const TomlValue& root, const st
   const auto interpolation = r.choice("interpolation", {"linear", "constant"}, false);
   bool increasing = true;
   for (std::size_t k = 1; times && k < times->size(); ++k) {
+    const double gap = (*times)[k] - (*times)[k - 1];
+    // Breakpoints closer than the integrators (models/input_profile.h) or
+    // the driver (solver::time_resolution, set by t_end) resolve would have
+    // the input between them skipped: ill-posed.
+    const double least = std::max(models::minimum_breakpoint_spacing((*times)[k]),
+                                  2.0 * solver::time_resolution({.t_end = t_end_s}));
     if (!((*times)[k] > (*times)[k - 1])) {
       r.problem("times[" + std::to_string(k) + "]",
                 "times must increase strictly, got " + io::format_float((*times)[k]) + " after " +
+                    io::format_float((*times)[k - 1]));
+      increasing = false;
+    } else if (gap < least) {
+      r.problem("times[" + std::to_string(k) + "]",
+                "must be at least " + io::format_float(least) + " s after times[" + std::to_string(k - 1) +
+                    "] (1e-9 max(1 s, |t|), and 2e-12 max(1 s, t_end)), or the input between them is "
+                    "faster than the solver resolves; got " + io::format_float((*times)[k]) + " after " +
                     io::format_float((*times)[k - 1]));
       increasing = false;
     }
@@ -200,17 +213,17 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   }
   if (has_voltage) {
     s.drive = models::ThermalDrive::voltage;
-    if (auto p = read_profile(root, "voltage", "V", 0.0, s.parameters.rig.max_voltage, source_name,
+    if (auto p = read_profile(root, "voltage", "V", 0.0, s.parameters.rig.max_voltage, s.t_end_s, source_name,
                               problems))
       s.voltage = *p;
   }
   if (has_temperature) {
     s.drive = models::ThermalDrive::prescribed_temperature;
-    if (auto p = read_profile(root, "temperature", "degC", -273.15, 1000.0, source_name, problems))
+    if (auto p = read_profile(root, "temperature", "degC", -273.15, 1000.0, s.t_end_s, source_name, problems))
       s.temperature_c = *p;
   }
   if (has_stress) {
-    if (auto p = read_profile(root, "stress", "MPa", 0.0, 2000.0, source_name, problems))
+    if (auto p = read_profile(root, "stress", "MPa", 0.0, 2000.0, s.t_end_s, source_name, problems))
       s.sigma_mpa = *p;
   }
 
@@ -284,7 +297,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   }
   if (const TomlValue* t = sub_table("solver")) {
     TableReader r(*t, "solver", source_name, problems);
-    r.reject_unknown({"name", "rtol", "atol", "max_steps", "max_step", "step", "double_crossings"});
+    r.reject_unknown({"name", "rtol", "atol", "max_steps", "max_step", "step", "double_crossings",
+                      "max_evaluations"});
     if (auto v = r.choice("name", {"ida", "cvode", "rk4", "dopri5"}, false)) s.solver.name = *v;
     if (auto v = r.choice("double_crossings", {"locate", "warn", "off"}, false))
       s.solver.double_crossings = *v == "locate" ? solver::DoubleCrossingCheck::locate
@@ -297,6 +311,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
     if (auto v = r.number("atol", "1", 0.0, 1.0, false, true)) s.solver.absolute_tolerance = *v;
     if (auto v = r.integer("max_steps", 1, 100000000, false)) s.solver.max_steps = *v;
     if (auto v = r.number("max_step", "s", 0.0, 1e9, false)) s.solver.max_step_s = *v;
+    if (auto v = r.integer("max_evaluations", 1, 1000000000000L, false)) s.solver.max_evaluations = *v;
   }
   if (const TomlValue* t = sub_table("events")) {
     TableReader r(*t, "events", source_name, problems);

@@ -46,6 +46,9 @@ struct SolverSettings {
   /// `warn`: the paper's method, which says when it missed a pair; dopri5
   /// `locate`).
   std::optional<solver::DoubleCrossingCheck> double_crossings;
+  /// The run's work bound (solver::DriverOptions::max_evaluations): residual
+  /// or right-hand-side plus root-function evaluations, any integrator.
+  long max_evaluations = solver::kDefaultMaxEvaluations;
 };
 
 /// A closed-loop drive (MODEL.md §2–3): the [controller] table with its

@@ -18,7 +18,8 @@ solver::DriverOptions driver_options(const Scenario& s) {
           .t_end = s.t_end_s,
           .output_interval = s.output_interval_s,
           .sample_period = 0.0,
-          .chattering = s.chattering};
+          .chattering = s.chattering,
+          .max_evaluations = s.solver.max_evaluations};
 }
 
 /// The scenario's integrator (validation/integrator_choice.h) on the DAE

@@ -1,0 +1,82 @@
+#include "models/state_bounds.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace smasim::models {
+
+namespace {
+
+/// "<what> = <value> <unit> is outside [<low>, <high>] <unit> (<why>)", or
+/// nullopt when low ≤ value ≤ high (a NaN is outside).
+std::optional<std::string> outside(const char* what, double value, double low, double high,
+                                   const char* unit, const char* why) {
+  if (value >= low && value <= high) return std::nullopt;
+  std::ostringstream s;
+  s.precision(6);
+  s << what << " = " << value << " " << unit << " is outside [" << low << ", " << high << "] "
+    << unit << " (" << why << ")";
+  return s.str();
+}
+
+}  // namespace
+
+StateBounds actuator_state_bounds(const PlantParameters& p) {
+  StateBounds b;
+  const auto& m = p.material;
+  const double largest_dt = std::max(b.temperature_max_c - p.rig.ambient_temperature_c,
+                                     p.rig.ambient_temperature_c - b.temperature_min_c);
+  b.sigma_max_mpa = std::abs(p.rig.preload_stress_mpa) + m.youngs_modulus_mpa +
+                    m.youngs_modulus_mpa * m.max_recoverable_strain +
+                    std::abs(m.thermal_coefficient_mpa_per_c) * largest_dt;
+  b.theta_max_rad = p.wire.length / p.rig.pulley_radius;
+  const DerivedQuantities d = derive(p);
+  const double spring_travel_m = p.rig.pulley_radius * b.theta_max_rad;
+  const double energy_j = b.sigma_max_mpa * 1e6 * d.wire_area * p.wire.length +
+                          0.5 * p.rig.spring_stiffness * spring_travel_m * spring_travel_m;
+  b.omega_max_rad_per_s = std::sqrt(2.0 * energy_j / p.rig.inertia);
+  return b;
+}
+
+std::optional<std::string> violated_actuator_bound(const StateBounds& b, double theta, double omega,
+                                                   double temperature_c, double sigma_mpa,
+                                                   double xi) {
+  if (auto v = outside("theta", theta, -b.theta_max_rad, b.theta_max_rad, "rad",
+                       "the pulley would have wound the whole wire, L_w/R"))
+    return v;
+  if (auto v = outside("omega", omega, -b.omega_max_rad_per_s, b.omega_max_rad_per_s, "rad/s",
+                       "more kinetic energy than the wire and spring can store or do"))
+    return v;
+  if (auto v = outside("sigma", sigma_mpa, -b.sigma_max_mpa, b.sigma_max_mpa, "MPa",
+                       "Eq. 1 at 100 % strain, any xi and T: no wire carries it"))
+    return v;
+  if (auto v = outside("T", temperature_c, b.temperature_min_c, b.temperature_max_c, "degC",
+                       "absolute zero to the melting point of NiTi"))
+    return v;
+  return outside("xi", xi, b.xi_min, b.xi_max, "", "a fraction in [0, 1], with a margin of 1");
+}
+
+MaterialPointBounds material_point_bounds(const InputProfile& temperature_c,
+                                          const InputProfile& sigma_mpa) {
+  const auto [t_low, t_high] = std::minmax_element(temperature_c.values().begin(), temperature_c.values().end());
+  const auto [s_low, s_high] = std::minmax_element(sigma_mpa.values().begin(), sigma_mpa.values().end());
+  return {.temperature_min_c = *t_low - 1.0,
+          .temperature_max_c = *t_high + 1.0,
+          .sigma_min_mpa = *s_low - 1.0,
+          .sigma_max_mpa = *s_high + 1.0};
+}
+
+std::optional<std::string> violated_material_point_bound(const MaterialPointBounds& b,
+                                                         double temperature_c, double sigma_mpa,
+                                                         double xi) {
+  if (auto v = outside("T", temperature_c, b.temperature_min_c, b.temperature_max_c, "degC",
+                       "the prescribed temperatures, widened by 1 degC"))
+    return v;
+  if (auto v = outside("sigma", sigma_mpa, b.sigma_min_mpa, b.sigma_max_mpa, "MPa",
+                       "the prescribed stresses, widened by 1 MPa"))
+    return v;
+  return outside("xi", xi, b.xi_min, b.xi_max, "", "a fraction in [0, 1], with a margin of 1");
+}
+
+}  // namespace smasim::models
