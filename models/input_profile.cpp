@@ -27,10 +27,10 @@ InputProfile::InputProfile(std::vector<double> times, std::vector<double> values
       throw std::invalid_argument("profile times must increase strictly: point " +
                                   std::to_string(k) + " (t = " + std::to_string(times_[k]) +
                                   ") is not after point " + std::to_string(k - 1));
-    if (k > 0 && times_[k] - times_[k - 1] < minimum_breakpoint_spacing(times_[k]))
+    if (k > 0 && times_[k] - times_[k - 1] < minimum_breakpoint_spacing(times_[k - 1]))
       throw std::invalid_argument("profile point " + std::to_string(k) +
                                   " is closer to point " + std::to_string(k - 1) +
-                                  " than the least breakpoint spacing (1e-9 max(1 s, |t|)): an "
+                                  " than the least breakpoint spacing (1e-9 max(1 s, |t_(k-1)|)): an "
                                   "input step no integrator resolves");
   }
 }

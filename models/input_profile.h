@@ -12,8 +12,8 @@ namespace smasim::models {
 
 enum class Interpolation { linear, constant };
 
-/// The least gap between two breakpoints t_{k−1} < t_k [s]: 1e-9 of
-/// max(1 s, |t_k|). A closer pair is an input step faster than any
+/// The least gap t_k − t_{k−1} between two breakpoints [s], given
+/// t = t_{k−1}: 1e-9 max(1 s, |t|). A closer pair is an input step faster than any
 /// integrator resolves (a segment of a few ulp, that no integrator can step
 /// across), so the input between them would be skipped: such a profile is
 /// ill-posed and refused.
@@ -35,7 +35,7 @@ class InputProfile {
   /// A constant input.
   static InputProfile constant(double value);
   /// Points (t_k, v_k) with strictly increasing t_k, each at least
-  /// minimum_breakpoint_spacing(t_k) after the one before (at least one
+  /// minimum_breakpoint_spacing(t_{k−1}) after the one before (at least one
   /// point). Before t_0 and after t_last the value is held. Throws
   /// std::invalid_argument naming the offending index otherwise.
   InputProfile(std::vector<double> times, std::vector<double> values, Interpolation kind);

@@ -40,7 +40,7 @@ std::optional<models::InputProfile> read_profile(const TomlValue& root, const st
     // Breakpoints closer than the integrators (models/input_profile.h) or
     // the driver (solver::time_resolution, set by t_end) resolve would have
     // the input between them skipped: ill-posed.
-    const double least = std::max(models::minimum_breakpoint_spacing((*times)[k]),
+    const double least = std::max(models::minimum_breakpoint_spacing((*times)[k - 1]),
                                   2.0 * solver::time_resolution({.t_end = t_end_s}));
     if (!((*times)[k] > (*times)[k - 1])) {
       r.problem("times[" + std::to_string(k) + "]",
@@ -50,8 +50,8 @@ std::optional<models::InputProfile> read_profile(const TomlValue& root, const st
     } else if (gap < least) {
       r.problem("times[" + std::to_string(k) + "]",
                 "must be at least " + io::format_float(least) + " s after times[" + std::to_string(k - 1) +
-                    "] (1e-9 max(1 s, |t|), and 2e-12 max(1 s, t_end)), or the input between them is "
-                    "faster than the solver resolves; got " + io::format_float((*times)[k]) + " after " +
+                    "] (1e-9 max(1 s, |times[k-1]|) and 2e-12 max(1 s, t_end)): the input between "
+                    "them would be faster than the solver resolves; got " + io::format_float((*times)[k]) + " after " +
                     io::format_float((*times)[k - 1]));
       increasing = false;
     }
