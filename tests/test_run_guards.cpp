@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "io/hdf5_file.h"
 #include "io/input_error.h"
 #include "models/input_profile.h"
 #include "models/material_point.h"
@@ -120,6 +121,27 @@ TEST(PlantDivergence, Rk4OnATinyInertiaStopsAsDivergedInsteadOfHanging) {
     EXPECT_TRUE(contains(r.driver.message, "diverged: omega")) << step << ": " << r.driver.message;
     EXPECT_LT(r.driver.statistics.residual_evaluations, 100000) << step;
   }
+}
+
+TEST(PlantDivergence, TheBinaryKeepsTheRecordMarkedFailedAndExitsOne) {
+  const fs::path dir = fs::temp_directory_path() / ("smasim_run_guards_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "plant.toml") << params_with_inertia(1e-6);
+  std::ofstream(dir / "ramp.toml") << "name = \"ramp\"\nt_end = 1.0\nparameters = \"plant.toml\"\n"
+                                      "[voltage]\ntimes = [0.0, 0.5]\nvalues = [0.0, 4.0]\n"
+                                      "[output]\ninterval = 0.1\n[solver]\nname = \"rk4\"\nstep = 0.05\n";
+  const fs::path out = dir / "out.h5", err = dir / "stderr.log";
+  const std::string command = std::string(SMASIM_BINARY) + " run '" + (dir / "ramp.toml").string() + "' -o '" +
+                              out.string() + "' > /dev/null 2> '" + err.string() + "'";
+  const int rc = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_EQ(WEXITSTATUS(rc), 1);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(contains(text, "diverged: theta")) << text;
+  ASSERT_TRUE(fs::exists(out));
+  EXPECT_EQ(io::read_file_status(out), "failed");
+  fs::remove_all(dir);
 }
 
 TEST(PlantDivergence, EveryIntegratorOnATinyInertiaEndsInsideTheBoundsOrFails) {

@@ -221,7 +221,11 @@ RunComparison compare_runs(const SimulationResult& run, const SimulationResult& 
                               : std::abs(i < run.strain.size() ? run.strain[i] : 0.0);
     if (std::isfinite(m)) c.peak_magnitude = std::max(c.peak_magnitude, m);
   }
-  c.diverged = !c.completed && c.peak_magnitude > (actuator ? 1e3 : 1.0);
+  // The driver stops a run whose state leaves the model's bounds as
+  // "diverged: …" (models/state_bounds.h); a growth past 1e3 rad that ended
+  // in another failure (an overflow) is the same instability.
+  c.diverged = !c.completed && (c.message.find("diverged: ") != std::string::npos ||
+                                c.peak_magnitude > (actuator ? 1e3 : 1.0));
   if (c.completed && finite && ra.size() == rb.size()) {
     c.max_angle_error_deg = angle;
     c.max_xi_error = xi;
@@ -385,7 +389,7 @@ io::RunRecord sweep_record(const CaseResult& cr, const std::string& solver,
   channel("wall_time_min", "s", [](const SweepPoint& p) { return p.wall_time_min_s; });
   channel("wall_time_max", "s", [](const SweepPoint& p) { return p.wall_time_max_s; });
   channel("repeats", "1", [](const SweepPoint& p) { return p.repeats; });
-  channel("diverged", "1 (failed with |theta| > 1e3 rad: unstable)",
+  channel("diverged", "1 (failed as diverged out of the model's bounds, or with |theta| > 1e3 rad: unstable)",
           [](const SweepPoint& p) { return p.comparison.diverged ? 1 : 0; });
   channel("is_reference", "1 (the reference's own set-up: error 0 by construction)",
           [](const SweepPoint& p) { return p.is_reference ? 1 : 0; });
@@ -456,7 +460,7 @@ void print_point(std::ostream& log, const SweepPoint& p) {
         << format("%.3g", c.max_u_difference) << " degC\n";
   if (c.diverged)
     log << "          DIVERGED (the state grew to " << format("%.1e", c.peak_magnitude)
-        << " before it overflowed): " << short_message(c.message, 130) << "\n";
+        << " before the run stopped): " << short_message(c.message, 130) << "\n";
   else if (!c.completed)
     log << "          failed: " << short_message(c.message, 160) << "\n";
 }
