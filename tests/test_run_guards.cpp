@@ -173,6 +173,38 @@ TEST(PlantDivergence, EveryIntegratorOnATinyInertiaEndsInsideTheBoundsOrFails) {
   EXPECT_TRUE(contains(r.driver.message, "too much work")) << r.driver.message;
 }
 
+TEST(WorkBound, TheScenarioKeySetsItAndIsChecked) {
+  const std::string base = R"(name = "iso"
+kind = "material_point"
+t_end = 20.0
+[temperature]
+times = [0.0, 10.0, 20.0]
+values = [20.0, 60.0, 20.0]
+[stress]
+times = [0.0]
+values = [150.0]
+[solver]
+)";
+  const auto s = validation::parse_scenario(base + "max_evaluations = 100\n", "iso.toml", ".");
+  EXPECT_EQ(s.solver.max_evaluations, 100);
+  const auto r = validation::simulate(s, models::KineticsVariant::modified);
+  EXPECT_FALSE(r.driver.completed);
+  EXPECT_TRUE(contains(r.driver.message, "too much work")) << r.driver.message;
+  EXPECT_TRUE(contains(r.driver.message, "exceed the bound of 100")) << r.driver.message;
+  // The default leaves the run alone.
+  const auto d = validation::parse_scenario(base, "iso.toml", ".");
+  EXPECT_EQ(d.solver.max_evaluations, solver::kDefaultMaxEvaluations);
+  EXPECT_TRUE(validation::simulate(d, models::KineticsVariant::modified).driver.completed);
+  for (const char* bad : {"max_evaluations = 0\n", "max_evaluations = 1.5e9\n"}) {
+    try {
+      validation::parse_scenario(base + bad, "iso.toml", ".");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const io::InputError& e) {
+      EXPECT_TRUE(contains(e.what(), "iso.toml: solver.max_evaluations")) << e.what();
+    }
+  }
+}
+
 TEST(StateBounds, FollowFromTheParameters) {
   const models::PlantParameters p;  // MODEL.md §5
   const auto b = models::actuator_state_bounds(p);
