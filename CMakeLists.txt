@@ -18,6 +18,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(toml11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of inputs (io/input_record.h)
 
 # The git revision is baked into the binary for `smasim --version` and the
 # HDF5 file attributes.

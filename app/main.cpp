@@ -20,7 +20,9 @@
 #include "io/output_file.h"
 #include "validation/hysteresis_study.h"
 #include "validation/paper_study.h"
+#include "validation/provenance.h"
 #include "validation/regression.h"
+#include "validation/rerun.h"
 #include "validation/tuning_study.h"
 #include "validation/scenario.h"
 #include "validation/scenario_run.h"
@@ -80,6 +82,8 @@ std::vector<fs::path> regression_inputs(const std::vector<fs::path>& data, const
   return inputs;
 }
 
+int write_run_file(const validation::Scenario& scenario, const std::filesystem::path& out, bool quiet);
+
 int run_scenario(const std::filesystem::path& scenario_path, const std::filesystem::path& out,
                  bool quiet) {
   const validation::Scenario scenario = validation::load_scenario(scenario_path);
@@ -89,10 +93,22 @@ int run_scenario(const std::filesystem::path& scenario_path, const std::filesyst
   if (scenario.controller && scenario.controller->gains != "default")
     inputs.emplace_back(scenario.controller->gains);
   io::check_outputs(hdf5_outputs(out), inputs);
+  return write_run_file(scenario, out, quiet);
+}
+
+/// `smasim rerun`: the run again, from the stored inputs of `recorded` alone.
+int rerun_scenario(const fs::path& recorded, const fs::path& out, bool quiet) {
+  io::check_outputs(hdf5_outputs(out), {recorded});
+  const validation::RecordedRun r = validation::load_recorded_run(recorded);
+  validation::check_runnable(r.scenario);
+  for (const std::string& w : r.warnings) std::cerr << "smasim: " << recorded.string() << ": warning: " << w << "\n";
+  return write_run_file(r.scenario, out, quiet);
+}
+
+int write_run_file(const validation::Scenario& scenario, const std::filesystem::path& out, bool quiet) {
   // check_outputs refused every bad -o (exit 2); a failure to create the
   // file now is the machine's (a full disk), exit 1.
-  io::Hdf5Writer writer =
-      io::Hdf5Writer::create(out, validation::file_header(scenario.text, scenario.solver));
+  io::Hdf5Writer writer = io::Hdf5Writer::create(out, validation::run_file_header(scenario));
   int status = 0;
   for (const models::KineticsVariant variant : scenario.variants) {
     const std::string path = scenario.name + "/" + std::string(models::to_string(variant));
@@ -130,6 +146,13 @@ int main(int argc, char** argv) {
       ->required();
   run->add_option("-o,--output", run_output, "HDF5 file to write")->required();
   run->add_flag("-q,--quiet", quiet, "print nothing but errors");
+
+  auto* rerun = app.add_subcommand(
+      "rerun", "run again from a `smasim run` output's stored inputs alone, write a new HDF5 file");
+  std::filesystem::path rerun_input, rerun_output;
+  rerun->add_option("recorded", rerun_input, "HDF5 file written by `smasim run`")->required();
+  rerun->add_option("-o,--output", rerun_output, "HDF5 file to write")->required();
+  rerun->add_flag("-q,--quiet", quiet, "print nothing but errors");
 
   auto* hysteresis = app.add_subcommand(
       "hysteresis", "major and minor hysteresis loops (paper Figs. 3-4): DIR/hysteresis.h5 + PNGs");
@@ -202,6 +225,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) return run_scenario(scenario_path, run_output, quiet);
+    if (*rerun) return rerun_scenario(rerun_input, rerun_output, quiet);
     if (*hysteresis) {
       io::check_outputs(study_outputs(hysteresis_dir, "hysteresis.h5", {}, !no_plots,
                                       {"major_loop.png", "minor_loops.png"}),

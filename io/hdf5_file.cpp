@@ -33,6 +33,9 @@ constexpr const char* kComplete = "complete";
 constexpr const char* kFailed = "failed";
 constexpr const char* kIncomplete = "incomplete";
 constexpr const char* kAbandoned = "abandoned: run did not finish";
+constexpr const char* kInputs = "inputs";
+constexpr const char* kFullText = "full text";
+constexpr const char* kDigestOnly = "size and sha256 only";
 
 /// The event table's string fields are at least this wide [bytes, with NUL].
 constexpr std::size_t kMinEventStringBytes = 32;
@@ -242,6 +245,30 @@ void set_double_attribute(hid_t object, const Place& p, const std::string& name,
   attr.close(p, "cannot close " + what);
 }
 
+void set_uint64_attribute(hid_t object, const Place& p, const std::string& name, std::uint64_t value) {
+  const std::string what = "attribute '" + name + "'";
+  Handle space = scalar_space(p);
+  Handle attr = own(H5Acreate2(object, name.c_str(), H5T_STD_U64LE, space.get(), H5P_DEFAULT,
+                               H5P_DEFAULT),
+                    H5Aclose, p, "cannot create " + what);
+  check(H5Awrite(attr.get(), H5T_NATIVE_UINT64, &value), p, "cannot write " + what);
+  attr.close(p, "cannot close " + what);
+}
+
+/// A scalar variable-length UTF-8 string dataset (an input's text: a
+/// dataset, not an attribute, so h5py shows it as a member of /inputs).
+void write_text_dataset(hid_t group, const Place& p, const std::string& name, const std::string& text) {
+  Handle type = vlen_string_type(p);
+  Handle space = scalar_space(p);
+  Handle dataset = own(H5Dcreate2(group, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                                  H5P_DEFAULT, H5P_DEFAULT),
+                       H5Dclose, p, "cannot create dataset");
+  const char* data = text.c_str();
+  check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data), p,
+        "cannot write dataset");
+  dataset.close(p, "cannot close dataset");
+}
+
 /// Frees a string HDF5 allocated for a variable-length read.
 struct Hdf5Free {
   void operator()(char* s) const noexcept { (void)H5free_memory(s); }  // nothing to do if it fails
@@ -308,6 +335,65 @@ std::map<std::string, std::string> read_string_attributes(hid_t object, const Pl
     if (auto value = read_string_attribute(object, p, name)) out.emplace(name, std::move(*value));
   }
   return out;
+}
+
+/// Every scalar floating-point attribute of `object` whose name is not in
+/// `skip`, read as float64.
+std::map<std::string, double> read_double_attributes(hid_t object, const Place& p,
+                                                     const std::set<std::string>& skip) {
+  std::vector<std::string> names;
+  hsize_t index = 0;
+  check(H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index, collect_attribute_name, &names), p,
+        "cannot list attributes");
+  std::map<std::string, double> out;
+  for (const std::string& name : names) {
+    if (skip.count(name)) continue;
+    const std::string what = "attribute '" + name + "'";
+    Handle attr = own(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose, p, "cannot open " + what);
+    Handle type = own(H5Aget_type(attr.get()), H5Tclose, p, "cannot get the type of " + what);
+    if (H5Tget_class(type.get()) != H5T_FLOAT) continue;
+    Handle space = own(H5Aget_space(attr.get()), H5Sclose, p, "cannot get the dataspace of " + what);
+    if (H5Sget_simple_extent_npoints(space.get()) != 1) continue;
+    double value = 0.0;
+    check(H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &value), p, "cannot read " + what);
+    out.emplace(name, value);
+  }
+  return out;
+}
+
+/// A scalar unsigned integer attribute; nullopt if absent.
+std::optional<std::uint64_t> read_uint64_attribute(hid_t object, const Place& p, const std::string& name) {
+  const std::string what = "attribute '" + name + "'";
+  if (!check_tri(H5Aexists(object, name.c_str()), p, "cannot look up " + what)) return std::nullopt;
+  Handle attr = own(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose, p, "cannot open " + what);
+  Handle type = own(H5Aget_type(attr.get()), H5Tclose, p, "cannot get the type of " + what);
+  if (H5Tget_class(type.get()) != H5T_INTEGER) return std::nullopt;
+  std::uint64_t value = 0;
+  check(H5Aread(attr.get(), H5T_NATIVE_UINT64, &value), p, "cannot read " + what);
+  return value;
+}
+
+/// The value of a scalar string dataset (fixed or variable length).
+std::string read_text_dataset(hid_t group, const std::string& name, const Place& p) {
+  Handle dataset = own(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose, p, "cannot open dataset");
+  Handle type = own(H5Dget_type(dataset.get()), H5Tclose, p, "cannot get the dataset's type");
+  if (H5Tget_class(type.get()) != H5T_STRING) refuse(p, "is not a string dataset");
+  Handle space = own(H5Dget_space(dataset.get()), H5Sclose, p, "cannot get dataspace");
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) refuse(p, "is not a scalar string dataset");
+  Handle memtype = own(H5Tcopy(type.get()), H5Tclose, p, "cannot copy the dataset's type");
+  if (check_tri(H5Tis_variable_str(type.get()), p, "cannot inspect the dataset's type")) {
+    char* raw = nullptr;
+    check(H5Dread(dataset.get(), memtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &raw), p,
+          "cannot read dataset");
+    const std::unique_ptr<char, Hdf5Free> owned(raw);
+    return std::string(raw ? raw : "");
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  if (size == 0) fail(p, "cannot get the string size of the dataset");
+  std::vector<char> buffer(size + 1, '\0');
+  check(H5Dread(dataset.get(), memtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), p,
+        "cannot read dataset");
+  return std::string(buffer.data(), strnlen(buffer.data(), size));
 }
 
 // ----------------------------------------------------------------- links ---
@@ -589,6 +675,68 @@ void validate_header(const FileHeader& header, const Place& p) {
     require_text(key, p, "a file attribute name");
     require_text(value, p, "file attribute '" + key + "'");
   }
+  for (const auto& [key, value] : header.numeric_attributes) {
+    if (key.empty() || reserved.count(key)) refuse(p, "file attribute name '" + key + "' is empty or reserved");
+    if (header.attributes.count(key))
+      refuse(p, "file attribute '" + key + "' is given both as text and as a number");
+    require_text(key, p, "a file attribute name");
+  }
+  std::set<std::string> names;
+  for (const InputFile& input : header.inputs) {
+    const Place ip = p.at(kInputs).at(input.name);
+    if (!valid_member_name(input.name)) refuse(ip, "input name '" + input.name + "' is empty or holds '/' or NUL");
+    if (!names.insert(input.name).second) refuse(ip, "input '" + input.name + "' appears twice");
+    require_text(input.role, ip, "the input's role");
+    require_text(input.source, ip, "the input's source");
+    require_text(input.sha256, ip, "the input's sha256");
+    require_text(input.text, ip, "the input's text");
+    if (!input.text_stored && !input.text.empty()) refuse(ip, "an input without stored text has text");
+  }
+}
+
+/// /inputs: one scalar string dataset per input, in the order given.
+void write_inputs(hid_t file, const Place& root, const std::vector<InputFile>& inputs) {
+  if (inputs.empty()) return;
+  const Place gp = root.at(kInputs);
+  Handle group = create_group(file, kInputs, gp);
+  for (const InputFile& input : inputs) {
+    const Place ip = gp.at(input.name);
+    write_text_dataset(group.get(), ip, input.name, input.text);
+    Handle dataset = own(H5Dopen2(group.get(), input.name.c_str(), H5P_DEFAULT), H5Dclose, ip,
+                         "cannot open dataset");
+    set_string_attribute(dataset.get(), ip, "role", input.role);
+    set_string_attribute(dataset.get(), ip, "source", input.source);
+    set_string_attribute(dataset.get(), ip, "content", input.text_stored ? kFullText : kDigestOnly);
+    set_uint64_attribute(dataset.get(), ip, "size_bytes", input.size_bytes);
+    set_string_attribute(dataset.get(), ip, "sha256", input.sha256);
+    dataset.close(ip, "cannot close dataset");
+  }
+  group.close(gp, "cannot close group");
+}
+
+/// Reads back what write_inputs wrote; empty when the file has no /inputs.
+std::vector<InputFile> read_inputs(hid_t file, const Place& root) {
+  std::vector<InputFile> out;
+  if (!link_exists(file, kInputs, root)) return out;
+  const Place gp = root.at(kInputs);
+  if (object_type(file, kInputs, gp) != H5I_GROUP) return out;
+  Handle group = open_group(file, kInputs, gp);
+  for (const std::string& member : member_names(group.get(), gp)) {
+    const Place ip = gp.at(member);
+    if (object_type(group.get(), member, ip) != H5I_DATASET) continue;
+    InputFile input;
+    input.name = member;
+    input.text = read_text_dataset(group.get(), member, ip);
+    Handle dataset = own(H5Dopen2(group.get(), member.c_str(), H5P_DEFAULT), H5Dclose, ip,
+                         "cannot open dataset");
+    input.role = read_string_attribute(dataset.get(), ip, "role").value_or("");
+    input.source = read_string_attribute(dataset.get(), ip, "source").value_or("");
+    input.text_stored = read_string_attribute(dataset.get(), ip, "content").value_or(kFullText) != kDigestOnly;
+    input.size_bytes = read_uint64_attribute(dataset.get(), ip, "size_bytes").value_or(0);
+    input.sha256 = read_string_attribute(dataset.get(), ip, "sha256").value_or("");
+    out.push_back(std::move(input));
+  }
+  return out;
 }
 
 // --------------------------------------------------------------- reading ---
@@ -805,6 +953,8 @@ Hdf5Writer Hdf5Writer::create(const fs::path& final_path, const FileHeader& head
     set_string_attribute(file, root, "created", iso8601_utc_now());
     set_string_attribute(file, root, kStatus, kIncomplete);
     for (const auto& [key, value] : header.attributes) set_string_attribute(file, root, key, value);
+    for (const auto& [key, value] : header.numeric_attributes) set_double_attribute(file, root, key, value);
+    write_inputs(file, root, header.inputs);
   } catch (...) {
     // Nothing was computed yet: leave no file behind.
     state->file = Handle();
@@ -941,6 +1091,8 @@ FileHeader Hdf5Reader::header() const {
   h.attributes = read_string_attributes(
       root.get(), p,
       {"smasim_version", "git_revision", "scenario", "created", kStatus, kFailureMessage});
+  h.numeric_attributes = read_double_attributes(root.get(), p, {});
+  h.inputs = read_inputs(s.file.get(), p);
   return h;
 }
 

@@ -5,9 +5,19 @@
 ///
 ///     /                          attributes: smasim_version, git_revision,
 ///                                scenario (full text), created (ISO-8601
-///                                UTC), each FileHeader::attributes entry,
-///                                status ("incomplete" | "complete" |
-///                                "failed"), failure_message (when failed)
+///                                UTC), each FileHeader::attributes entry
+///                                (string), each numeric_attributes entry
+///                                (scalar float64, full precision: rtol,
+///                                atol, step), status ("incomplete" |
+///                                "complete" | "failed"), failure_message
+///                                (when failed)
+///     /inputs/<name>             one per FileHeader::inputs entry, in order:
+///                                scalar variable-length UTF-8 string dataset
+///                                holding the input's full text ("" when
+///                                only its digest is kept); attributes role,
+///                                source (path or "embedded:data/..."),
+///                                content ("full text" | "size and sha256
+///                                only"), size_bytes (uint64), sha256 (hex)
 ///     /<run.path>/               one group per run (intermediate groups are
 ///                                plain groups); attributes: status
 ///                                ("incomplete" while being written, then
@@ -97,8 +107,9 @@ class Hdf5Writer {
   /// file (directory, FIFO, device, socket, symbolic link); Hdf5Error naming
   /// `final_path` when its directory does not exist or is not writable,
   /// when a header attribute uses a reserved name (smasim_version,
-  /// git_revision, scenario, created, status, failure_message) or when any
-  /// string holds a NUL.
+  /// git_revision, scenario, created, status, failure_message) or is both a
+  /// string and a numeric attribute, when two inputs share a name or one is
+  /// not a valid member name, or when any string holds a NUL.
   static Hdf5Writer create(const std::filesystem::path& final_path, const FileHeader& header);
 
   Hdf5Writer(Hdf5Writer&&) noexcept;
@@ -170,9 +181,11 @@ class Hdf5Reader {
   Hdf5Reader& operator=(const Hdf5Reader&) = delete;
   ~Hdf5Reader();
 
-  /// smasim_version, git_revision, scenario and every other string file
+  /// smasim_version, git_revision, scenario, every other string file
   /// attribute except created, status and failure_message (which
-  /// file_attribute() reads), so that it equals the FileHeader written.
+  /// file_attribute() reads), every scalar floating-point file attribute
+  /// (numeric_attributes) and /inputs, so that it equals the FileHeader
+  /// written.
   FileHeader header() const;
   /// The file's `status` attribute: "complete", "failed" or "incomplete".
   std::string status() const;

@@ -47,12 +47,28 @@ struct RunRecord {
   std::string failure_message;          ///< where and why, when failed
 };
 
+/// One input of the command that wrote a file (a scenario, parameter file,
+/// gain file, fit specification, dataset description, measured data file,
+/// or the parameter set the command resolved), stored under `/inputs`.
+struct InputFile {
+  std::string name;    ///< dataset name under /inputs, e.g. "scenario"; unique, no '/'
+  std::string role;    ///< "scenario", "parameters", "gains", "fit_specification",
+                       ///< "dataset_description", "measured_data", "resolved_parameters", ...
+  std::string source;  ///< the path as the command used it, or "embedded:data/..."
+  std::string text;    ///< the full content; empty when !text_stored
+  bool text_stored = true;      ///< false: too large to embed, identified by size and digest
+  std::uint64_t size_bytes = 0; ///< of the content
+  std::string sha256;           ///< of the content, 64 lower-case hex digits
+};
+
 /// File-level content (ARCHITECTURE.md: version, scenario text, solver, time).
 struct FileHeader {
   std::string smasim_version;
   std::string git_revision;
   std::string scenario_text;            ///< full text of the scenario file(s)
-  std::map<std::string, std::string> attributes;  ///< e.g. solver, tolerances
+  std::map<std::string, std::string> attributes;  ///< e.g. solver, study
+  std::map<std::string, double> numeric_attributes;  ///< float64, e.g. rtol, atol
+  std::vector<InputFile> inputs;        ///< written as /inputs/<name>
 };
 
 }  // namespace smasim::io

@@ -20,4 +20,5 @@ target_link_libraries(smasim_validation PUBLIC
 target_compile_definitions(smasim_validation PUBLIC
   SMASIM_VERSION="${PROJECT_VERSION}"
   SMASIM_GIT_REVISION="${SMASIM_GIT_REVISION}"
+  SMASIM_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   SMASIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

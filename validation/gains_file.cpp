@@ -45,7 +45,7 @@ ControllerGains load_gains(const std::filesystem::path& path) {
 }
 
 ControllerGains default_gains() {
-  return parse_gains(embedded_text("gains/default"), "embedded:data/gains/default.toml");
+  return parse_gains(embedded_text("gains/default"), kEmbeddedDefaultGains);
 }
 
 std::string gains_to_toml(const ControllerGains& g, const std::string& provenance) {

@@ -10,6 +10,9 @@
 
 namespace smasim::validation {
 
+/// The source name of the embedded data/gains/default.toml.
+inline constexpr const char* kEmbeddedDefaultGains = "embedded:data/gains/default.toml";
+
 ControllerGains parse_gains(const std::string& text, const std::string& source_name);
 ControllerGains load_gains(const std::filesystem::path& path);
 /// The embedded data/gains/default.toml.

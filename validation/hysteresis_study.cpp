@@ -8,7 +8,9 @@
 #include <stdexcept>
 
 #include "io/hdf5_file.h"
+#include "io/toml_support.h"
 #include "validation/embedded_data.h"
+#include "validation/provenance.h"
 
 namespace smasim::validation {
 
@@ -30,7 +32,7 @@ double temperature_at_change(const SimulationResult& r, double t) {
   for (std::size_t i = 0; i < r.t.size(); ++i)
     if (r.t[i] == t && r.row_kind[i] == static_cast<int>(solver::RowKind::after_event))
       return r.temperature[i];
-  throw std::runtime_error("no row recorded after the process change at t = " + std::to_string(t));
+  throw std::runtime_error("no row recorded after the process change at t = " + io::format_float(t));
 }
 
 MajorLoopSummary summarize_major_loop(const SimulationResult& r) {
@@ -146,6 +148,10 @@ int run_hysteresis_study(const HysteresisStudyOptions& options, std::ostream& lo
   const auto file = options.output_directory / "hysteresis.h5";
   io::FileHeader header = file_header(scenario_texts(scenarios), scenarios.front().solver);
   header.attributes["study"] = "hysteresis (paper Figs. 3 and 4)";
+  header.attributes["command"] = "hysteresis";
+  InputList inputs;
+  add_study_scenarios(inputs, scenarios);
+  header.inputs = inputs.files();
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);
   const int status = append_hysteresis_runs(writer, scenarios, "", log);
   writer.finish();

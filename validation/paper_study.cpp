@@ -14,6 +14,7 @@
 #include "validation/embedded_data.h"
 #include "validation/gains_file.h"
 #include "validation/hysteresis_study.h"
+#include "validation/provenance.h"
 #include "validation/ziegler_nichols.h"
 
 namespace smasim::validation {
@@ -120,6 +121,13 @@ int run_paper_study(const PaperStudyOptions& options, std::ostream& log) {
   base.gains = gains;
   io::FileHeader header = file_header(inputs, base.solver);
   header.attributes["study"] = "paper: Figs. 3-4, 6-10 and Table 1";
+  header.attributes["command"] = "paper";
+  InputList recorded;
+  add_study_scenarios(recorded, scenarios);
+  recorded.add_text("gains", "gains", kEmbeddedDefaultGains, embedded_text("gains/default"));
+  recorded.add_text("paper_table1", "reference", "embedded:data/paper/table1.toml", embedded_text("paper/table1"));
+  recorded.add_resolved_parameters(models::PlantParameters{}, "the closed loops and the ultimate-gain search");
+  header.inputs = recorded.files();
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);
 
   int status = append_hysteresis_runs(writer, scenarios, "hysteresis/", log);

@@ -6,6 +6,7 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <cctype>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -30,6 +31,7 @@
 #include "io/toml_table_reader.h"
 #include "models/input_profile.h"
 #include "validation/hysteresis_study.h"
+#include "validation/provenance.h"
 #include "validation/simulation.h"
 
 namespace smasim::validation {
@@ -426,10 +428,33 @@ std::string input_texts(const std::vector<fs::path>& data, const fs::path& param
   return text;
 }
 
+/// What /inputs records of compare and fit: the parameter file, the fit
+/// specification, each dataset description in full; each measured data
+/// file by size and SHA-256 (up to kMaxTextDataBytes: too large to embed);
+/// the parameters used.
+std::vector<io::InputFile> regression_inputs(const std::vector<fs::path>& data, const fs::path& params,
+                                             const models::PlantParameters& start,
+                                             const std::vector<io::MeasuredTest>& tests,
+                                             const fs::path& fit_spec = {}, const std::string& fit_text = {}) {
+  InputList inputs;
+  if (!params.empty()) inputs.add_text("parameters", "parameters", params.string(), io::read_input_file(params));
+  if (!fit_spec.empty()) inputs.add_text("fit_specification", "fit_specification", fit_spec.string(), fit_text);
+  for (const fs::path& d : data) {
+    std::string extension = d.extension().string();  // the rule of io::load_measured_data
+    for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (extension == ".toml")
+      inputs.add_text("dataset_description", "dataset_description", d.string(), io::read_input_file(d));
+  }
+  for (const io::MeasuredTest& t : tests) inputs.add_digest("measured_data", "measured_data", t.source);
+  inputs.add_resolved_parameters(start, fit_spec.empty() ? "every test" : "the start of the fit");
+  return inputs.files();
+}
+
 io::FileHeader regression_header(const std::string& study, const std::string& texts,
                                  const RegressionOptions& o) {
   io::FileHeader h = file_header(texts, o.solver);
   h.attributes["study"] = study;
+  h.attributes["command"] = study;
   h.attributes["stress_input"] = std::string(to_string(o.stress));
   h.attributes["variant"] = std::string(models::to_string(o.variant));
   return h;
@@ -468,8 +493,9 @@ int run_compare(const std::vector<fs::path>& data, const fs::path& params, const
   const models::PlantParameters p = load_start_parameters(params);
   const std::vector<io::MeasuredTest> tests = io::load_measured_data(data);
   require_isobaric(tests, options.regression);
-  io::Hdf5Writer writer = io::Hdf5Writer::create(
-      out, regression_header("compare", input_texts(data, params, ""), options.regression));
+  io::FileHeader header = regression_header("compare", input_texts(data, params, ""), options.regression);
+  header.inputs = regression_inputs(data, params, p, tests);
+  io::Hdf5Writer writer = io::Hdf5Writer::create(out, header);
   int status = 0;
   log << "compare: " << tests.size() << " tests, parameters "
       << (params.empty() ? std::string("(embedded defaults)") : params.string()) << "\n";
@@ -1216,6 +1242,7 @@ int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const f
   io::FileHeader header = regression_header(
       "fit", input_texts(data, params, "# ---- fit specification " + fit_spec.string() + "\n" + spec.text),
       spec.regression);
+  header.inputs = regression_inputs(data, params, start, tests, fit_spec, spec.text);
   io::Hdf5Writer writer = io::Hdf5Writer::create(out, header);
 
   log << "fit: " << tests.size() << " tests, start "

@@ -138,7 +138,11 @@ double initial_stress_mpa(const Scenario& s) {
 }
 
 Scenario parse_scenario(const std::string& text, const std::string& source_name,
-                        const std::filesystem::path& base_directory) {
+                        const std::filesystem::path& base_directory,
+                        const ScenarioFileReader& read_file) {
+  const auto read = [&](const std::string& source) {
+    return read_file ? read_file(source) : io::read_input_file(source);
+  };
   const TomlValue root = io::parse_toml(text, source_name);
   std::vector<std::string> problems;
   TableReader top(root, "", source_name, problems);
@@ -175,7 +179,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
     std::filesystem::path p = s.parameters_source;
     if (p.is_relative()) p = base_directory / p;
     try {
-      s.parameters = io::load_parameters(p);
+      s.parameters_text = read(p.string());
+      s.parameters = io::parse_parameters(s.parameters_text, p.string());
       s.parameters_source = p.string();
     } catch (const io::InputError& e) {
       top.problem("parameters", std::string("names a parameter file that cannot be used:\n") + e.what());
@@ -247,14 +252,20 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
           std::filesystem::path g = c.gains;
           if (g.is_relative()) g = base_directory / g;
           c.gains = g.string();
-          // Read and checked now, not when the run starts: a bad gain file
-          // is bad input and must be refused before any output exists.
-          try {
-            c.gains_text = io::read_input_file(g);
-            parse_gains(c.gains_text, c.gains);
-          } catch (const io::InputError& e) {
-            r.problem("gains", std::string("names a gain file that cannot be used:\n") + e.what());
-          }
+        }
+      }
+      // Read and checked now, not when the run starts: a bad gain file is
+      // bad input and must be refused before any output exists; and the
+      // run uses, and its output stores, exactly this text. The embedded
+      // default is the binary's unless a reader supplies another (smasim
+      // rerun: the stored copy).
+      c.gains_source = c.gains == "default" ? std::string(kEmbeddedDefaultGains) : c.gains;
+      if (c.gains != "default" || read_file) {
+        try {
+          c.gains_text = read(c.gains_source);
+          (void)parse_gains(c.gains_text, c.gains_source);
+        } catch (const io::InputError& e) {
+          r.problem("gains", std::string("names a gain file that cannot be used:\n") + e.what());
         }
       }
       if (r.has("sensor")) {

@@ -5,6 +5,7 @@
 /// data/scenarios/README.md.
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,10 +57,13 @@ struct ControllerSpec {
   double reference_deg = 80.0;  ///< (0, 180]: MODEL.md §4's metrics are relative to it
   double period_s = 0.05;
   std::string gains = "default";  ///< "default" or a gain-file path (resolved)
-  /// The gain file's text, read and checked when the scenario is read (so
-  /// that a bad gain file is refused before any output exists); empty for
-  /// "default" (the embedded data/gains/default.toml).
+  /// The gain file's full text, read and checked when the scenario is read
+  /// (so that a bad gain file is refused before any output exists): what
+  /// the run uses and its output stores. Empty for "default" read from disk
+  /// (the binary's embedded data/gains/default.toml is used) and for a spec
+  /// built in code (then `gains` is read when the run starts).
   std::string gains_text;
+  std::string gains_source;  ///< where gains_text came from (a path or "embedded:data/...")
   std::string pid_form = "parallel";  ///< pid_tdc: "parallel" or "i_pd"
   bool anti_windup = true;
   double sensor_resolution_deg = 360.0 / 4096.0;
@@ -74,6 +78,7 @@ struct Scenario {
   std::string text;          ///< the full file text, stored in every output
   models::PlantParameters parameters;
   std::string parameters_source;  ///< "default" (embedded, MODEL.md §5) or the file read
+  std::string parameters_text;    ///< that file's full text ("" for "default")
   std::vector<models::KineticsVariant> variants{models::KineticsVariant::modified};
   ScenarioKind kind = ScenarioKind::actuator;
   models::ThermalDrive drive = models::ThermalDrive::voltage;  ///< actuator only
@@ -97,11 +102,20 @@ double initial_temperature_c(const Scenario& s);
 /// actuator (its initial equilibrium, models::ActuatorStart) [MPa].
 double initial_stress_mpa(const Scenario& s);
 
-/// Reads and checks a scenario file; relative parameter paths are resolved
-/// against the scenario's folder. Throws io::InputError listing every
-/// problem (file, key, what is allowed, what was found).
+/// Supplies the text of a file a scenario names (its parameter file or gain
+/// file), given the resolved path, or "embedded:data/gains/default.toml" for
+/// gains = "default". Throws io::InputError when it cannot. The default
+/// (an empty function) reads the file from disk and is not asked for the
+/// embedded default gains.
+using ScenarioFileReader = std::function<std::string(const std::string& source)>;
+
+/// Reads and checks a scenario file; relative parameter and gain paths are
+/// resolved against the scenario's folder, and the files they name are read
+/// (through `read_file`) and checked now. Throws io::InputError listing
+/// every problem (file, key, what is allowed, what was found).
 Scenario load_scenario(const std::filesystem::path& path);
 Scenario parse_scenario(const std::string& text, const std::string& source_name,
-                        const std::filesystem::path& base_directory);
+                        const std::filesystem::path& base_directory,
+                        const ScenarioFileReader& read_file = {});
 
 }  // namespace smasim::validation

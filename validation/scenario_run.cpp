@@ -15,7 +15,9 @@ ClosedLoopSettings closed_loop_settings(const Scenario& s) {
   settings.reference_deg = c.reference_deg;
   settings.t_end_s = s.t_end_s;
   settings.period_s = c.period_s;
-  settings.gains = c.gains == "default" ? default_gains() : parse_gains(c.gains_text, c.gains);
+  settings.gains = !c.gains_text.empty()    ? parse_gains(c.gains_text, c.gains_source)
+                   : c.gains == "default" ? default_gains()
+                                          : load_gains(c.gains);
   settings.pid_form = c.pid_form == "i_pd" ? controllers::PidForm::i_pd : controllers::PidForm::parallel;
   settings.sensor = {.resolution_deg = c.sensor_resolution_deg,
                      .noise_std_deg = c.sensor_noise_std_deg,

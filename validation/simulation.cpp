@@ -8,6 +8,7 @@
 #include "models/material_point.h"
 #include "models/rotary_actuator.h"
 #include "validation/integrator_choice.h"
+#include "validation/provenance.h"
 
 namespace smasim::validation {
 
@@ -159,12 +160,16 @@ io::FileHeader file_header(const std::string& scenario_text, const SolverSetting
   h.git_revision = SMASIM_GIT_REVISION;
   h.scenario_text = scenario_text;
   h.attributes["solver"] = solver.name;
-  h.attributes["rtol"] = std::to_string(solver.relative_tolerance);
-  h.attributes["atol"] = std::to_string(solver.absolute_tolerance);
+  h.attributes["build"] = build_description();
+  // Numbers, not text: std::to_string's "%f" wrote 1e-8 as "0.000000".
+  h.numeric_attributes["rtol"] = solver.relative_tolerance;
+  h.numeric_attributes["atol"] = solver.absolute_tolerance;
+  h.numeric_attributes["max_steps"] = static_cast<double>(solver.max_steps);
+  h.numeric_attributes["max_step"] = solver.max_step_s;
   if (solver.name == "rk4" || solver.name == "dopri5")
     h.attributes["double_crossings"] = std::string(solver::to_string(
         solver.name == "rk4" ? rk4_options(solver).double_crossings : dopri5_options(solver).double_crossings));
-  if (solver.name == "rk4") h.attributes["step"] = std::to_string(solver.fixed_step_s);
+  if (solver.name == "rk4") h.numeric_attributes["step"] = solver.fixed_step_s;
   return h;
 }
 

@@ -11,8 +11,10 @@
 
 #include "io/hdf5_file.h"
 #include "io/parameter_file.h"
+#include "io/toml_support.h"
 #include "validation/embedded_data.h"
 #include "validation/hysteresis_study.h"
+#include "validation/provenance.h"
 #include "validation/scenario_run.h"
 
 namespace smasim::validation {
@@ -109,7 +111,8 @@ std::vector<StudyCase> solver_study_cases() {
   Scenario stiff = major;
   const std::filesystem::path stiff_file =
       std::filesystem::path(SMASIM_SOURCE_DIR) / "data" / "params" / "stiff.toml";
-  stiff.parameters = io::load_parameters(stiff_file);
+  stiff.parameters_text = io::read_input_file(stiff_file);
+  stiff.parameters = io::parse_parameters(stiff.parameters_text, stiff_file.string());
   stiff.parameters_source = stiff_file.string();
   stiff.name = "major_loop_stiff";
   stiff.description = major.description + ", stiff plant (J = 1e-6 kg m², data/params/stiff.toml)";
@@ -616,6 +619,10 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
   ref_settings.absolute_tolerance = options.reference_atol;
   io::FileHeader header = file_header(scenario_texts(scenarios), ref_settings);
   header.attributes["study"] = "solver work-precision (issue 3)";
+  header.attributes["command"] = "solvers";
+  InputList recorded;
+  add_study_scenarios(recorded, scenarios);
+  header.inputs = recorded.files();
   header.attributes["repeats"] = std::to_string(options.repeats);
   header.attributes["thresholds_deg"] = "1e-3 1e-6 1e-9";
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);
@@ -793,6 +800,8 @@ int run_problem_study(const SolverStudyOptions& options, std::ostream& log) {
       "standard stiff problems: hires, rober, vdpolm (Bari test set references), roberts_dae "
       "(SUNDIALS idaRoberts_dns)";
   header.attributes["study"] = "solver study on standard stiff problems (issue 3, --problems)";
+  header.attributes["command"] = "solvers --problems";
+  header.attributes["build"] = build_description();
   header.attributes["scd"] = "-log10(max_i |y_i - ref_i| / (eta + |ref_i|)), atol = eta * rtol";
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);
   for (const ProblemSweep& sw : sweeps) {

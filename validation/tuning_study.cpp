@@ -10,6 +10,7 @@
 #include "io/output_file.h"
 #include "validation/gains_file.h"
 #include "validation/hysteresis_study.h"
+#include "validation/provenance.h"
 
 namespace smasim::validation {
 
@@ -111,6 +112,10 @@ int run_tuning_study(const TuningStudyOptions& options, std::ostream& log) {
                                       "80 deg step, default parameters (MODEL.md 5)\n",
                                       ClosedLoopSettings{}.solver);
   header.attributes["study"] = "gain tuning (paper 4.2)";
+  header.attributes["command"] = "tune";
+  InputList recorded;
+  recorded.add_resolved_parameters(models::PlantParameters{}, "the tuning grid");
+  header.inputs = recorded.files();
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);
   io::RunRecord map;
   map.path = "tdc_map";
