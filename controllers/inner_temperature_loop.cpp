@@ -46,8 +46,8 @@ InnerTemperatureLoop::InnerTemperatureLoop(const InnerLoopOptions& options)
   // (1 − L/T_t) per sample: it diverges for L/T_t ≥ 2.
   if (o.anti_windup && !(o.tracking_time_s > 0.5 * o.period_s))
     throw std::invalid_argument("inner loop tracking time must exceed half the period (" +
-                                std::to_string(0.5 * o.period_s) + " s), got " +
-                                std::to_string(o.tracking_time_s));
+                                detail::format_number(0.5 * o.period_s) + " s), got " +
+                                detail::format_number(o.tracking_time_s));
 }
 
 double InnerTemperatureLoop::voltage(double temperature_command_c, double measured_temperature_c) {

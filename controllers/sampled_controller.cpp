@@ -5,16 +5,18 @@
 #include <stdexcept>
 #include <string>
 
+#include "controllers/option_checks.h"
+
 namespace smasim::controllers {
 
 SampledController::SampledController(const SamplingOptions& sampling) : sampling_(sampling) {
   if (!(sampling_.period_s > 0) || !std::isfinite(sampling_.period_s))
     throw std::invalid_argument("controller period must be positive and finite, got " +
-                                std::to_string(sampling_.period_s));
+                                detail::format_number(sampling_.period_s));
   if (!(sampling_.u_min <= sampling_.u_max))
     throw std::invalid_argument("controller output limits need u_min <= u_max, got [" +
-                                std::to_string(sampling_.u_min) + ", " +
-                                std::to_string(sampling_.u_max) + "]");
+                                detail::format_number(sampling_.u_min) + ", " +
+                                detail::format_number(sampling_.u_max) + "]");
 }
 
 double SampledController::update(double measured_deg, double reference_deg) {

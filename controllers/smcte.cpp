@@ -31,7 +31,7 @@ SmcteGains smcte_gains_from_tdc(double zeta, double omega_n, double phi) {
     throw std::invalid_argument(
         "Eq. 17 (k/Phi + lambda = 2 zeta omega_n, k lambda/Phi = omega_n^2) has real gains only "
         "for zeta >= 1, got zeta = " +
-        std::to_string(zeta));
+        detail::format_number(zeta));
   detail::require_positive(omega_n, "Eq. 17 omega_n");
   detail::require_positive(phi, "Eq. 17 phi");
   const double root = std::sqrt(zeta * zeta - 1.0);
