@@ -267,6 +267,27 @@ TEST(Controllers, OptionsAreValidated) {
   EXPECT_THROW(Pid({.gains = {.kp = std::nan("")}}), std::invalid_argument);
 }
 
+/// The message of the std::invalid_argument `f` throws.
+template <class F>
+std::string invalid_argument_message(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(nothing thrown)";
+}
+
+TEST(Controllers, OptionMessagesPrintTheValueExactly) {
+  // std::to_string printed all three as "-0.000000" or "0.000000".
+  EXPECT_NE(invalid_argument_message([] { Tdc({.sampling = {.period_s = -1e-8}}); }).find("got -1e-08"),
+            std::string::npos);
+  EXPECT_NE(invalid_argument_message([] { Tdc({.sampling = {.u_min = 3e-7, .u_max = 2e-7}}); })
+                .find("[3e-07, 2e-07]"),
+            std::string::npos);
+  EXPECT_NE(invalid_argument_message([] { Tdc({.b_hat = -2.5e-9}); }).find("got -2.5e-09"), std::string::npos);
+}
+
 TEST(Controllers, ResetRestoresTheInitialState) {
   const auto x = damped_approach(50);
   Tdc tdc({});
