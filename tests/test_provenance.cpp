@@ -23,6 +23,7 @@
 #include "io/input_record.h"
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
+#include "validation/hysteresis_study.h"
 #include "validation/provenance.h"
 #include "validation/regression.h"
 #include "validation/scenario.h"
@@ -269,6 +270,27 @@ TEST_F(ProvenanceTest, CompareStoresDescriptionsAndDigestsOfTheMeasuredData) {
   const io::InputFile* resolved = input_named(h, "resolved_parameters");
   ASSERT_NE(resolved, nullptr);
   EXPECT_EQ(io::to_toml(io::parse_parameters(resolved->text, "resolved")), io::to_toml(io::load_parameters(params)));
+}
+
+TEST_F(ProvenanceTest, StudiesStoreTheirScenariosAndOneResolvedParameterSet) {
+  std::ostringstream log;
+  ASSERT_EQ(validation::run_hysteresis_study({.output_directory = dir, .plots = false}, log), 0) << log.str();
+  const io::FileHeader h = io::read_header(dir / "hysteresis.h5");
+  EXPECT_EQ(h.attributes.at("command"), "hysteresis");
+  for (const char* name : {"major_loop", "minor_isobaric", "minor_actuator"}) {
+    const io::InputFile* s = input_named(h, std::string("scenario_") + name);
+    ASSERT_NE(s, nullptr) << name;
+    EXPECT_EQ(s->source, std::string("embedded:data/scenarios/") + name + ".toml");
+    EXPECT_EQ(s->text, io::read_input_file(fs::path(SMASIM_SOURCE_DIR) / "data/scenarios" / (std::string(name) + ".toml")));
+  }
+  // All three use the defaults: one copy, naming all three.
+  int resolved = 0;
+  for (const io::InputFile& f : h.inputs) resolved += f.role == "resolved_parameters";
+  EXPECT_EQ(resolved, 1);
+  const io::InputFile* r = input_named(h, "resolved_parameters");
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->source, "resolved for scenario major_loop, scenario minor_isobaric, scenario minor_actuator");
+  EXPECT_EQ(io::to_toml(io::parse_parameters(r->text, "resolved")), io::to_toml(models::PlantParameters{}));
 }
 
 // -------------------------------------------------------------- rerun ---
