@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "validation/gains_file.h"
+
 namespace smasim::validation {
 
 const std::string& embedded_text(const std::string& key) {
@@ -10,6 +12,10 @@ const std::string& embedded_text(const std::string& key) {
   if (it == texts.end()) throw std::invalid_argument("no embedded data file \"" + key + ".toml\"");
   return it->second;
 }
+
+// Here, not in gains_file.cpp, so that the gain-file parser links without the
+// embedded texts (scripts/fuzz.sh builds the scenario parser from its sources).
+ControllerGains default_gains() { return parse_gains(embedded_text("gains/default"), kEmbeddedDefaultGains); }
 
 Scenario embedded_scenario(const std::string& name) {
   return parse_scenario(embedded_text("scenarios/" + name),

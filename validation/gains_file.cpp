@@ -4,7 +4,6 @@
 
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
-#include "validation/embedded_data.h"
 
 namespace smasim::validation {
 
@@ -42,10 +41,6 @@ ControllerGains parse_gains(const std::string& text, const std::string& source_n
 
 ControllerGains load_gains(const std::filesystem::path& path) {
   return parse_gains(io::read_input_file(path), path.string());
-}
-
-ControllerGains default_gains() {
-  return parse_gains(embedded_text("gains/default"), kEmbeddedDefaultGains);
 }
 
 std::string gains_to_toml(const ControllerGains& g, const std::string& provenance) {
