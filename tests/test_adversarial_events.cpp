@@ -550,7 +550,9 @@ TEST_P(DoubleCrossingInOneStep, ExcursionAboveAfInsideOneStep) {
       return;
     }
     expect_pair_found(r, t_entry, t_af_original, tol);
-    if (in.label == "dopri5_rtol1e3") EXPECT_GE(r.driver.statistics.double_crossings, 1);  // inside one step
+    if (in.label == "dopri5_rtol1e3") {
+      EXPECT_GE(r.driver.statistics.double_crossings, 1);  // inside one step
+    }
   }
 }
 

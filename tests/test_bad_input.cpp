@@ -179,6 +179,8 @@ std::vector<Case> cases() {
       {"{scenario}: kind: must be one of \"actuator\", \"material_point\", got \"spring\""});
   add("duplicate_variant", kName + "variants = [\"modified\", \"modified\"]\n" + kTend + kVoltage,
       {"{scenario}: variants: lists \"modified\" twice"});
+  add("group_name_inputs", "name = \"inputs\"\n" + kTend + kVoltage,
+      {"{scenario}: name: must not be \"inputs\" (the output file's group of stored inputs)"});
   add("bad_group_name", "name = \"my run!\"\n" + kTend + kVoltage,
       {"{scenario}: name: must be letters, digits and '_'", "got \"my run!\""});
 

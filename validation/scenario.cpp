@@ -169,8 +169,13 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
     const bool ok = !name->empty() && std::all_of(name->begin(), name->end(), [](char c) {
       return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
     });
-    if (ok) s.name = *name;
-    else top.problem("name", "must be letters, digits and '_' (it names an HDF5 group), got \"" + *name + "\"");
+    if (!ok)
+      top.problem("name", "must be letters, digits and '_' (it names an HDF5 group), got \"" + *name + "\"");
+    else if (*name == "inputs")
+      // The group /inputs holds the texts of the inputs (README, "Output layout").
+      top.problem("name", "must not be \"inputs\" (the output file's group of stored inputs)");
+    else
+      s.name = *name;
   }
   s.description = top.text("description", false).value_or("");
   const bool kind_given = top.has("kind");
