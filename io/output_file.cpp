@@ -495,7 +495,15 @@ void OutputFile::rename_to(const fs::path& target, bool remove_on_failure) {
                         "': " + errno_text(error));
     }
   } catch (...) {
-    if (remove_on_failure) discard();
+    if (remove_on_failure) {
+      discard();
+    } else {
+      // The data is worth keeping: the temporary stays (no destructor or
+      // signal handler removes it) until a later run to the same path
+      // finds it unlocked and cleans it up.
+      temporary_name_.clear();
+      release();
+    }
     throw;
   }
   temporary_name_.clear();

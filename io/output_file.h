@@ -121,8 +121,9 @@ class OutputFile {
   void commit();
   /// As commit(), to `other` instead, which must be in the same directory
   /// (the HDF5 writer keeps an abandoned file as `<final>.failed.h5`). On
-  /// failure the temporary is left where it is (it holds data worth keeping)
-  /// and an error names both paths.
+  /// failure the temporary is left where it is (it holds data worth keeping:
+  /// neither the destructor nor a signal removes it, only the stale clean-up
+  /// of a later run to the same path) and an error names both paths.
   void commit_as(const std::filesystem::path& other);
   /// Removes the temporary now (idempotent, never throws).
   void discard() noexcept;

@@ -407,6 +407,29 @@ TEST_F(OutputSafety, TheHdf5WritersTemporaryIsLockedWhileHdf5HasItOpen) {
   EXPECT_EQ(names(), std::vector<std::string>{"study.h5"});
 }
 
+// An abandoned writer keeps what it computed as <final>.failed.h5; when
+// that name cannot be used (here a FIFO stands there: the library used
+// directly, without the command line's check_outputs), the data stays under
+// its temporary name instead of being deleted with the writer.
+TEST_F(OutputSafety, AnAbandonedFileThatCannotBeKeptAsFailedStaysUnderItsTemporaryName) {
+  const fs::path path = dir_ / "study.h5";
+  ASSERT_EQ(::mkfifo((dir_ / "study.h5.failed.h5").c_str(), 0600), 0);
+  std::string temporary;
+  {
+    io::Hdf5Writer writer = io::Hdf5Writer::create(path, {});
+    temporary = writer.temporary_path().filename().string();
+    io::RunRecord run;
+    run.path = "kept";
+    run.channels = {{"t", "s", {0.0, 1.0}}};
+    writer.write_run(run);
+  }  // destroyed without finish()
+  std::vector<std::string> expected{"study.h5.failed.h5", temporary};
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(names(), expected);
+  EXPECT_TRUE(fs::is_fifo(dir_ / "study.h5.failed.h5")) << "the FIFO was replaced";
+  EXPECT_EQ(io::read_run(dir_ / temporary, "kept").channels.at(0).values, (std::vector<double>{0.0, 1.0}));
+}
+
 // ============================================================ signals ===
 
 TEST_F(OutputSafety, SigintSigtermSighupRemoveTheTemporariesAndKillAsUsual) {
