@@ -31,7 +31,6 @@ struct PhysicalRange {
   std::string_view why;
 };
 
-constexpr double kAbsoluteZeroC = -273.15;
 /// Above every transformation temperature of a known SMA (NiTiHf, NiTiZr,
 /// TiPd stay below 600 °C) and below the melting point of NiTi (1310 °C).
 constexpr double kHottestC = 1000.0;
@@ -200,7 +199,24 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
                          c_p, r_e, h, H, R, K, sigma_0, J, rho, T_amb, V_max}) {
     check.within(e);
   }
-  return check.take();
+  std::vector<ParameterViolation> violations = check.take();
+  // The wire reaches T_amb + V_max²/(R_e h A_s) at full voltage (§1.3): a rig
+  // that would melt it has no SMA left to model. Checked only on values
+  // that are themselves valid, where derive() is finite.
+  if (violations.empty()) {
+    const DerivedQuantities d = derive(p);
+    if (d.max_temperature_c > kNiTiMeltingTemperatureC) {
+      const double highest_voltage =
+          std::sqrt((kNiTiMeltingTemperatureC - r.ambient_temperature_c) * d.electrical_resistance * d.conductance);
+      violations.push_back(
+          {"rig.V_max",
+           "heats the wire to " + format_number(d.max_temperature_c) +
+               " °C at full voltage (T_amb + V_max²/(R_e h A_s)), above the melting point of NiTi (" +
+               format_number(kNiTiMeltingTemperatureC) + " °C): with this wire and wire.h at most " +
+               format_number(highest_voltage) + " V, got " + format_number(r.max_voltage)});
+    }
+  }
+  return violations;
 }
 
 DerivedQuantities derive(const PlantParameters& p) {

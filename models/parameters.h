@@ -12,6 +12,10 @@
 
 namespace smasim::models {
 
+/// NiTi melts near 1310 °C: no model of its phases holds above [°C].
+inline constexpr double kNiTiMeltingTemperatureC = 1310.0;
+inline constexpr double kAbsoluteZeroC = -273.15;
+
 /// Liang–Rogers material constants (paper Eq. 1, MODEL.md §1.2, §1.4).
 struct MaterialParameters {
   double youngs_modulus_mpa = 26.3e3;        ///< E, martensite modulus [MPa]
@@ -63,7 +67,9 @@ struct ParameterViolation {
 
 /// Every physical constraint of MODEL.md: positivity of geometry and
 /// constants, A_s < A_f, M_f < M_s, C_A > Θ, C_M > Θ (needed for the
-/// direction indicators of §1.5), finiteness of every value.
+/// direction indicators of §1.5), finiteness of every value, a physically
+/// meaningful range for every value, and a hottest reachable temperature
+/// (steady state at V_max) below the melting point of NiTi.
 /// Returns all violations (empty when valid).
 std::vector<ParameterViolation> validate(const PlantParameters& p);
 

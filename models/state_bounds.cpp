@@ -25,8 +25,10 @@ std::optional<std::string> outside(const char* what, double value, double low, d
 StateBounds actuator_state_bounds(const PlantParameters& p) {
   StateBounds b;
   const auto& m = p.material;
-  const double largest_dt = std::max(b.temperature_max_c - p.rig.ambient_temperature_c,
-                                     p.rig.ambient_temperature_c - b.temperature_min_c);
+  // The constitutive law's reference temperature is the run's initial one
+  // (T_amb, or T_p(0) for a prescribed drive): any |T − T_0| inside the
+  // temperature bounds is at most their width.
+  const double largest_dt = b.temperature_max_c - b.temperature_min_c;
   b.sigma_max_mpa = std::abs(p.rig.preload_stress_mpa) + m.youngs_modulus_mpa +
                     m.youngs_modulus_mpa * m.max_recoverable_strain +
                     std::abs(m.thermal_coefficient_mpa_per_c) * largest_dt;

@@ -17,15 +17,11 @@
 
 namespace smasim::models {
 
-/// NiTi melts near 1310 °C: no model of its phases holds above [°C].
-inline constexpr double kNiTiMeltingTemperatureC = 1310.0;
-inline constexpr double kAbsoluteZeroC = -273.15;
-
 struct StateBounds {
   double temperature_min_c = kAbsoluteZeroC;             ///< [°C]
   double temperature_max_c = kNiTiMeltingTemperatureC;   ///< [°C]
   /// |σ| ≤ this [MPa]: the constitutive law (paper Eq. 1) over the whole
-  /// region, |σ_0| + E + |Ω| + |Θ| (largest |T − T_amb|): a wire strained by
+  /// region, |σ_0| + E + |Ω| + |Θ| (T_max − T_min): a wire strained by
   /// 100 % (|ε| = 1), any ξ in [0, 1], any T above. No wire carries that
   /// (NiTi breaks near 1–2 GPa; this is E ≈ 26 GPa and more).
   double sigma_max_mpa = 0.0;

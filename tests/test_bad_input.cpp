@@ -300,6 +300,11 @@ std::vector<Case> cases() {
       "[material]\nE = 1e300\n");
   add("params_V_max_huge", kWithParams, {"{params}: rig.V_max: must be in (0, 10000] V (", "got 1e+300"},
       "[rig]\nV_max = 1e300\n");
+  add("params_V_max_melts_the_wire", kWithParams,
+      {"{params}: rig.V_max: heats the wire to 1734.80", "above the melting point of NiTi (1310 °C)", "got 20"},
+      "[rig]\nV_max = 20\n");
+  add("params_h_near_vacuum_melts_the_wire", kWithParams, {"{params}: rig.V_max: heats the wire to "},
+      "[wire]\nh = 0.1\n");
   add("params_diameter_tiny", kWithParams, {"{params}: wire.diameter: must be in [1e-06, 0.1] m (", "got 1e-300"},
       "[wire]\ndiameter = 1e-300\n");
   add("params_T_amb_below_absolute_zero", kWithParams,

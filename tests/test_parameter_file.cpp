@@ -135,7 +135,7 @@ TEST(ParameterFile, RoundTripOfAwkwardValuesIsExact) {
   p.material.martensite_start_c = std::nextafter(18.4, 100.0);
   p.material.austenite_finish_c = 1000.0;
   p.material.stress_influence_a_mpa_per_c = std::nextafter(1000.0, 0.0);
-  p.wire.diameter = 1.2345678901234567e-6;
+  p.wire.diameter = 1.2345678901234567e-4;
   p.wire.density = 6450.5;
   p.wire.latent_heat = std::numeric_limits<double>::min();
   p.rig.spring_stiffness = 0.0;

@@ -209,7 +209,7 @@ TEST(StateBounds, FollowFromTheParameters) {
   const models::PlantParameters p;  // MODEL.md §5
   const auto b = models::actuator_state_bounds(p);
   EXPECT_DOUBLE_EQ(b.theta_max_rad, 0.30 / 0.010);
-  EXPECT_DOUBLE_EQ(b.sigma_max_mpa, 150.0 + 26.3e3 + 26.3e3 * 0.067 + 0.55 * (1310.0 - 20.0));
+  EXPECT_DOUBLE_EQ(b.sigma_max_mpa, 150.0 + 26.3e3 + 26.3e3 * 0.067 + 0.55 * (1310.0 + 273.15));
   const double area = std::numbers::pi * 150e-6 * 150e-6 / 4.0;
   const double energy = b.sigma_max_mpa * 1e6 * area * 0.30 + 0.5 * 50.0 * 0.30 * 0.30;
   EXPECT_NEAR(b.omega_max_rad_per_s, std::sqrt(2.0 * energy / 5e-4), 1e-9 * b.omega_max_rad_per_s);
@@ -528,6 +528,31 @@ values = [150.0]
     FAIL() << "accepted";
   } catch (const io::InputError& e) {
     EXPECT_TRUE(contains(e.what(), "long.toml: temperature.times[2]: must be at least 2e-06 s")) << e.what();
+  }
+}
+
+// A material point stops at the breakpoints of both profiles: a stress
+// breakpoint 1e-13 s after a temperature breakpoint passes each profile's
+// own check but used to fail the run in the driver (exit 1); it is bad
+// input. Equal times are one stop and stay allowed.
+TEST(Breakpoints, TemperatureAndStressBreakpointsTooCloseAreRefusedTogether) {
+  const std::string text = R"(name = "two"
+kind = "material_point"
+t_end = 2.0
+[temperature]
+times = [0.0, 1.0, 2.0]
+values = [20.0, 30.0, 20.0]
+[stress]
+times = [0.0, 1.0000000000001, 2.0]
+values = [150.0, 160.0, 150.0]
+)";
+  try {
+    validation::parse_scenario(text, "two.toml", ".");
+    FAIL() << "accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_TRUE(contains(e.what(), "two.toml: stress.times[1]: must be equal to temperature.times[1] or at least 1e-09 s from it"))
+        << e.what();
+    EXPECT_FALSE(contains(e.what(), "stress.times[2]")) << "equal times are one stop: " << e.what();
   }
 }
 

@@ -6,7 +6,6 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
-#include <cctype>
 #include <array>
 #include <atomic>
 #include <chrono>

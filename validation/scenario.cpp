@@ -19,6 +19,45 @@ namespace {
 using io::TableReader;
 using io::TomlValue;
 
+/// The least gap between two breakpoints after `t_before` [s]: closer ones
+/// are faster than the integrators (models/input_profile.h) or the driver
+/// (solver::time_resolution, set by t_end) resolve, so the input between
+/// them would be skipped: ill-posed.
+double least_breakpoint_gap(double t_before, double t_end_s) {
+  return std::max(models::minimum_breakpoint_spacing(t_before),
+                  2.0 * solver::time_resolution({.t_end = t_end_s}));
+}
+
+constexpr const char* kBreakpointGapRule =
+    "(1e-9 max(1 s, |t|) and 2e-12 max(1 s, t_end)): the input between them would be faster than "
+    "the solver resolves";
+
+/// A material point stops at the breakpoints of both its profiles: a
+/// temperature and a stress breakpoint that differ by less than the least
+/// gap are as ill-posed as two in one profile (equal times are one stop).
+void check_breakpoints_apart(const models::InputProfile& temperature, const models::InputProfile& stress,
+                             double t_end_s, const std::string& source, std::vector<std::string>& problems) {
+  const std::vector<double>& tt = temperature.times();
+  const std::vector<double>& ts = stress.times();
+  for (std::size_t j = 0; j < ts.size(); ++j) {
+    // Both lists increase: only the temperature breakpoints either side of
+    // ts[j] can be too close.
+    const auto above = std::lower_bound(tt.begin(), tt.end(), ts[j]);
+    const std::size_t first = above == tt.begin() ? 0 : static_cast<std::size_t>(above - tt.begin()) - 1;
+    const std::size_t last = std::min(tt.size(), static_cast<std::size_t>(above - tt.begin()) + 1);
+    for (std::size_t i = first; i < last; ++i) {
+      const double earlier = std::min(tt[i], ts[j]);
+      const double gap = std::abs(tt[i] - ts[j]);
+      if (gap == 0.0 || gap >= least_breakpoint_gap(earlier, t_end_s)) continue;
+      problems.push_back(io::input_problem(
+          source, "stress.times[" + std::to_string(j) + "]",
+          "must be equal to temperature.times[" + std::to_string(i) + "] or at least " +
+              io::format_float(least_breakpoint_gap(earlier, t_end_s)) + " s from it " +
+              kBreakpointGapRule + "; got " + io::format_float(ts[j]) + " and " + io::format_float(tt[i])));
+    }
+  }
+}
+
 /// A [voltage], [temperature] or [stress] table.
 std::optional<models::InputProfile> read_profile(const TomlValue& root, const std::string& table,
                                                  std::string_view unit, double low, double high,
@@ -37,11 +76,7 @@ std::optional<models::InputProfile> read_profile(const TomlValue& root, const st
   bool increasing = true;
   for (std::size_t k = 1; times && k < times->size(); ++k) {
     const double gap = (*times)[k] - (*times)[k - 1];
-    // Breakpoints closer than the integrators (models/input_profile.h) or
-    // the driver (solver::time_resolution, set by t_end) resolve would have
-    // the input between them skipped: ill-posed.
-    const double least = std::max(models::minimum_breakpoint_spacing((*times)[k - 1]),
-                                  2.0 * solver::time_resolution({.t_end = t_end_s}));
+    const double least = least_breakpoint_gap((*times)[k - 1], t_end_s);
     if (!((*times)[k] > (*times)[k - 1])) {
       r.problem("times[" + std::to_string(k) + "]",
                 "times must increase strictly, got " + io::format_float((*times)[k]) + " after " +
@@ -50,8 +85,7 @@ std::optional<models::InputProfile> read_profile(const TomlValue& root, const st
     } else if (gap < least) {
       r.problem("times[" + std::to_string(k) + "]",
                 "must be at least " + io::format_float(least) + " s after times[" + std::to_string(k - 1) +
-                    "] (1e-9 max(1 s, |times[k-1]|) and 2e-12 max(1 s, t_end)): the input between "
-                    "them would be faster than the solver resolves; got " + io::format_float((*times)[k]) + " after " +
+                    "] " + kBreakpointGapRule + "; got " + io::format_float((*times)[k]) + " after " +
                     io::format_float((*times)[k - 1]));
       increasing = false;
     }
@@ -233,8 +267,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
       s.temperature_c = *p;
   }
   if (has_stress) {
-    if (auto p = read_profile(root, "stress", "MPa", 0.0, 2000.0, s.t_end_s, source_name, problems))
+    if (auto p = read_profile(root, "stress", "MPa", 0.0, 2000.0, s.t_end_s, source_name, problems)) {
       s.sigma_mpa = *p;
+      if (has_temperature) check_breakpoints_apart(s.temperature_c, s.sigma_mpa, s.t_end_s, source_name, problems);
+    }
   }
 
   // Where the settings of the work limits came from (checked at the end).
