@@ -487,8 +487,10 @@ void OutputFile::rename_to(const fs::path& target, bool remove_on_failure) {
       throw OutputError("cannot sync '" + temporary_path_.string() + "' to disk: " + errno_text(error));
     }
     struct stat st {};
+    // Checked before the command started (check_outputs); a path that has
+    // become non-regular since is a failure at run time (exit 1), not input.
     if (::fstatat(directory_fd_, target_name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && !S_ISREG(st.st_mode))
-      throw InputError(input_problem(target.string(), "", not_regular_message(target, st)));
+      throw OutputError(target.string() + ": " + not_regular_message(target, st));
     if (::renameat(directory_fd_, temporary_name_.c_str(), directory_fd_, target_name.c_str()) != 0) {
       const int error = errno;
       throw OutputError("cannot rename '" + temporary_path_.string() + "' to '" + target.string() +

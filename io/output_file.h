@@ -115,8 +115,8 @@ class OutputFile {
   void write(std::string_view bytes);
 
   /// fsyncs the temporary, renames it to final_path() (refusing, with
-  /// io::InputError, a final path that has meanwhile become something other
-  /// than a regular file) and syncs the directory. The temporary is removed
+  /// OutputError, a final path that has meanwhile become something other
+  /// than a regular file: a run-time failure, exit 1) and syncs the directory. The temporary is removed
   /// on failure. Afterwards the object is spent.
   void commit();
   /// As commit(), to `other` instead, which must be in the same directory

@@ -303,11 +303,12 @@ TEST_F(OutputSafety, OutputFileRefusesNonRegularPathsWithoutOpeningThem) {
   EXPECT_TRUE(fs::is_fifo(dir_ / "fifo"));
   EXPECT_FALSE(fs::exists(dir_ / "target"));
   EXPECT_EQ(names(), (std::vector<std::string>{"dir", "fifo", "link"}));
-  // A path that becomes a FIFO while the temporary is written is not replaced either.
+  // A path that becomes a FIFO while the temporary is written is not
+  // replaced either; that is a failure at run time (exit 1), not bad input.
   io::OutputFile out = io::OutputFile::create(dir_ / "late");
   out.write("data");
   ASSERT_EQ(::mkfifo((dir_ / "late").c_str(), 0644), 0);
-  EXPECT_THROW(out.commit(), io::InputError);
+  EXPECT_THROW(out.commit(), io::OutputError);
   EXPECT_TRUE(fs::is_fifo(dir_ / "late"));
   EXPECT_TRUE(temporaries_of(dir_ / "late").empty());
 }
