@@ -1,21 +1,17 @@
 // The Ziegler–Nichols ultimate-gain search (validation/ziegler_nichols.h,
 // MODEL.md §3 `pid_zn`) on the default plant.
 //
-// What holds and is tested: the search follows its documented rule
-// (doubling, geometric bisection, K_u the smallest oscillating gain of its
-// trials, bracketed within 2^(1/2^steps)), P_u is the K_u trial's period,
-// and the PID follows the ultimate-gain table.
-//
-// What does not hold (DISABLED_ below, reported on issue 10): that K_u is the
-// onset of sustained oscillation. Judged by an analysis of the true angle
-// written here (not controllers::analyze_oscillation), 0.9 K_u still swings
-// by 4 deg at the end of the 40 s record (the search's own classifier calls
-// it sustained at 1.0 deg, i.e. "oscillating"), while the K_u trial itself
-// decays from 1.8 to 0.3 deg into a one-quantum limit cycle: with the clamp
-// and a gain of ~200 °C/deg the P loop is a relay with a 0.3 deg linear zone,
-// its classification is not monotone in K, and the K_u trial's "growing"
-// comes from a few irregular swings of the decaying transient (the small
-// cycle is below analyze_oscillation's 20 % swing threshold).
+// Tested: the search follows its documented rule (doubling, geometric
+// bisection, K_u the smallest oscillating gain of its trials, bracketed
+// within 2^(1/2^steps)), P_u is the K_u trial's period, the PID follows the
+// ultimate-gain table; and, judged by an analysis of the true angle written
+// here (not the search's), K_u is the onset of sustained oscillation: below
+// it the loop settles into the quantizer's dither, at and above it it keeps
+// swinging far beyond it. The former rule failed that (issue 10): it counted
+// the dither and a decaying transient as oscillation and reported
+// K_u = 227 °C/deg, where the loop still settles (the onset is ≈ 325).
+// With an ideal sensor the same rule finds the loop's small limit cycle,
+// which a 12-bit encoder cannot tell from dither, at a far lower gain.
 
 #include <gtest/gtest.h>
 
@@ -34,12 +30,12 @@ namespace {
 struct Swings {
   double early_deg = 0;  ///< peak-to-peak of θ over the first half of the analysed tail
   double late_deg = 0;   ///< … and over the second half
-  double period_s = 0;   ///< mean spacing of upward crossings of the tail's mean (0 if < 2)
+  double period_s = 0;   ///< mean spacing of upward crossings of the tail's mean (0 if < 3)
 };
 
 /// The proportional loop u = K e for `record_s` seconds, as the search runs it.
-Swings proportional_loop(double gain, double record_s) {
-  validation::ClosedLoopSettings s;
+Swings proportional_loop(double gain, double record_s, const validation::ClosedLoopSettings& base = {}) {
+  validation::ClosedLoopSettings s = base;
   s.law = validation::ControlLaw::proportional;
   s.gains.proportional_gain = gain;
   s.t_end_s = record_s;
@@ -57,9 +53,19 @@ Swings proportional_loop(double gain, double record_s) {
   double mean = 0;
   for (std::size_t k = start; k < n; ++k) mean += theta[k];
   mean /= static_cast<double>(n - start);
+  // Upward crossings with hysteresis (a Schmitt trigger at ± the dither's
+  // size, two quanta, about the mean), so wiggles near the mean count no
+  // extra cycle and the modulated cycles near the onset none fewer.
+  const double band = 2 * s.sensor.resolution_deg;
   std::vector<double> up;
-  for (std::size_t k = start + 1; k < n; ++k)
-    if (theta[k - 1] < mean && theta[k] >= mean) up.push_back(r.t_sample[k]);
+  bool below = false;
+  for (std::size_t k = start; k < n; ++k) {
+    if (theta[k] < mean - band) below = true;
+    if (below && theta[k] >= mean + band) {
+      up.push_back(r.t_sample[k]);
+      below = false;
+    }
+  }
   if (up.size() >= 3) w.period_s = (up.back() - up.front()) / static_cast<double>(up.size() - 1);
   return w;
 }
@@ -70,6 +76,12 @@ const validation::UltimateGainResult& search_result() {
       models::PlantParameters{}, models::KineticsVariant::modified, validation::ClosedLoopSettings{},
       validation::UltimateGainSearch{});
   return r;
+}
+
+validation::ClosedLoopSettings ideal_sensor() {
+  validation::ClosedLoopSettings s;
+  s.sensor.resolution_deg = 0.0;
+  return s;
 }
 
 }  // namespace
@@ -98,12 +110,20 @@ TEST(UltimateGain, SearchFollowsItsRuleAndTheUltimateGainTable) {
   // K_u is the upper end of the final bracket, within 2^(1/2^steps) of its lower end.
   EXPECT_EQ(ku, upper);
   EXPECT_LE(upper / lower, std::pow(2.0, std::pow(0.5, search.bisection_steps)) * (1 + 1e-12));
-  // The K_u trial oscillated visibly (one sensor quantum at least), and P_u is its period.
+  // The K_u trial oscillated beyond the dither band, and P_u is its period.
   const auto at_ku = std::find_if(trials.begin(), trials.end(),
                                   [&](const validation::GainTrial& t) { return t.gain == ku; });
   ASSERT_NE(at_ku, trials.end());
   EXPECT_TRUE(at_ku->oscillating);
-  EXPECT_GE(at_ku->amplitude_deg, base.sensor.resolution_deg);
+  EXPECT_DOUBLE_EQ(r.min_swing_deg, search.min_swing_quanta * base.sensor.resolution_deg);
+  EXPECT_GE(at_ku->late_swing_deg, r.min_swing_deg);
+  EXPECT_GE(at_ku->late_swing_deg, search.sustained_ratio * at_ku->early_swing_deg);
+  EXPECT_EQ(at_ku->amplitude_deg, at_ku->late_swing_deg / 2);
+  // Every trial below the bracket's lower end is judged not oscillating by the same rule.
+  for (const validation::GainTrial& t : trials)
+    EXPECT_EQ(t.oscillating, t.late_swing_deg >= r.min_swing_deg &&
+                                 t.late_swing_deg >= search.sustained_ratio * t.early_swing_deg && t.period_s > 0)
+        << "K = " << t.gain;
   EXPECT_EQ(at_ku->period_s, r.ultimate_period_s);
   EXPECT_GT(r.ultimate_period_s, 2 * base.period_s);  // resolved by the 20 Hz samples
 
@@ -114,9 +134,10 @@ TEST(UltimateGain, SearchFollowsItsRuleAndTheUltimateGainTable) {
   EXPECT_DOUBLE_EQ(r.pid.kd, 0.6 * ku * r.ultimate_period_s / 8);
 }
 
-// Fails today (see the header): kept to be enabled with a search that
-// finds the onset of sustained oscillation on this plant.
-TEST(UltimateGain, DISABLED_KuIsTheOnsetOfSustainedOscillation) {
+// Below K_u the oscillation dies out into the quantizer's dither (the true
+// angle toggles across one or two quanta: ≤ 3 q peak to peak); at K_u and
+// above it persists beyond the dither band (≥ 4 q), not decaying, at P_u.
+TEST(UltimateGain, KuIsTheOnsetOfSustainedOscillation) {
   const validation::ClosedLoopSettings base;
   const validation::UltimateGainSearch search;
   const validation::UltimateGainResult& r = search_result();
@@ -125,15 +146,39 @@ TEST(UltimateGain, DISABLED_KuIsTheOnsetOfSustainedOscillation) {
   const Swings lower = proportional_loop(0.9 * ku, search.record_s);
   const Swings onset = proportional_loop(ku, search.record_s);
   const Swings upper = proportional_loop(1.1 * ku, search.record_s);
-  std::printf("0.9 K_u: %.4g -> %.4g deg; K_u: %.4g -> %.4g deg (period %.4g s); 1.1 K_u: %.4g -> %.4g deg\n",
-              lower.early_deg, lower.late_deg, onset.early_deg, onset.late_deg, onset.period_s,
+  std::printf("K_u = %.4g: 0.9 K_u: %.4g -> %.4g deg; K_u: %.4g -> %.4g deg (period %.4g s); 1.1 K_u: %.4g -> %.4g deg\n",
+              ku, lower.early_deg, lower.late_deg, onset.early_deg, onset.late_deg, onset.period_s,
               upper.early_deg, upper.late_deg);
-  // Below K_u the oscillation dies out (its late swing is below a quantum);
-  // at K_u and above it persists at more than a quantum, at P_u.
-  EXPECT_LT(lower.late_deg, q);
-  EXPECT_GT(onset.late_deg, q);
+  EXPECT_LE(lower.late_deg, 3 * q);
+  EXPECT_GE(onset.late_deg, 4 * q);
   EXPECT_GT(onset.late_deg, 0.9 * onset.early_deg);
-  EXPECT_GT(upper.late_deg, q);
+  EXPECT_GE(upper.late_deg, 4 * q);
   EXPECT_GT(upper.late_deg, 0.9 * upper.early_deg);
   EXPECT_NEAR(onset.period_s, r.ultimate_period_s, 0.05 * r.ultimate_period_s);
+}
+
+// The rule judges by what the sensor can show, so with an ideal sensor the
+// onset is the loop's own small limit cycle (the 20 Hz sampling and the
+// thermal lag destabilise the linearised loop; the hysteresis of minor loops
+// bounds the swing at about 0.1 deg). It sets in at a gain far below the
+// quantized loop's onset, at a much shorter period, with the floor
+// min_swing_of_step · r as the only threshold.
+TEST(UltimateGain, AnIdealSensorFindsTheLoopsSmallLimitCycle) {
+  const validation::ClosedLoopSettings base = ideal_sensor();
+  const validation::UltimateGainSearch search;
+  const validation::UltimateGainResult ideal = validation::find_ultimate_gain(
+      models::PlantParameters{}, models::KineticsVariant::modified, base, search);
+  ASSERT_TRUE(ideal.found);
+  const double ku = ideal.ultimate_gain;
+  EXPECT_DOUBLE_EQ(ideal.min_swing_deg, search.min_swing_of_step * base.reference_deg);
+  const Swings lower = proportional_loop(0.8 * ku, search.record_s, base);
+  const Swings onset = proportional_loop(ku, search.record_s, base);
+  std::printf("ideal sensor: K_u = %.4g, P_u = %.4g s; 0.8 K_u: %.3g -> %.3g deg; K_u: %.3g -> %.3g deg\n", ku,
+              ideal.ultimate_period_s, lower.early_deg, lower.late_deg, onset.early_deg, onset.late_deg);
+  EXPECT_LT(ku, search_result().ultimate_gain / 5);
+  EXPECT_LT(ideal.ultimate_period_s, search_result().ultimate_period_s / 2);
+  EXPECT_LT(lower.late_deg, ideal.min_swing_deg);
+  EXPECT_LT(lower.late_deg, lower.early_deg);  // decaying
+  EXPECT_GE(onset.late_deg, ideal.min_swing_deg);
+  EXPECT_GT(onset.late_deg, 0.9 * onset.early_deg);
 }

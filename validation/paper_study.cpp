@@ -84,19 +84,25 @@ std::string format_table1(const std::map<ControlLaw, ClosedLoopResult>& results)
 io::RunRecord search_record(const UltimateGainResult& zn) {
   io::RunRecord rec;
   rec.path = "pid_zn_search";
-  std::vector<double> gain, oscillating, period, amplitude;
+  std::vector<double> gain, oscillating, period, amplitude, early_swing, late_swing;
   for (const GainTrial& t : zn.trials) {
     gain.push_back(t.gain);
     oscillating.push_back(t.oscillating ? 1.0 : 0.0);
     period.push_back(t.period_s);
     amplitude.push_back(t.amplitude_deg);
+    early_swing.push_back(t.early_swing_deg);
+    late_swing.push_back(t.late_swing_deg);
   }
+  // The rule is validation/ziegler_nichols.h's; the units say it in short.
   rec.channels = {{"gain", "degC/deg", gain},
-                  {"oscillating", "1 (1 sustained or growing, visible to the sensor)", oscillating},
+                  {"oscillating", "1 (1: late swing >= min_swing and not decaying)", oscillating},
                   {"period", "s", period},
-                  {"amplitude", "deg", amplitude}};
+                  {"amplitude", "deg", amplitude},
+                  {"early_swing", "deg", early_swing},
+                  {"late_swing", "deg", late_swing}};
   rec.metrics = {{"ultimate_gain", zn.ultimate_gain, "degC/deg"},
                  {"ultimate_period", zn.ultimate_period_s, "s"},
+                 {"min_swing", zn.min_swing_deg, "deg"},
                  {"kp", zn.pid.kp, "degC/deg"},
                  {"ki", zn.pid.ki, "degC/(deg s)"},
                  {"kd", zn.pid.kd, "degC s/deg"}};
