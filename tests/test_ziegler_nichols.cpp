@@ -182,3 +182,20 @@ TEST(UltimateGain, AnIdealSensorFindsTheLoopsSmallLimitCycle) {
   EXPECT_GE(onset.late_deg, ideal.min_swing_deg);
   EXPECT_GT(onset.late_deg, 0.9 * onset.early_deg);
 }
+
+// A plant (or a gain range) on which no gain oscillates is a result with
+// a message that says what was tried and what was looked for.
+TEST(UltimateGain, NoOscillatingGainIsReportedWithTheRangeAndTheThreshold) {
+  validation::UltimateGainSearch search;
+  search.max_gain = 64.0;  // below the default plant's onset (≈ 325)
+  search.record_s = 10.0;
+  const validation::ClosedLoopSettings base;
+  const validation::UltimateGainResult r = validation::find_ultimate_gain(
+      models::PlantParameters{}, models::KineticsVariant::modified, base, search);
+  EXPECT_FALSE(r.found);
+  EXPECT_EQ(r.trials.size(), 8u);  // 0.5, 1, …, 64
+  for (const validation::GainTrial& t : r.trials) EXPECT_FALSE(t.oscillating) << t.gain;
+  EXPECT_NE(r.message.find("8 proportional gains tried from 0.5 to 64 degC/deg"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("beyond 0.351562 deg"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("use pid_tdc or tdc"), std::string::npos) << r.message;
+}

@@ -107,7 +107,7 @@ io::RunRecord search_record(const UltimateGainResult& zn) {
                  {"ki", zn.pid.ki, "degC/(deg s)"},
                  {"kd", zn.pid.kd, "degC s/deg"}};
   rec.failed = !zn.found;
-  if (!zn.found) rec.failure_message = "no oscillating proportional gain found";
+  if (!zn.found) rec.failure_message = zn.message;
   return rec;
 }
 

@@ -60,7 +60,7 @@ ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant varian
     if (!zn.found) {
       out.record.path = group_path;
       out.record.failed = true;
-      out.message = out.record.failure_message = "pid_zn: no oscillating proportional gain found";
+      out.message = out.record.failure_message = "pid_zn: " + zn.message;
       return out;
     }
     settings.gains.ziegler_nichols = zn.pid;

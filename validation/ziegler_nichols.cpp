@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "controllers/oscillation.h"
 
@@ -63,7 +64,16 @@ UltimateGainResult find_ultimate_gain(const models::PlantParameters& p,
     }
     low = k;
   }
-  if (!high.oscillating) return result;
+  if (!high.oscillating) {
+    std::ostringstream why;
+    why << "none of the " << result.trials.size() << " proportional gains tried from " << search.initial_gain
+        << " to " << (result.trials.empty() ? 0.0 : result.trials.back().gain)
+        << " degC/deg (doubling, up to max_gain " << search.max_gain << ") made the loop oscillate beyond " << result.min_swing_deg
+        << " deg peak to peak without decaying (trials of " << search.record_s
+        << " s): the ultimate-gain rule has nothing to work from on this plant; use pid_tdc or tdc";
+    result.message = why.str();
+    return result;
+  }
   for (int i = 0; i < search.bisection_steps && low > 0.0; ++i) {
     const double mid = std::sqrt(low * high.gain);
     const GainTrial t = trial(p, variant, base, mid, search, result.min_swing_deg);

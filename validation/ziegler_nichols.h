@@ -31,6 +31,7 @@
 /// per cent around the onset; the bisection's last steps resolve no better
 /// than that, which is why it stops at `bisection_steps` = 5 (2.2 %).
 
+#include <string>
 #include <vector>
 
 #include "controllers/pid.h"
@@ -65,6 +66,7 @@ struct UltimateGainResult {
   double min_swing_deg = 0.0;     ///< S_min the trials were judged by [deg]
   controllers::PidGains pid;      ///< 0.6 K_u, T_i = P_u/2, T_d = P_u/8
   std::vector<GainTrial> trials;  ///< every simulation run, in order
+  std::string message;            ///< why nothing was found; empty when found
 };
 
 /// S_min of the rule above for this loop's sensor and reference [deg].
