@@ -6,6 +6,8 @@
 #include "validation/scenario.h"
 
 #include <gtest/gtest.h>
+
+#include "solver/integrator_registry.h"
 #include <unistd.h>
 
 #include <cstddef>
@@ -351,7 +353,8 @@ const BadScenario kBadScenarios[] = {
     // unknown keys and tables
     {"unknown_top_level_key", kHead + "speed = 1\n" + kVoltage, "speed", {"unknown key", "allowed here: name, description, kind"}},
     {"unknown_top_level_table", kHead + kVoltage + "[plant]\nJ = 1e-6\n", "plant", {"unknown table"}},
-    {"unknown_solver_key",    kHead + kVoltage + "[solver]\nmethod = \"bdf\"\n", "solver.method", {"unknown key", "allowed here: name, rtol, atol, max_steps, max_step"}},
+    {"unknown_solver_key",    kHead + kVoltage + "[solver]\norder = 2\n", "solver.order", {"unknown key", "allowed here: name, method, rtol, atol, max_steps, max_step"}},
+    {"method_without_methods", kHead + kVoltage + "[solver]\nname = \"ida\"\nmethod = \"bdf\"\n", "solver.method", {"is not used by integrator \"ida\"", "got \"bdf\""}},
     {"double_crossings_bad",  kHead + kVoltage + "[solver]\ndouble_crossings = \"maybe\"\n", "solver.double_crossings", {"\"locate\"", "\"warn\"", "\"off\"", "maybe"}},
     {"double_crossings_bool", kHead + kVoltage + "[solver]\ndouble_crossings = true\n", "solver.double_crossings", {"must be"}},
     {"unknown_output_key",    kHead + kVoltage + "[output]\nstep = 0.1\n", "output.step", {"unknown key", "allowed here: interval"}},
@@ -389,7 +392,7 @@ const BadScenario kBadScenarios[] = {
     {"atol_zero",             kHead + kVoltage + "[solver]\natol = 0.0\n", "solver.atol", {"must be in (0.0, 1.0]"}},
     {"max_steps_zero",        kHead + kVoltage + "[solver]\nmax_steps = 0\n", "solver.max_steps", {"got an integer 0"}},
     {"max_step_negative",     kHead + kVoltage + "[solver]\nmax_step = -1.0\n", "solver.max_step", {"must be in [0.0, 1e+09] s"}},
-    {"solver_unknown",        kHead + kVoltage + "[solver]\nname = \"euler\"\n", "solver.name", {"must be one of \"ida\", \"cvode\", \"rk4\", \"dopri5\", got \"euler\""}},
+    {"solver_unknown",        kHead + kVoltage + "[solver]\nname = \"euler\"\n", "solver.name", {"must be one of \"ida\", \"cvode\", \"dopri5\", \"rk4\"", "got \"euler\""}},
     {"rk4_step_zero",         kHead + kVoltage + "[solver]\nname = \"rk4\"\nstep = 0.0\n", "solver.step", {"must be in (0.0, 10.0] s"}},
     {"output_interval_above_t_end", kHead + kVoltage + "[output]\ninterval = 20.0\n", "output.interval", {"must be in (0.0, 10.0] s, got 20.0"}},
     {"output_interval_zero",  kHead + kVoltage + "[output]\ninterval = 0\n", "output.interval", {"got 0.0"}},
@@ -654,7 +657,7 @@ TEST(ClosedLoopScenario, AnySolverRunsTheClosedLoop) {
   // simulate_closed_loop builds the scenario's integrator
   // (validation/integrator_choice.h): the [solver] table is read as for an
   // open loop.
-  for (const char* solver : {"ida", "cvode", "dopri5", "rk4"}) {
+  for (const std::string& solver : solver::integrator_names()) {
     const Scenario s = parse_scenario(std::string("name = \"c\"\nt_end = 5\n[controller]\nlaw = \"tdc\"\n"
                                                   "[solver]\nname = \"") + solver + "\"\nstep = 0.01\n",
                                       "ok.toml", kScenarioDir);

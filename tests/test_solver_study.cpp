@@ -438,7 +438,7 @@ TEST(SolverStudy, UnknownSolverNameIsRejectedOpenAndClosedLoop) {
   c.scenario.solver.name = "euler";
   const ClosedLoopResult r = run_case(c.scenario, c.variant);
   EXPECT_FALSE(r.trajectory.driver.completed);
-  EXPECT_NE(r.trajectory.driver.message.find("solver \"euler\" is not available"), std::string::npos)
+  EXPECT_NE(r.trajectory.driver.message.find("integrator \"euler\" is not known (known: \"ida\""), std::string::npos)
       << r.trajectory.driver.message;
   const models::RotaryActuator plant(c.scenario.parameters, c.variant);
   models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(0.0));

@@ -10,6 +10,7 @@
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
+#include "solver/integrator_registry.h"
 #include "validation/gains_file.h"
 
 namespace smasim::validation {
@@ -169,6 +170,32 @@ void read_initial(const TomlValue& table, Scenario& s, const std::string& source
     r.problem("xi", "must be 1 there: " + where + ", tau_M = " + io::format_float(tau_m) +
                         " degC <= M_f = " + io::format_float(m.martensite_finish_c) +
                         " degC (below the M band the wire is martensite), got " + io::format_float(*xi));
+}
+
+/// [solver] name and method: the names the integrator registry knows
+/// (solver/integrator_registry.h), and a method only where the named
+/// integrator offers methods, one of them.
+void read_integrator_choice(TableReader& r, SolverSettings& solver) {
+  if (auto name = r.text("name", false)) {
+    if (solver::find_integrator(*name))
+      solver.name = *name;
+    else
+      r.problem("name", "must be one of " + solver::integrator_name_list() + ", got \"" + *name + "\"");
+  }
+  const auto method = r.text("method", false);
+  if (!method) return;
+  const solver::IntegratorEntry& entry = solver::integrator_entry(solver.name);
+  std::string allowed;
+  for (const solver::IntegratorMethod& m : entry.methods) allowed += (allowed.empty() ? "\"" : ", \"") + m.name + "\"";
+  if (entry.methods.empty())
+    r.problem("method", "is not used by integrator \"" + solver.name +
+                            "\" (it has no methods), got \"" + *method + "\"");
+  else if (std::none_of(entry.methods.begin(), entry.methods.end(),
+                        [&](const solver::IntegratorMethod& m) { return m.name == *method; }))
+    r.problem("method", "must be one of " + allowed + " for integrator \"" + solver.name + "\", got \"" +
+                            *method + "\"");
+  else
+    solver.method = *method;
 }
 
 }  // namespace
@@ -349,9 +376,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   }
   if (const TomlValue* t = sub_table("solver")) {
     TableReader r(*t, "solver", source_name, problems);
-    r.reject_unknown({"name", "rtol", "atol", "max_steps", "max_step", "step", "double_crossings",
+    r.reject_unknown({"name", "method", "rtol", "atol", "max_steps", "max_step", "step", "double_crossings",
                       "max_evaluations"});
-    if (auto v = r.choice("name", {"ida", "cvode", "rk4", "dopri5"}, false)) s.solver.name = *v;
+    read_integrator_choice(r, s.solver);
     if (auto v = r.choice("double_crossings", {"locate", "warn", "off"}, false))
       s.solver.double_crossings = *v == "locate" ? solver::DoubleCrossingCheck::locate
                                   : *v == "warn" ? solver::DoubleCrossingCheck::warn
@@ -389,9 +416,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
       require_at_most(problems, source_name, "output.interval", s.output_interval_s,
                       interval_origin, s.t_end_s, kMaxOutputRows, "must be", "output rows");
     }
-    if (s.solver.name == "rk4")
+    if (solver::integrator_entry(s.solver.name).capabilities.fixed_step)
       require_at_most(problems, source_name, "solver.step", s.solver.fixed_step_s, step_origin,
-                      s.t_end_s, kMaxForcedSteps, "must be", "rk4 steps");
+                      s.t_end_s, kMaxForcedSteps, "must be", s.solver.name + " steps");
     if (s.solver.max_step_s > 0.0)
       require_at_most(problems, source_name, "solver.max_step", s.solver.max_step_s, Origin::given, s.t_end_s,
                       kMaxForcedSteps, "must be 0 (no limit) or", "steps");

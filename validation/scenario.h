@@ -42,6 +42,9 @@ struct SolverSettings {
   long max_steps = 50000;  ///< per output interval
   double max_step_s = 0.0; ///< 0: no limit
   double fixed_step_s = 0.05;  ///< rk4's step h (the paper's 0.05 s)
+  /// The integrator's method (arkode: "erk", "dirk", "imex"); empty: its
+  /// default (solver/integrator_registry.h).
+  std::string method;
   /// rk4 and dopri5: a pair of sign changes inside one step
   /// (solver/hidden_crossing.h); unset: the integrator's default (rk4
   /// `warn`: the paper's method, which says when it missed a pair; dopri5

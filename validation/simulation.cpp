@@ -167,10 +167,10 @@ io::FileHeader file_header(const std::string& scenario_text, const SolverSetting
   h.numeric_attributes["atol"] = solver.absolute_tolerance;
   h.numeric_attributes["max_steps"] = static_cast<double>(solver.max_steps);
   h.numeric_attributes["max_step"] = solver.max_step_s;
-  if (solver.name == "rk4" || solver.name == "dopri5")
-    h.attributes["double_crossings"] = std::string(solver::to_string(
-        solver.name == "rk4" ? rk4_options(solver).double_crossings : dopri5_options(solver).double_crossings));
-  if (solver.name == "rk4") h.numeric_attributes["step"] = solver.fixed_step_s;
+  if (const auto check = effective_double_crossings(solver))
+    h.attributes["double_crossings"] = std::string(solver::to_string(*check));
+  if (solver::integrator_entry(solver.name).capabilities.fixed_step) h.numeric_attributes["step"] = solver.fixed_step_s;
+  if (!solver.method.empty()) h.attributes["method"] = solver.method;
   return h;
 }
 

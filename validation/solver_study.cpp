@@ -12,6 +12,7 @@
 #include "io/hdf5_file.h"
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
+#include "solver/integrator_registry.h"
 #include "validation/embedded_data.h"
 #include "validation/hysteresis_study.h"
 #include "validation/provenance.h"
@@ -31,9 +32,19 @@ std::string format(const char* fmt, double v) {
   return buf;
 }
 
+/// The reference integrator of the plant study and of roberts_dae, and the
+/// independent one that checks it (see solver_study.h).
+constexpr const char* kReferenceSolver = "ida";
+constexpr const char* kCheckSolver = "cvode";
+
+/// Whether a study label (solver::integrator_labels) names a fixed-step method.
+bool fixed_step(const std::string& label) {
+  return solver::capabilities_of(solver::parse_integrator_label(label)).fixed_step;
+}
+
 /// "1e-04", "0.05"
 std::string format_value(const std::string& solver, double v) {
-  return solver == "rk4" ? format("%g", v) : format("%.0e", v);
+  return fixed_step(solver) ? format("%g", v) : format("%.0e", v);
 }
 
 double median(std::vector<double> v) {
@@ -146,19 +157,20 @@ ClosedLoopResult run_case(const Scenario& s, models::KineticsVariant variant) {
   }
 }
 
-std::vector<std::string> study_solvers() { return {"ida", "cvode", "dopri5", "rk4"}; }
+std::vector<std::string> study_solvers() { return solver::integrator_labels(); }
 
 std::vector<double> sweep_values(const std::string& solver) {
-  if (solver == "rk4") return {0.05, 0.02, 0.01, 0.005, 0.002, 0.001, 5e-4, 2e-4, 1e-4};
-  if (solver == "ida" || solver == "cvode" || solver == "dopri5")
-    return {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
-  throw std::invalid_argument("no sweep for solver \"" + solver + "\"");
+  // integrator_entry throws std::invalid_argument for a name nobody knows.
+  if (fixed_step(solver)) return {0.05, 0.02, 0.01, 0.005, 0.002, 0.001, 5e-4, 2e-4, 1e-4};
+  return {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
 }
 
 SolverSettings sweep_settings(const Scenario& scenario, const std::string& solver, double value) {
   SolverSettings s = scenario.solver;
-  s.name = solver;
-  if (solver == "rk4") {
+  const solver::IntegratorChoice choice = solver::parse_integrator_label(solver);
+  s.name = choice.name;
+  s.method = choice.method;
+  if (fixed_step(solver)) {
     s.fixed_step_s = value;
     // The paper's method at the paper's cost: the double-crossing check
     // would add a completion per step, and a missed pair shows anyway as
@@ -300,7 +312,8 @@ SweepPoint measure_point(const StudyCase& c, const ClosedLoopResult& reference,
 
 Scenario reference_scenario(const StudyCase& c, double rtol, double atol) {
   Scenario s = c.scenario;
-  s.solver.name = "ida";
+  s.solver.name = kReferenceSolver;
+  s.solver.method.clear();
   s.solver.relative_tolerance = rtol;
   s.solver.absolute_tolerance = atol;
   return s;
@@ -364,7 +377,7 @@ io::RunRecord sweep_record(const CaseResult& cr, const std::string& solver,
     for (const SweepPoint& p : sweep) v.push_back(static_cast<double>(get(p)));
     rec.channels.push_back({name, units, std::move(v)});
   };
-  const bool rk4 = solver == "rk4";
+  const bool rk4 = fixed_step(solver);
   channel("rtol_or_h", rk4 ? "s (fixed step h)" : "1 (relative tolerance; atol = rtol/100)",
           [](const SweepPoint& p) { return p.rtol_or_h; });
   channel("max_angle_error",
@@ -516,7 +529,7 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
       continue;
     }
     Scenario check = ref;
-    check.solver.name = "cvode";
+    check.solver.name = kCheckSolver;
     cr.cvode_check = compare_runs(run_case(check, c.variant), cr.reference, c.scenario.parameters);
     log << "  reference: ida rtol " << format("%.0e", options.reference_rtol) << " atol "
         << format("%.0e", options.reference_atol) << ", " << cr.reference.trajectory.changes.size()
@@ -547,11 +560,11 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
       std::vector<SweepPoint> sweep;
       for (const double v : sweep_values(solver)) {
         sweep.push_back(measure_point(c, cr.reference, solver, v, options.repeats));
-        sweep.back().is_reference = solver == "ida" && v == options.reference_rtol &&
+        sweep.back().is_reference = solver == kReferenceSolver && v == options.reference_rtol &&
                                     v / 100.0 == options.reference_atol;
         print_point(log, sweep.back());
         const SweepPoint& p = sweep.back();
-        if (solver != "rk4" && v <= 1e-6 && !(p.comparison.completed && p.comparison.same_events) &&
+        if (!fixed_step(solver) && v <= 1e-6 && !(p.comparison.completed && p.comparison.same_events) &&
             p.comparison.same_commands()) {
           log << "  CHECK FAILED: " << solver << " at rtol " << format_value(solver, v)
               << " does not reproduce the reference's process changes\n";
@@ -618,7 +631,7 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
                      [&](const Scenario& s) { return s.name == c.scenario.name; }))
       scenarios.push_back(c.scenario);
   SolverSettings ref_settings;
-  ref_settings.name = "ida";
+  ref_settings.name = kReferenceSolver;
   ref_settings.relative_tolerance = options.reference_rtol;
   ref_settings.absolute_tolerance = options.reference_atol;
   io::FileHeader header = file_header(scenario_texts(scenarios), ref_settings);
@@ -667,7 +680,7 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
 namespace {
 
 std::vector<double> problem_sweep(const std::string& problem, const std::string& solver) {
-  if (solver != "rk4") return {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12};
+  if (!fixed_step(solver)) return {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12};
   if (problem == "hires") return {0.5, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001};
   if (problem == "vdpolm") return {2e-3, 1e-3, 5e-4, 2e-4, 1e-4};
   return {};
@@ -682,10 +695,13 @@ struct ProblemSweep {
 
 ProblemResult run_problem_point(const std::string& problem, const std::string& solver,
                                 double value, std::span<const double> dae_reference) {
-  ProblemSolverSettings s{.name = solver};
-  if (solver == "rk4") s.step_s = value;
+  const solver::IntegratorChoice choice = solver::parse_integrator_label(solver);
+  const solver::IntegratorCapabilities can = solver::capabilities_of(choice);
+  ProblemSolverSettings s{.name = choice.name, .method = choice.method};
+  if (can.fixed_step) s.step_s = value;
   else s.relative_tolerance = value;
-  if (solver == "dopri5") s.max_steps_per_call = 10000000;
+  // An explicit adaptive method takes ~1e6 steps on vdpolm's stiff stretches.
+  if (!can.implicit && !can.fixed_step) s.max_steps_per_call = 10000000;
   return solve_problem(problem, s, dae_reference);
 }
 
@@ -728,9 +744,9 @@ int run_problem_study(const SolverStudyOptions& options, std::ostream& log) {
   }
 
   // Computed reference for roberts_dae: IDA at rtol 1e-13, checked with CVODE.
-  const ProblemResult dae_ida = solve_problem("roberts_dae", {.name = "ida", .relative_tolerance = 1e-13});
+  const ProblemResult dae_ida = solve_problem("roberts_dae", {.name = kReferenceSolver, .relative_tolerance = 1e-13});
   const ProblemResult dae_cvode =
-      solve_problem("roberts_dae", {.name = "cvode", .relative_tolerance = 1e-13}, dae_ida.y_end);
+      solve_problem("roberts_dae", {.name = kCheckSolver, .relative_tolerance = 1e-13}, dae_ida.y_end);
   log << "roberts_dae computed reference (ida rtol 1e-13, atol 1e-27 1e-27 1e-15): roots";
   for (const ProblemRoot& r : dae_ida.roots) log << " " << format("%.10e", r.t);
   log << "; cvode at rtol 1e-13 agrees to " << format("%.1f", root_digits(dae_cvode.roots, dae_ida.roots))
@@ -771,7 +787,7 @@ int run_problem_study(const SolverStudyOptions& options, std::ostream& log) {
   for (const ProblemSweep& sw : sweeps) {
     for (std::size_t k = 0; k < sw.points.size(); ++k) {
       const ProblemResult& r = sw.points[k];
-      const double v = sw.solver == "rk4" ? r.settings.step_s : r.settings.relative_tolerance;
+      const double v = fixed_step(sw.solver) ? r.settings.step_s : r.settings.relative_tolerance;
       const double rd = sw.problem == "roberts_dae" ? root_digits(r.roots, dae_ida.roots) : kNaN;
       char line[256];
       std::snprintf(line, sizeof line, "%-12s %-7s %-8s %7s %6s %9ld %10ld %6ld %10.2f\n",
@@ -784,7 +800,7 @@ int run_problem_study(const SolverStudyOptions& options, std::ostream& log) {
       if (!r.completed) log << "             failed: " << short_message(r.message, 160) << "\n";
     }
     // The claim of the issue: >= 8 digits at the tightest tolerance with ida and cvode.
-    if ((sw.solver == "ida" || sw.solver == "cvode") && sw.problem != "roberts_dae" &&
+    if ((sw.solver == kReferenceSolver || sw.solver == kCheckSolver) && sw.problem != "roberts_dae" &&
         !(sw.points.back().scd >= 8.0)) {
       log << "  CHECK FAILED: " << sw.problem << " with " << sw.solver << " at rtol 1e-12 reaches "
           << format("%.2f", sw.points.back().scd) << " < 8 scd\n";
@@ -816,7 +832,7 @@ int run_problem_study(const SolverStudyOptions& options, std::ostream& log) {
       for (std::size_t k = 0; k < sw.points.size(); ++k) v.push_back(static_cast<double>(get(k)));
       rec.channels.push_back({name, units, std::move(v)});
     };
-    const bool rk4 = sw.solver == "rk4";
+    const bool rk4 = fixed_step(sw.solver);
     channel("rtol_or_h", rk4 ? "s (fixed step h)" : "1 (relative tolerance; atol = eta * rtol)",
             [&](std::size_t k) {
               return rk4 ? sw.points[k].settings.step_s : sw.points[k].settings.relative_tolerance;

@@ -5,10 +5,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "solver/cvode_integrator.h"
 #include "solver/hybrid_driver.h"
-#include "solver/ida_integrator.h"
-#include "solver/odeint_integrators.h"
+#include "solver/ida_integrator.h"  // the idaRoberts_dns replay is IDA's on purpose
+#include "solver/integrator_registry.h"
 
 namespace smasim::validation {
 
@@ -183,11 +182,25 @@ int RobertsonDae::complete_state(double, std::span<double> y, std::span<double> 
 // ---------------------------------------------------------------------------
 // Running
 
+namespace {
+/// An implicit method, and not an IMEX split (the problems declare none).
+bool applies_to_stiff(const solver::IntegratorChoice& c) {
+  return solver::capabilities_of(c).implicit && !solver::needs_split(c);
+}
+}  // namespace
+
 std::vector<std::string> problem_names() { return {"hires", "rober", "vdpolm", "roberts_dae"}; }
 
 std::vector<std::string> applicable_solvers(const std::string& problem) {
-  if (problem == "hires" || problem == "vdpolm") return {"ida", "cvode", "dopri5", "rk4"};
-  if (problem == "rober" || problem == "roberts_dae") return {"ida", "cvode"};
+  const bool all = problem == "hires" || problem == "vdpolm";
+  if (all || problem == "rober" || problem == "roberts_dae") {
+    std::vector<std::string> labels;
+    for (const std::string& label : solver::integrator_labels()) {
+      const solver::IntegratorChoice c = solver::parse_integrator_label(label);
+      if (all || applies_to_stiff(c)) labels.push_back(label);
+    }
+    return labels;
+  }
   throw std::invalid_argument("unknown problem \"" + problem + "\"");
 }
 
@@ -215,28 +228,18 @@ ProblemResult run(Problem& problem, double eta, const ProblemSolverSettings& s) 
   const std::vector<double> atol = absolute_tolerances(s, eta);
   const auto start = std::chrono::steady_clock::now();
   solver::DriverResult d;
-  auto go = [&](auto& integrator) { d = solver::run_hybrid(problem, integrator, driver, observe); };
-  if (s.name == "ida") {
-    solver::IdaIntegrator ida(view, {.relative_tolerance = s.relative_tolerance,
-                                     .absolute_tolerances = atol,
-                                     .max_steps_per_call = s.max_steps_per_call});
-    go(ida);
-  } else if (s.name == "cvode") {
-    solver::CvodeIntegrator cvode(view, {.relative_tolerance = s.relative_tolerance,
-                                         .absolute_tolerances = atol,
-                                         .max_steps_per_call = s.max_steps_per_call});
-    go(cvode);
-  } else if (s.name == "dopri5") {
-    solver::Dopri5Integrator dopri5(view, {.relative_tolerance = s.relative_tolerance,
-                                           .absolute_tolerance = atol.front(),
-                                           .max_steps_per_call = s.max_steps_per_call});
-    go(dopri5);
-  } else if (s.name == "rk4") {
-    solver::Rk4Integrator rk4(view, {.step = s.step_s});
-    go(rk4);
-  } else {
-    throw std::invalid_argument("solver \"" + s.name + "\" is not available for the problems");
+  const solver::IntegratorSettings settings{.relative_tolerance = s.relative_tolerance,
+                                            .absolute_tolerances = atol,
+                                            .max_steps_per_call = s.max_steps_per_call,
+                                            .fixed_step = s.step_s,
+                                            .method = s.method};
+  std::unique_ptr<solver::AnyIntegrator> integrator;
+  try {
+    integrator = solver::make_integrator(s.name, view, settings);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(e.what()) + " (for the problems)");
   }
+  d = solver::run_hybrid(problem, *integrator, driver, observe);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.completed = d.completed;
   r.message = d.message;

@@ -264,12 +264,14 @@ class RobertsonDae {
 // ---------------------------------------------------------------------------
 // Running a problem with one solver
 
-/// One solver set-up for a problem run: `name` is "ida", "cvode", "rk4" or
-/// "dopri5"; rk4 uses `step_s`, the others `relative_tolerance` with
-/// atol = problem's η · rtol (see above) unless `absolute_tolerances` is
-/// given (one value, or one per component).
+/// One solver set-up for a problem run: `name` is an integrator of the
+/// registry (solver/integrator_registry.h) and `method` one of its methods
+/// (empty: its default); a fixed-step method uses `step_s`, the others
+/// `relative_tolerance` with atol = problem's η · rtol (see above) unless
+/// `absolute_tolerances` is given (one value, or one per component).
 struct ProblemSolverSettings {
   std::string name = "ida";
+  std::string method;
   double relative_tolerance = 1e-8;
   std::vector<double> absolute_tolerances;  ///< empty: η · rtol
   double step_s = 1e-3;                     ///< rk4's h
@@ -301,9 +303,10 @@ ProblemResult solve_problem(const std::string& problem, const ProblemSolverSetti
 
 /// The problems' names in study order.
 std::vector<std::string> problem_names();
-/// The solvers that apply to a problem: all four for hires and vdpolm;
-/// ida and cvode for rober and roberts_dae (explicit methods would need
-/// ~1e14 steps: their stability bound is h ≲ 3/|λ| with |λ| ≈ 1e4 over 1e11 s).
+/// The solvers (integrator labels, solver::integrator_labels) that apply to
+/// a problem: all for hires and vdpolm; the implicit ones for rober and
+/// roberts_dae (explicit methods would need ~1e14 steps: their stability
+/// bound is h ≲ 3/|λ| with |λ| ≈ 1e4 over 1e11 s).
 std::vector<std::string> applicable_solvers(const std::string& problem);
 
 /// idaRoberts_dns replayed through smasim's IdaIntegrator: the example's
