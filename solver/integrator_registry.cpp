@@ -6,6 +6,7 @@
 #include "solver/cvode_integrator.h"
 #include "solver/ida_integrator.h"
 #include "solver/odeint_integrators.h"
+#include "solver/rosenbrock4_integrator.h"
 
 namespace smasim::solver {
 
@@ -36,20 +37,44 @@ std::unique_ptr<AnyIntegrator> make_rk4(const DaeView& system, const IntegratorS
   return build<Rk4Integrator>(system, o);
 }
 
-/// One absolute tolerance (Odeint's controlled steppers take a scalar).
-double single_absolute_tolerance(const IntegratorSettings& s, const char* integrator) {
-  if (s.absolute_tolerances.size() != 1)
-    throw SolverSetupError(std::string(integrator) + " set-up: one absolute tolerance for all components, got " +
-                           std::to_string(s.absolute_tolerances.size()));
-  return s.absolute_tolerances.front();
+/// One absolute tolerance for the reduced ODE's x (Odeint's controlled
+/// steppers take a scalar): one value, or one per component of y whose
+/// differential components all agree (roberts_dae gives three, of which
+/// only the algebraic one differs).
+double single_absolute_tolerance(const DaeView& system, const IntegratorSettings& s, const char* integrator) {
+  const std::vector<double>& a = s.absolute_tolerances;
+  if (a.size() == 1) return a.front();
+  if (a.size() == system.size()) {
+    std::vector<double> ids(system.size(), 0.0);
+    system.differential_ids(ids);
+    double value = -1.0;
+    bool same = true;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (ids[i] != 0.0) {
+        if (value >= 0.0 && a[i] != value) same = false;
+        value = a[i];
+      }
+    if (same && value >= 0.0) return value;
+  }
+  throw SolverSetupError(std::string(integrator) +
+                         " set-up: one absolute tolerance for all differential components, got " +
+                         std::to_string(a.size()) + " values that differ");
 }
 
 std::unique_ptr<AnyIntegrator> make_dopri5(const DaeView& system, const IntegratorSettings& s) {
   Dopri5Options o{.relative_tolerance = s.relative_tolerance,
-                  .absolute_tolerance = single_absolute_tolerance(s, "dopri5"),
+                  .absolute_tolerance = single_absolute_tolerance(system, s, "dopri5"),
                   .max_steps_per_call = s.max_steps_per_call};
   if (s.double_crossings) o.double_crossings = *s.double_crossings;
   return build<Dopri5Integrator>(system, o);
+}
+
+std::unique_ptr<AnyIntegrator> make_rosenbrock4(const DaeView& system, const IntegratorSettings& s) {
+  Rosenbrock4Options o{.relative_tolerance = s.relative_tolerance,
+                       .absolute_tolerance = single_absolute_tolerance(system, s, "rosenbrock4"),
+                       .max_steps_per_call = s.max_steps_per_call};
+  if (s.double_crossings) o.double_crossings = *s.double_crossings;
+  return build<Rosenbrock4Integrator>(system, o);
 }
 
 }  // namespace
@@ -86,6 +111,14 @@ const std::vector<IntegratorEntry>& integrator_registry() {
        .methods = {},
        .options = "step, double_crossings",
        .make = &make_rk4},
+      {.name = "rosenbrock4",
+       .summary = "Boost.Odeint Rosenbrock 4(3), linearly implicit, dense output, Jacobian of the reduced ODE",
+       .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
+                        .form = IntegratorForm::reduced_ode, .root_directions = false,
+                        .double_crossings_default = DoubleCrossingCheck::locate},
+       .methods = {},
+       .options = "rtol, atol (one value), max_steps, double_crossings",
+       .make = &make_rosenbrock4},
   };
   return entries;
 }

@@ -1,0 +1,222 @@
+// The integrators added through the registry (rosenbrock4, arkode's ERK,
+// DIRK and IMEX), against the references the existing solver tests use:
+//  - the bouncing ball's closed-form bounce times (tests/bouncing_ball.h);
+//  - the reduced ODE's Jacobian by the implicit-function theorem against
+//    difference quotients (the plant, in its transformation band);
+//  - the SMA plant's minor loops: IDA's process-change sequence at IDA's
+//    event times (IDA at rtol 1e-10 as in test_ode_integrators);
+//  - the standard problems' published reference values (scd) and the
+//    Robertson DAE's root times against IDA's;
+//  - a scenario naming the integrator runs.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "models/rotary_actuator.h"
+#include "solver/hybrid_driver.h"
+#include "solver/integrator_registry.h"
+#include "solver/reduced_jacobian.h"
+#include "tests/bouncing_ball.h"
+#include "validation/scenario.h"
+#include "validation/simulation.h"
+#include "validation/stiff_problems.h"
+
+using namespace smasim;
+using solver::RowKind;
+
+namespace {
+
+/// The new integrators as (registry name, method).
+struct Choice {
+  const char* name;
+  const char* method;
+  std::string label() const { return std::string(name) + (*method ? std::string("-") + method : ""); }
+};
+const std::vector<Choice> kNew = {{"rosenbrock4", ""}};
+/// Those that apply to stiff problems (implicit, no declared split needed).
+const std::vector<Choice> kNewImplicit = {{"rosenbrock4", ""}};
+
+solver::IntegratorSettings settings(const Choice& c, double rtol, double atol) {
+  return {.relative_tolerance = rtol, .absolute_tolerances = {atol}, .method = c.method};
+}
+
+}  // namespace
+
+TEST(NewIntegrators, AreInTheRegistry) {
+  for (const Choice& c : kNew) {
+    const solver::IntegratorEntry* e = solver::find_integrator(c.name);
+    ASSERT_NE(e, nullptr) << c.name;
+    EXPECT_TRUE(e->capabilities.uses_jacobian) << c.name;
+    EXPECT_EQ(e->capabilities.form, solver::IntegratorForm::reduced_ode) << c.name;
+  }
+}
+
+TEST(NewIntegrators, BounceTimesMatchTheClosedForm) {
+  for (const Choice& c : kNew) {
+    test::BouncingBall ball(0.8);
+    solver::DaeAdapter<test::BouncingBall> view(ball);
+    const auto integrator = solver::make_integrator(c.name, view, settings(c, 1e-10, 1e-12));
+    std::vector<double> bounces;
+    const solver::DriverResult r = solver::run_hybrid(
+        ball, *integrator, {.t_start = 0.0, .t_end = 3.0, .output_interval = 0.1},
+        [&](double t, std::span<const double>, std::span<const double>, int, RowKind kind) {
+          if (kind == RowKind::after_event) bounces.push_back(t);
+        });
+    ASSERT_TRUE(r.completed) << c.label() << ": " << r.message;
+    ASSERT_GE(bounces.size(), 4u) << c.label();
+    double worst = 0.0;
+    for (std::size_t k = 0; k < bounces.size(); ++k) {
+      const double expected = ball.bounce_time(static_cast<int>(k) + 1);
+      EXPECT_NEAR(bounces[k], expected, 1e-7 * (1 + expected)) << c.label() << " bounce " << k + 1;
+      worst = std::max(worst, std::abs(bounces[k] - expected));
+    }
+    const auto& s = r.statistics;
+    std::printf("  %-12s %zu bounces, max |t - t_exact| = %.2e s; steps %ld, rejected %ld, rhs %ld, jac %ld\n",
+                c.label().c_str(), bounces.size(), worst, s.steps, s.rejected_steps, s.residual_evaluations,
+                s.jacobian_evaluations);
+    EXPECT_EQ(s.events, static_cast<long>(bounces.size()));
+    EXPECT_GT(s.jacobian_evaluations, 0) << c.label();
+  }
+}
+
+TEST(ReducedJacobian, ImplicitFunctionTheoremMatchesDifferenceQuotients) {
+  // The plant inside the A band (heating at 3 V): ξ depends on T and σ, so
+  // dz/dx is not trivial.
+  const models::RotaryActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
+  models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(3.0));
+  solver::DaeAdapter<models::ActuatorDae> view(system);
+  ASSERT_TRUE(view.provides_jacobian());
+  solver::ReducedOde ode(view);
+  constexpr double kT = 10.0;
+  std::vector<double> y(ode.full_size()), yp(ode.full_size());
+  system.initial_state(0.0, y, yp);
+  // Run to t = 10 s, into the transformation, with IDA, then take its state.
+  const auto ida = solver::make_integrator("ida", view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
+  (void)solver::run_hybrid(system, *ida, {.t_start = 0.0, .t_end = kT, .output_interval = kT},
+                           [&](double, std::span<const double> ys, std::span<const double> yps,
+                               const models::KineticsState&, RowKind) {
+                             y.assign(ys.begin(), ys.end());
+                             yp.assign(yps.begin(), yps.end());
+                           });
+  const std::size_t m = ode.size();
+  std::vector<double> x(m);
+  ode.gather(y, x);
+  ASSERT_EQ(ode.complete(kT, x, y, yp), 0);
+  solver::ReducedJacobian jacobian(ode);
+  std::vector<double> analytic(m * m);
+  ASSERT_EQ(jacobian.evaluate(kT, y, yp, analytic), 0);
+  EXPECT_TRUE(jacobian.analytic()) << "the actuator DAE is semi-explicit index 1 with an analytic Jacobian";
+  // Central differences of f, column by column.
+  double worst = 0.0;
+  const auto index = ode.differential_indices();
+  for (std::size_t j = 0; j < m; ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+    std::vector<double> xp = x, xm = x, y1 = y, y2 = y, yp1(yp.size()), yp2(yp.size());
+    xp[j] += h, xm[j] -= h;
+    ASSERT_EQ(ode.complete(kT, xp, y1, yp1), 0);
+    ASSERT_EQ(ode.complete(kT, xm, y2, yp2), 0);
+    for (std::size_t i = 0; i < m; ++i) {
+      const double dq = (yp1[index[i]] - yp2[index[i]]) / (2 * h);
+      const double a = analytic[i * m + j];
+      EXPECT_NEAR(a, dq, 1e-5 * std::max(1.0, std::abs(dq))) << "df" << i << "/dx" << j;
+      worst = std::max(worst, std::abs(a - dq) / std::max(1.0, std::abs(dq)));
+    }
+  }
+  EXPECT_GT(y[models::actuator_index::xi], 0.01);
+  EXPECT_LT(y[models::actuator_index::xi], 0.99);
+  std::printf("  plant at t = %g s (xi = %.4f): max relative |J_ift - J_dq| = %.2e\n", kT,
+              y[models::actuator_index::xi], worst);
+}
+
+TEST(NewIntegrators, MinorLoopsAsIda) {
+  // The actuator's minor loops (prescribed temperature, both variants), as
+  // in test_ode_integrators: IDA's sequence at IDA's times.
+  for (const auto variant : {models::KineticsVariant::modified, models::KineticsVariant::original}) {
+    const models::RotaryActuator plant(models::PlantParameters{}, variant);
+    auto run = [&](const std::string& name, const std::string& method, double rtol, double atol) {
+      models::ActuatorDae system(
+          plant, models::ThermalDrive::prescribed_temperature,
+          models::InputProfile({0, 10, 20, 30, 40, 50, 60, 70}, {20, 52, 51, 60, 35, 36, 10, 20},
+                               models::Interpolation::linear));
+      solver::DaeAdapter<models::ActuatorDae> view(system);
+      const auto integrator = solver::make_integrator(
+          name, view, {.relative_tolerance = rtol, .absolute_tolerances = {atol}, .method = method});
+      std::vector<double> theta;
+      const solver::DriverResult r = solver::run_hybrid(
+          system, *integrator, {.t_start = 0.0, .t_end = 70.0, .output_interval = 0.05},
+          [&](double, std::span<const double> y, std::span<const double>, const models::KineticsState&,
+              RowKind kind) {
+            if (kind == RowKind::output) theta.push_back(y[models::actuator_index::theta]);
+          });
+      EXPECT_TRUE(r.completed) << name << ": " << r.message;
+      return std::make_tuple(system.process_changes(), theta, r.statistics);
+    };
+    const auto [ref_changes, ref_theta, ref_stats] = run("ida", "", 1e-10, 1e-12);
+    ASSERT_FALSE(ref_changes.empty());
+    for (const Choice& c : kNew) {
+      const auto [changes, theta, stats] = run(c.name, c.method, 1e-8, 1e-10);
+      ASSERT_EQ(changes.size(), ref_changes.size()) << c.label();
+      double dt = 0.0, dtheta = 0.0;
+      for (std::size_t k = 0; k < changes.size(); ++k) {
+        EXPECT_EQ(changes[k].from, ref_changes[k].from) << c.label() << " change " << k;
+        EXPECT_EQ(changes[k].to, ref_changes[k].to) << c.label() << " change " << k;
+        EXPECT_EQ(changes[k].cause, ref_changes[k].cause) << c.label() << " change " << k;
+        dt = std::max(dt, std::abs(changes[k].t - ref_changes[k].t));
+      }
+      ASSERT_EQ(theta.size(), ref_theta.size());
+      for (std::size_t k = 0; k < theta.size(); ++k) dtheta = std::max(dtheta, std::abs(theta[k] - ref_theta[k]));
+      dtheta *= 180.0 / std::numbers::pi;
+      std::printf("  minor loops %-8s %-12s rtol 1e-8: max event-time error %.2e s, max theta error %.2e deg; "
+                  "steps %ld, rejected %ld, rhs %ld, jac %ld\n",
+                  std::string(models::to_string(variant)).c_str(), c.label().c_str(), dt, dtheta, stats.steps,
+                  stats.rejected_steps, stats.residual_evaluations, stats.jacobian_evaluations);
+      EXPECT_LT(dt, 1e-6) << c.label();
+      EXPECT_LT(dtheta, 1e-4) << c.label();
+    }
+  }
+}
+
+TEST(NewIntegrators, StandardProblemsReachTheirPublishedReferences) {
+  using validation::solve_problem;
+  for (const Choice& c : kNewImplicit) {
+    for (const std::string problem : {"hires", "rober", "vdpolm"}) {
+      const validation::ProblemResult r =
+          solve_problem(problem, {.name = c.name, .method = c.method, .relative_tolerance = 1e-8});
+      ASSERT_TRUE(r.completed) << c.label() << " on " << problem << ": " << r.message;
+      std::printf("  %-12s %-7s rtol 1e-8: scd %.2f, steps %ld, rhs %ld, jac %ld\n", c.label().c_str(),
+                  problem.c_str(), r.scd, r.statistics.steps, r.statistics.residual_evaluations,
+                  r.statistics.jacobian_evaluations);
+      EXPECT_GE(r.scd, 5.0) << c.label() << " on " << problem;
+    }
+    // The Robertson DAE's root times against IDA's at rtol 1e-12.
+    const validation::ProblemResult ida = solve_problem("roberts_dae", {.name = "ida", .relative_tolerance = 1e-12});
+    const validation::ProblemResult r =
+        solve_problem("roberts_dae", {.name = c.name, .method = c.method, .relative_tolerance = 1e-10});
+    ASSERT_TRUE(r.completed) << c.label() << ": " << r.message;
+    ASSERT_EQ(r.roots.size(), ida.roots.size()) << c.label();
+    for (std::size_t k = 0; k < r.roots.size(); ++k) {
+      EXPECT_EQ(r.roots[k].indicator, ida.roots[k].indicator);
+      EXPECT_EQ(r.roots[k].direction, ida.roots[k].direction);
+      EXPECT_NEAR(r.roots[k].t, ida.roots[k].t, 1e-6 * ida.roots[k].t) << c.label() << " root " << k;
+    }
+  }
+}
+
+TEST(NewIntegrators, ScenarioNamingThemRuns) {
+  for (const Choice& c : kNew) {
+    std::string text = std::string("name = \"s\"\nt_end = 40.0\n[voltage]\ntimes = [0.0, 40.0]\nvalues = [0.0, 3.0]\n") +
+                       "[solver]\nname = \"" + c.name + "\"\n";
+    if (*c.method) text += std::string("method = \"") + c.method + "\"\n";
+    const validation::Scenario s = validation::parse_scenario(text, "s.toml", SMASIM_SOURCE_DIR "/data/scenarios");
+    EXPECT_EQ(s.solver.name, c.name);
+    EXPECT_EQ(s.solver.method, c.method);
+    const validation::SimulationResult r = validation::simulate(s, models::KineticsVariant::modified);
+    EXPECT_TRUE(r.driver.completed) << c.label() << ": " << r.driver.message;
+    EXPECT_FALSE(r.changes.empty()) << c.label() << ": 3 V over 40 s transforms";
+  }
+}
