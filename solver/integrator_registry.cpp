@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "solver/arkode_integrator.h"
 #include "solver/cvode_integrator.h"
 #include "solver/ida_integrator.h"
 #include "solver/odeint_integrators.h"
@@ -77,6 +78,18 @@ std::unique_ptr<AnyIntegrator> make_rosenbrock4(const DaeView& system, const Int
   return build<Rosenbrock4Integrator>(system, o);
 }
 
+std::unique_ptr<AnyIntegrator> make_arkode(const DaeView& system, const IntegratorSettings& s) {
+  const ArkodeMethod method = s.method == "erk" ? ArkodeMethod::erk
+                              : s.method == "imex" ? ArkodeMethod::imex
+                                                   : ArkodeMethod::dirk;
+  return build<ArkodeIntegrator>(system, ArkodeOptions{.method = method,
+                                                       .relative_tolerance = s.relative_tolerance,
+                                                       .absolute_tolerances = s.absolute_tolerances,
+                                                       .max_steps_per_call = s.max_steps_per_call,
+                                                       .max_step = s.max_step,
+                                                       .implicit_components = s.implicit_components});
+}
+
 }  // namespace
 
 const std::vector<IntegratorEntry>& integrator_registry() {
@@ -119,6 +132,22 @@ const std::vector<IntegratorEntry>& integrator_registry() {
        .methods = {},
        .options = "rtol, atol (one value), max_steps, double_crossings",
        .make = &make_rosenbrock4},
+      {.name = "arkode",
+       .summary = "SUNDIALS ARKODE ARKStep, order 4: adaptive ERK, DIRK (Newton, dense, reduced Jacobian) or IMEX",
+       .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
+                        .form = IntegratorForm::reduced_ode, .root_directions = true},
+       .methods = {{.name = "dirk",
+                    .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
+                                     .form = IntegratorForm::reduced_ode, .root_directions = true}},
+                   {.name = "erk",
+                    .capabilities = {.implicit = false, .uses_jacobian = false, .fixed_step = false,
+                                     .form = IntegratorForm::reduced_ode, .root_directions = true}},
+                   {.name = "imex",
+                    .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
+                                     .form = IntegratorForm::reduced_ode, .root_directions = true},
+                    .needs_split = true}},
+       .options = "rtol, atol, max_steps, max_step, method (dirk, erk, imex)",
+       .make = &make_arkode},
   };
   return entries;
 }

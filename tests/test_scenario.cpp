@@ -354,6 +354,7 @@ const BadScenario kBadScenarios[] = {
     {"unknown_top_level_key", kHead + "speed = 1\n" + kVoltage, "speed", {"unknown key", "allowed here: name, description, kind"}},
     {"unknown_top_level_table", kHead + kVoltage + "[plant]\nJ = 1e-6\n", "plant", {"unknown table"}},
     {"unknown_solver_key",    kHead + kVoltage + "[solver]\norder = 2\n", "solver.order", {"unknown key", "allowed here: name, method, rtol, atol, max_steps, max_step"}},
+    {"arkode_method_unknown", kHead + kVoltage + "[solver]\nname = \"arkode\"\nmethod = \"bdf\"\n", "solver.method", {"must be one of \"dirk\", \"erk\", \"imex\" for integrator \"arkode\"", "got \"bdf\""}},
     {"method_without_methods", kHead + kVoltage + "[solver]\nname = \"ida\"\nmethod = \"bdf\"\n", "solver.method", {"is not used by integrator \"ida\"", "got \"bdf\""}},
     {"double_crossings_bad",  kHead + kVoltage + "[solver]\ndouble_crossings = \"maybe\"\n", "solver.double_crossings", {"\"locate\"", "\"warn\"", "\"off\"", "maybe"}},
     {"double_crossings_bool", kHead + kVoltage + "[solver]\ndouble_crossings = true\n", "solver.double_crossings", {"must be"}},

@@ -22,6 +22,8 @@
 #include <string>
 #include <utility>
 
+#include "models/material_point.h"
+#include "models/rotary_actuator.h"
 #include "solver/hybrid_system.h"
 #include "solver/integrator_registry.h"
 #include "validation/scenario.h"
@@ -48,12 +50,32 @@ inline std::optional<solver::DoubleCrossingCheck> effective_double_crossings(con
   return s.double_crossings ? s.double_crossings : e.capabilities.double_crossings_default;
 }
 
+/// The IMEX split (arkode "imex"): the differential components integrated
+/// implicitly. The actuator's mechanics (θ, ω): its stiff part, λ ≈ −ρ/J =
+/// −5000 s⁻¹ on the stiff plant (data/params/stiff.toml), a lightly damped
+/// −5 ± 18i s⁻¹ on the default one; its heat balance T explicit, λ =
+/// −4h/(ρ_w c_p d_w) ≈ −0.5 s⁻¹ (MODEL.md §1.3), where an explicit stage is
+/// cheap and exact enough. The material point's T and σ follow prescribed
+/// profiles and nothing is stiff: both implicit (IMEX then is its DIRK).
+inline std::vector<std::size_t> imex_implicit_components(const models::ActuatorDae&) {
+  return {models::actuator_index::theta, models::actuator_index::omega};
+}
+inline std::vector<std::size_t> imex_implicit_components(const models::MaterialPointDae&) {
+  return {models::material_point_index::temperature, models::material_point_index::sigma};
+}
+/// Any other system declares no split (arkode "imex" refuses it at set-up).
+template <class System>
+std::vector<std::size_t> imex_implicit_components(const System&) {
+  return {};
+}
+
 /// Builds the integrator `s.name` on `system` and returns fn(integrator),
 /// integrator a solver::AnyIntegrator&.
 template <class System, class Fn>
 auto with_integrator(System& system, const SolverSettings& s, Fn&& fn) {
   solver::DaeAdapter<System> view(system);
-  const solver::IntegratorSettings settings = integrator_settings(s);
+  solver::IntegratorSettings settings = integrator_settings(s);
+  settings.implicit_components = imex_implicit_components(system);
   const std::unique_ptr<solver::AnyIntegrator> integrator = solver::make_integrator(s.name, view, settings);
   return std::forward<Fn>(fn)(*integrator);
 }
