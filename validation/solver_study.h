@@ -1,6 +1,8 @@
 #pragma once
 /// The work–precision study of issue 3 (`smasim solvers`): every integrator
-/// (ida, cvode, dopri5, rk4) on the same plant scenarios, against a tight
+/// of the registry (solver/integrator_registry.h; one label per method:
+/// ida, cvode, dopri5, rk4, rosenbrock4, arkode-dirk, arkode-erk,
+/// arkode-imex) on the same plant scenarios, against a tight
 /// IDA reference, and (`--problems`) on standard stiff test problems with
 /// published reference solutions (validation/stiff_problems.h).
 ///
@@ -18,8 +20,8 @@
 /// reference is still measured: it is the ida sweep's rtol 1e-10 point.
 /// `reference_rtol = 1e-10` gives the issue's set-up (the ida point at the
 /// reference tolerance is then the reference itself and is excluded).
-///   for solver in ida, cvode, dopri5:  for rtol in 1e-3 … 1e-10 (atol = rtol/100)
-///   for rk4:  for h in 0.05 … 1e-4 s
+///   for every adaptive label:  for rtol in 1e-3 … 1e-10 (atol = rtol/100)
+///   for a fixed-step one (rk4):  for h in 0.05 … 1e-4 s
 ///     run `repeats` times (wall time = median), compare with the reference:
 ///       angle error  max |θ − θ_ref| [deg] over the common output grid
 ///                    (rows of kind `output`, the scenario's output interval);
@@ -153,14 +155,17 @@ inline constexpr double kClosedLoopStudyEnd_s = 20.0;
 /// ultimate-gain search) is not supported here.
 ClosedLoopResult run_case(const Scenario& s, models::KineticsVariant variant);
 
-/// The solvers in study order, and the sweep of each: rtol 1e-3 … 1e-10
-/// (one per decade) for ida, cvode, dopri5; h = 0.05 … 1e-4 s for rk4.
+/// The solvers in study order (solver::integrator_labels: "arkode-dirk" is
+/// arkode with method dirk), and the sweep of each: rtol 1e-3 … 1e-10 (one
+/// per decade) for the adaptive ones; h = 0.05 … 1e-4 s for a fixed-step
+/// one (rk4). An unknown label throws std::invalid_argument.
 std::vector<std::string> study_solvers();
 std::vector<double> sweep_values(const std::string& solver);
 
-/// The scenario's solver settings for one sweep point: rtol = value and
-/// atol = value/100, or rk4's h = value with double_crossings = off (the
-/// paper's method and cost; dopri5 keeps its default, locate).
+/// The scenario's solver settings for one sweep point: name and method from
+/// the label, rtol = value and atol = value/100, or a fixed-step method's
+/// h = value with double_crossings = off (rk4: the paper's method and cost;
+/// dopri5 and rosenbrock4 keep their default, locate).
 SolverSettings sweep_settings(const Scenario& scenario, const std::string& solver, double value);
 
 /// How a run compares with the reference.

@@ -34,9 +34,19 @@ import numpy as np  # noqa: E402
 
 import safe_save  # noqa: E402  (beside this script)
 
-SOLVERS = ["ida", "cvode", "dopri5", "rk4"]
-STYLE = {"ida": ("C0", "o"), "cvode": ("C1", "s"), "dopri5": ("C2", "^"), "rk4": ("C3", "D")}
+# The study's labels (solver::integrator_labels, registry order).
+SOLVERS = ["ida", "cvode", "dopri5", "rk4", "rosenbrock4", "arkode-dirk", "arkode-erk", "arkode-imex"]
+STYLE = {"ida": ("C0", "o"), "cvode": ("C1", "s"), "dopri5": ("C2", "^"), "rk4": ("C3", "D"),
+         "rosenbrock4": ("C4", "v"), "arkode-dirk": ("C5", "P"), "arkode-erk": ("C6", "X"),
+         "arkode-imex": ("C7", "*")}
 THRESHOLDS = [1e-3, 1e-6, 1e-9]
+
+
+def labels(group):
+    """The sweep groups under `group` (they carry a `solver` attribute): the
+    known labels first, in SOLVERS order, then any other (a new integrator)."""
+    found = [k for k in group if isinstance(group[k], h5py.Group) and "solver" in group[k].attrs]
+    return [s for s in SOLVERS if s in found] + sorted(s for s in found if s not in SOLVERS)
 
 
 def ch(group, name):
@@ -59,7 +69,7 @@ def cases(f):
             g = f[scenario][variant]
             if not isinstance(g, h5py.Group):
                 continue
-            sweeps = {s: g[s] for s in SOLVERS if s in g}
+            sweeps = {s: g[s] for s in labels(g)}
             if sweeps:
                 out.append((f"{scenario}/{variant}", sweeps))
     return out
@@ -72,7 +82,7 @@ def panel(ax, label, sweeps, x_name, x_label):
         top = max(finite_errors) * 30
     uncertainty = float("nan")
     for solver, g in sweeps.items():
-        colour, marker = STYLE[solver]
+        colour, marker = STYLE.get(solver, ("k", "."))
         x = ch(g, x_name)
         err = ch(g, "max_angle_error")
         same = ch(g, "same_events") > 0.5
@@ -138,11 +148,9 @@ def problems(path, out):
                 (("evaluations", "RHS / residual evaluations"), ("wall_time", "wall time [s] (median)"))
             ):
                 ax = axes[row][col]
-                for solver in SOLVERS:
-                    if solver not in f[problem]:
-                        continue
+                for solver in labels(f[problem]):
                     g = f[problem][solver]
-                    colour, marker = STYLE[solver]
+                    colour, marker = STYLE.get(solver, ("k", "."))
                     x, scd = ch(g, x_name), ch(g, "scd")
                     ok = np.isfinite(scd)
                     ax.plot(x[ok], scd[ok], "-" + marker, color=colour, ms=4, lw=1, label=solver)
