@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "solver/event_location.h"
 #include "solver/reduced_ode.h"
 #include "solver/sundials_support.h"
 
@@ -34,23 +35,40 @@ struct CvodeIntegrator::Impl {
   double wall_time_s = 0.0;
   long reinitializations = 0;
   long root_stops = 0;
+  long double_crossings = 0;
+
+  // Event search (event_location.h) on the interpolant of the last step.
+  N_Vector x_work = nullptr, x_event = nullptr;  ///< interpolated x; x at a located event
+  std::vector<double> g_lo, g_hi;  ///< indicators at t_lo and at the search's end
+  std::vector<double> slope_lo;    ///< dg/dt at t_lo, when slope_lo_valid
+  bool slope_lo_valid = false;
+  double t_lo = 0.0;               ///< events are searched up to here
+  bool stepped = false;            ///< a step since the last (re)initialisation
+  std::string deferred_failure;    ///< from reinitialize, returned by the next advance
 
   Impl(const DaeView& s, const CvodeOptions& o)
       : ode(s), options(o), m(ode.size()), n_roots(ode.indicator_count()),
         y(ode.full_size(), 0.0), yp(ode.full_size(), 0.0),
-        y_root(ode.full_size(), 0.0), yp_root(ode.full_size(), 0.0) {}
+        y_root(ode.full_size(), 0.0), yp_root(ode.full_size(), 0.0), g_lo(n_roots, 0.0),
+        g_hi(n_roots, 0.0) {}
 
   static int rhs(realtype t, N_Vector xx, N_Vector xdot, void* data) {
     auto* self = static_cast<Impl*>(data);
     return self->ode.rhs(t, as_span(xx), as_span(xdot));
   }
 
-  /// Any failure here is fatal for CVODE (CV_RTFUNC_FAIL): a NaN indicator
-  /// would otherwise send the root finder round for ever.
-  static int roots(realtype t, N_Vector xx, realtype* gout, void* data) {
-    auto* self = static_cast<Impl*>(data);
-    if (self->ode.complete(t, as_span(xx), self->y_root, self->yp_root) != 0) return -1;
-    return self->ode.indicators(t, self->y_root, self->yp_root, {gout, self->n_roots}) == 0 ? 0 : -1;
+  /// The indicators on the completed state at (t, x) (what CVODE's root
+  /// function was given). Returns the first non-zero code; ode.indicators
+  /// turns a non-finite indicator into −1.
+  int indicators(double t, N_Vector xx, std::span<double> g) {
+    if (const int code = ode.complete(t, as_span(xx), y_root, yp_root)) return code;
+    return ode.indicators(t, y_root, yp_root, g);
+  }
+
+  /// The indicators on CVODE's interpolant at t (x into x_work).
+  int indicators_on_interpolant(double t, std::span<double> g) {
+    if (CVodeGetDky(cvode, t, 0, x_work) != CV_SUCCESS) return -1;
+    return indicators(t, x_work, g);
   }
 
   IntegratorStatistics current_segment() const {
@@ -96,6 +114,8 @@ CvodeIntegrator::CvodeIntegrator(const DaeView& system, const CvodeOptions& opti
     abstol[k] = count == 1 ? options.absolute_tolerances[0]
                 : count == n ? options.absolute_tolerances[index[k]]
                              : options.absolute_tolerances[k];
+  m.x_work = m.sundials.new_vector(m.m);
+  m.x_event = m.sundials.new_vector(m.m);
   m.cvode = m.sundials.adopt_memory(CVodeCreate(CV_BDF, m.sundials.context()), "CVodeCreate");
 }
 
@@ -122,16 +142,112 @@ void CvodeIntegrator::reinitialize(double t, std::span<const double> y, std::spa
     // No CVodeSetJacFn: difference-quotient Jacobian.
     sundials.check_linear(CVodeSetLinearSolver(m.cvode, sundials.linear_solver(), sundials.matrix()),
                    "CVodeSetLinearSolver");
-    if (m.n_roots > 0)
-      sundials.check(CVodeRootInit(m.cvode, static_cast<int>(m.n_roots), &Impl::roots), "CVodeRootInit");
     m.initialised = true;
     m.fresh_segment = true;
-    return;
+  } else {
+    m.finished_segments += m.current_segment();
+    m.fresh_segment = true;
+    sundials.check(CVodeReInit(m.cvode, t, m.x), "CVodeReInit");
+    ++m.reinitializations;
   }
-  m.finished_segments += m.current_segment();
-  m.fresh_segment = true;
-  sundials.check(CVodeReInit(m.cvode, t, m.x), "CVodeReInit");
-  ++m.reinitializations;
+  // The indicators at the start, on x completed (cvRcheck1's evaluation):
+  // the reference of the first search; a failure is returned by advance.
+  m.t_lo = t;
+  m.stepped = false;
+  m.slope_lo_valid = false;
+  m.deferred_failure.clear();
+  m.ode.clear_problem();
+  if (m.n_roots > 0 && m.indicators(t, m.x, m.g_lo) != 0)
+    m.deferred_failure = "CVODE failed at t = " + format_time(t) + " s with CV_RTFUNC_FAIL; " +
+                         m.ode.last_problem();
+}
+
+namespace {
+/// CVODE's round-off scale at its current point, 100 u (|t_n| + |h|): the
+/// bracket width of its root finder and its "same time" for returns.
+double cvode_roundoff(void* cvode) {
+  realtype tn = 0.0, h = 0.0;
+  CVodeGetCurrentTime(cvode, &tn);
+  CVodeGetLastStep(cvode, &h);
+  return 100.0 * std::numeric_limits<double>::epsilon() * (std::abs(tn) + std::abs(h));
+}
+}  // namespace
+
+/// Searches [t_lo, t_hi] of the last step for the earliest event; a found
+/// one is returned in `result` (outcome root, the completed state there).
+/// Returns false on a failure (result says which).
+bool CvodeIntegrator::search_events(double t_hi, StepResult& result) {
+  Impl& m = *impl_;
+  auto fail = [&](int code, const std::string& what) {
+    // Report the farthest point CVODE reached: x(t_n), completed.
+    const std::string problem = m.ode.last_problem();
+    realtype tn = t_;
+    if (CVodeGetCurrentTime(m.cvode, &tn) == CV_SUCCESS && CVodeGetDky(m.cvode, tn, 0, m.x) == CV_SUCCESS) {
+      t_ = tn;
+      m.ode.complete(t_, as_span(m.x), m.y, m.yp);
+    }
+    result.outcome = StepOutcome::failure;
+    result.t = t_;
+    result.return_code = CV_RTFUNC_FAIL;
+    result.message = "CVODE failed at t = " + format_time(t_) + " s with CV_RTFUNC_FAIL (" +
+                     describe_code(code) + what + "); " + problem;
+    return false;
+  };
+  if (m.n_roots == 0) {
+    m.t_lo = t_hi;
+    return true;
+  }
+  if (const int code = m.indicators_on_interpolant(t_hi, m.g_hi)) return fail(code, "");
+  const EventLocationOptions location{.refinement = RootRefinement::illinois,
+                                      .time_tolerance = cvode_roundoff(m.cvode),
+                                      .double_crossings = m.options.double_crossings};
+  bool kept = false;
+  const EventSearch search = locate_event(
+      [&](double t, std::span<double> g) { return m.indicators_on_interpolant(t, g); },
+      StepEnds{.t0 = m.t_lo, .t1 = t_hi, .g0 = m.g_lo, .g1 = m.g_hi,
+               .slope0 = m.slope_lo_valid ? std::span<const double>(m.slope_lo) : std::span<const double>()},
+      location,
+      [&] {
+        N_VScale(1.0, m.x_work, m.x_event);
+        kept = true;
+      });
+  for (const HiddenPair& pair : search.hidden_pairs) {
+    ++m.double_crossings;
+    if (location.double_crossings == DoubleCrossingCheck::warn)
+      result.warnings.push_back(hidden_pair_warning(name(), m.ode.system().indicator_name(pair.indicator),
+                                                    m.t_lo, t_hi, pair.approach));
+  }
+  if (search.check_skipped_code != 0)
+    result.warnings.push_back(check_skipped_warning(name(), m.t_lo, t_hi, m.ode.last_problem()));
+  if (search.code != 0)
+    return fail(search.code, search.failed_in_check ? ", while checking for a double crossing"
+                                                    : ", while locating an event");
+  m.slope_lo = search.slope1;
+  m.slope_lo_valid = !search.slope1.empty();
+  if (!search.found) {
+    m.t_lo = t_hi;
+    m.g_lo = m.g_hi;
+    return true;
+  }
+  if (kept) N_VScale(1.0, m.x_event, m.x);
+  else CVodeGetDky(m.cvode, t_hi, 0, m.x);
+  t_ = search.t;
+  m.t_lo = search.t;
+  // The returned state, completed (one complete_state call, as for every return).
+  if (m.ode.complete(t_, as_span(m.x), m.y, m.yp) != 0) {
+    result.outcome = StepOutcome::failure;
+    result.return_code = CV_ROOT_RETURN;
+    result.message = "CVODE failed at t = " + format_time(t_) +
+                     " s with CV_ROOT_RETURN (but the returned state could not be completed); " +
+                     m.ode.last_problem();
+    return false;
+  }
+  result.outcome = StepOutcome::root;
+  result.return_code = CV_ROOT_RETURN;
+  result.t = search.t;
+  result.root_directions = search.directions;
+  ++m.root_stops;
+  return true;
 }
 
 StepResult CvodeIntegrator::advance(double t_out, double t_stop) {
@@ -144,57 +260,88 @@ StepResult CvodeIntegrator::advance(double t_out, double t_stop) {
     result.message = "CVODE failed: advance called before reinitialize";
     return result;
   }
+  if (!m.deferred_failure.empty()) {
+    result.outcome = StepOutcome::failure;
+    result.return_code = CV_RTFUNC_FAIL;
+    result.message = m.deferred_failure;
+    return result;
+  }
   // Nothing to do (CVODE would reject a t_out this close to its start).
   if (t_out <= t_ + 4.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t_)))
     return result;
   const auto start = std::chrono::steady_clock::now();
+  struct Clock {  // adds this call's wall time on every return
+    Impl& m;
+    std::chrono::steady_clock::time_point start;
+    ~Clock() { m.wall_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+  } clock{m, start};
   m.sundials.clear_last_error();
   m.ode.clear_problem();
   m.fresh_segment = false;
+  t_out = std::min(t_out, t_stop);
   int flag = CVodeSetStopTime(m.cvode, t_stop);
+  bool at_stop = false;  // CVODE returned x(t_stop)
+  long steps_here = 0;
   realtype t_return = t_;
-  if (flag == CV_SUCCESS) flag = CVode(m.cvode, std::min(t_out, t_stop), m.x, &t_return, CV_NORMAL);
+  while (flag == CV_SUCCESS || flag == CV_TSTOP_RETURN) {
+    if (m.stepped) {
+      // The part of the last step not yet searched, up to t_out (CVODE's
+      // own schedule in normal mode); a sliver within round-off is not.
+      realtype tn = t_;
+      CVodeGetCurrentTime(m.cvode, &tn);
+      const double t_hi = std::min(tn, t_out);
+      if (t_hi - m.t_lo > cvode_roundoff(m.cvode)) {
+        if (!search_events(t_hi, result)) return result;
+        if (result.outcome == StepOutcome::root) return result;
+      }
+      if (tn >= t_out || at_stop) {
+        if (!(at_stop && t_out == t_stop)) CVodeGetDky(m.cvode, t_out, 0, m.x);
+        t_ = t_out;
+        result.t = t_out;
+        result.return_code = at_stop ? CV_TSTOP_RETURN : CV_SUCCESS;
+        // The returned state, completed (one complete_state call).
+        if (m.ode.complete(t_out, as_span(m.x), m.y, m.yp) != 0) {
+          result.outcome = StepOutcome::failure;
+          result.message = "CVODE failed at t = " + format_time(t_out) +
+                           " s with CV_SUCCESS (but the returned state could not be completed); " +
+                           m.ode.last_problem();
+          return result;
+        }
+        result.outcome = StepOutcome::reached;
+        return result;
+      }
+    }
+    if (steps_here >= m.options.max_steps_per_call) {
+      flag = CV_TOO_MUCH_WORK;
+      break;
+    }
+    flag = CVode(m.cvode, t_out, m.x, &t_return, CV_ONE_STEP);
+    ++steps_here;
+    if (flag == CV_SUCCESS || flag == CV_TSTOP_RETURN) {
+      m.stepped = true;
+      at_stop = flag == CV_TSTOP_RETURN;
+    }
+  }
+  // Report the farthest point CVODE reached: x(t_n) from its history.
+  result.return_code = flag;
+  result.outcome = StepOutcome::failure;
+  const std::string problem = m.ode.last_problem();
+  realtype t_current = t_return;
+  if (CVodeGetCurrentTime(m.cvode, &t_current) == CV_SUCCESS &&
+      CVodeGetDky(m.cvode, t_current, 0, m.x) == CV_SUCCESS)
+    t_return = t_current;
   t_ = t_return;
   result.t = t_return;
-  result.return_code = flag;
-  std::string problem;  // what the model's functions said, if anything
-  auto fail = [&](const std::string& code, const std::string& detail) {
-    result.outcome = StepOutcome::failure;
-    std::ostringstream msg;
-    msg << "CVODE failed at t = " << t_return << " s with " << code;
-    if (!detail.empty()) msg << " (" << detail << ")";
-    if (problem.empty()) problem = m.ode.last_problem();
-    if (!problem.empty()) msg << "; " << problem;
-    result.message = msg.str();
-  };
-  if (flag == CV_ROOT_RETURN || flag == CV_SUCCESS || flag == CV_TSTOP_RETURN) {
-    // The returned state, completed (one complete_state call).
-    if (m.ode.complete(t_return, as_span(m.x), m.y, m.yp) != 0) {
-      fail("CV_SUCCESS", "but the returned state could not be completed");
-    } else if (flag == CV_ROOT_RETURN) {
-      result.outcome = StepOutcome::root;
-      result.root_directions.assign(m.n_roots, 0);
-      const int info = CVodeGetRootInfo(m.cvode, result.root_directions.data());
-      if (info != CV_SUCCESS)
-        fail(m.sundials.flag_name(info), "CVodeGetRootInfo after a root return");
-      else ++m.root_stops;
-    } else {
-      result.outcome = StepOutcome::reached;
-    }
-  } else {
-    // Report the farthest point CVODE reached (its returned t and x need
-    // not agree after a root-function failure): x(t_n) from its history.
-    problem = m.ode.last_problem();
-    realtype t_current = t_return;
-    if (CVodeGetCurrentTime(m.cvode, &t_current) == CV_SUCCESS &&
-        CVodeGetDky(m.cvode, t_current, 0, m.x) == CV_SUCCESS) {
-      t_ = t_return = t_current;
-      result.t = t_current;
-    }
-    m.ode.complete(t_return, as_span(m.x), m.y, m.yp);
-    fail(m.sundials.flag_name(flag), m.sundials.last_error());
-  }
-  m.wall_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.ode.complete(t_return, as_span(m.x), m.y, m.yp);
+  std::ostringstream msg;
+  msg << "CVODE failed at t = " << t_return << " s with " << m.sundials.flag_name(flag);
+  if (flag == CV_TOO_MUCH_WORK)
+    msg << " (" << m.options.max_steps_per_call << " steps without reaching t_out = " << format_time(t_out)
+        << " s)";
+  else if (!m.sundials.last_error().empty())
+    msg << " (" << m.sundials.last_error() << ")";
+  if (!problem.empty()) msg << "; " << problem;
+  result.message = msg.str();
   return result;
 }
 
@@ -209,6 +356,7 @@ IntegratorStatistics CvodeIntegrator::statistics() const {
   s.wall_time_s = impl_->wall_time_s;
   s.reinitializations = impl_->reinitializations;
   s.root_stops = impl_->root_stops;
+  s.double_crossings = impl_->double_crossings;
   return s;
 }
 

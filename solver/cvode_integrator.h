@@ -8,12 +8,17 @@
 /// difference-quotient approximation (DaeView offers the DAE's Jacobian,
 /// not the reduced one), so each Jacobian costs m extra right-hand sides.
 ///
-/// Roots: CVodeRootInit on the system's indicators, evaluated on the
-/// completed (y, y') at CVODE's interpolated x(t); CVODE reports a root at
-/// the far end of its final bracket (as IDA does). A non-finite indicator
-/// makes the root function return an error (CV_RTFUNC_FAIL), never loop.
-/// The stop time is set on every call (CVodeSetStopTime), so CVODE never
-/// steps past t_stop. Counters are accumulated across re-initialisations
+/// Events: CVODE steps in one-step mode, and after every internal step the
+/// part of it not yet searched, [t_lo, min(t_n, t_out)], is searched by
+/// `locate_event` (event_location.h) on CVODE's interpolant (CVodeGetDky,
+/// x completed to (y, y')), exactly as ida_integrator.h describes for IDA:
+/// CVODE's own schedule, bracket (100 u (|t_n| + |h_last|)) and modified
+/// secant, so the events CVODE's root finder found are found at the same
+/// times, plus the double-crossing check (one completion and indicator
+/// evaluation per step for the end slope). An event is reported at the far
+/// end of its final bracket. A non-finite indicator is a failure
+/// (CV_RTFUNC_FAIL), never a loop. The stop time is set on every call
+/// (CVodeSetStopTime), so CVODE never steps past t_stop. Counters are accumulated across re-initialisations
 /// (CVodeReInit resets CVODE's own); right-hand-side and indicator
 /// evaluations are counted as complete_state and indicator calls, which
 /// include the difference-quotient Jacobian's, the root finder's and the
@@ -23,6 +28,7 @@
 #include <span>
 #include <vector>
 
+#include "solver/hidden_crossing.h"
 #include "solver/hybrid_system.h"
 #include "solver/integrator_statistics.h"
 #include "solver/setup_error.h"
@@ -38,6 +44,8 @@ struct CvodeOptions {
   long max_steps_per_call = 50000;  ///< CVODE's mxstep between two outputs
   double max_step = 0.0;            ///< 0: no limit [s]
   int max_order = 5;                ///< BDF order limit, 1…5
+  /// A pair of sign changes of one indicator inside one step (hidden_crossing.h).
+  DoubleCrossingCheck double_crossings = DoubleCrossingCheck::locate;
 };
 
 class CvodeIntegrator {
@@ -69,6 +77,7 @@ class CvodeIntegrator {
   struct Impl;
 
  private:
+  bool search_events(double t_hi, StepResult& result);
   std::unique_ptr<Impl> impl_;
   double t_ = 0.0;
 };

@@ -3,11 +3,22 @@
 #include <ida/ida.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
+#include "solver/event_location.h"
+#include "solver/reduced_ode.h"  // format_time
 #include "solver/sundials_support.h"
+
+/// y(t) and y'(t) on IDA's interpolating polynomial, as IDASolve returns
+/// them at t_out and evaluates them for its root finder (bit for bit what
+/// IDA's own event location saw; IDAGetDky's sums round differently).
+/// Exported by libsundials_ida (ida.c, not static) but declared in no
+/// installed header.
+extern "C" int IDAGetSolution(void* ida_mem, realtype t, N_Vector yret, N_Vector ypret);
 
 namespace smasim::solver {
 
@@ -30,9 +41,50 @@ struct IdaIntegrator::Impl {
   double wall_time_s = 0.0;
   long reinitializations = 0;
   long root_stops = 0;
+  long indicator_evaluations = 0;
+  long double_crossings = 0;
+
+  // Event search (event_location.h) on the interpolant of the last step.
+  N_Vector y_work = nullptr, yp_work = nullptr;    ///< the interpolant's evaluations
+  N_Vector y_event = nullptr, yp_event = nullptr;  ///< the state at a located event
+  std::vector<double> g_lo, g_hi;  ///< indicators at t_lo and at the search's end
+  std::vector<double> slope_lo;    ///< dg/dt at t_lo, when slope_lo_valid
+  bool slope_lo_valid = false;
+  double t_lo = 0.0;               ///< events are searched up to here
+  bool stepped = false;            ///< a step since the last (re)initialisation
+  std::string deferred_failure;    ///< from reinitialize, returned by the next advance
+  std::string problem;             ///< why the last indicator evaluation failed
 
   Impl(const DaeView& s, const IdaOptions& o)
-      : system(s), options(o), n(s.size()), n_roots(s.indicator_count()) {}
+      : system(s), options(o), n(s.size()), n_roots(s.indicator_count()), g_lo(n_roots, 0.0),
+        g_hi(n_roots, 0.0) {}
+
+  /// The indicators at (t, y, y'); a non-finite one is a fatal failure (a
+  /// NaN must never reach a root finder). Returns the first non-zero code.
+  int indicators(double t, N_Vector yy, N_Vector yyp, std::span<double> g) {
+    ++indicator_evaluations;
+    const int code = system.indicators(t, as_span(yy), as_span(yyp), g);
+    if (code != 0) {
+      problem = "the indicators returned " + describe_code(code) + " at t = " + format_time(t) + " s";
+      return code;
+    }
+    for (std::size_t i = 0; i < g.size(); ++i)
+      if (!std::isfinite(g[i])) {
+        problem = "indicator " + system.indicator_name(i) + " is " + std::to_string(g[i]) + " at t = " +
+                  format_time(t) + " s";
+        return -1;
+      }
+    return 0;
+  }
+
+  /// The indicators on IDA's interpolant at t (into y_work, yp_work).
+  int indicators_on_interpolant(double t, std::span<double> g) {
+    if (IDAGetSolution(ida, t, y_work, yp_work) != IDA_SUCCESS) {
+      problem = "t = " + format_time(t) + " s lies outside IDA's last step";
+      return -1;
+    }
+    return indicators(t, y_work, yp_work, g);
+  }
 
   static int residual(realtype t, N_Vector yy, N_Vector yyp, N_Vector rr, void* data) {
     auto* self = static_cast<Impl*>(data);
@@ -48,11 +100,6 @@ struct IdaIntegrator::Impl {
     return self->system.jacobian(t, cj, as_span(yy), as_span(yyp), entries);
   }
 
-  static int roots(realtype t, N_Vector yy, N_Vector yyp, realtype* gout, void* data) {
-    auto* self = static_cast<Impl*>(data);
-    return self->system.indicators(t, as_span(yy), as_span(yyp), {gout, self->n_roots});
-  }
-
   IntegratorStatistics current_segment() const {
     IntegratorStatistics s;
     if (!initialised || !segment_started) return s;
@@ -66,7 +113,6 @@ struct IdaIntegrator::Impl {
     if (IDAGetNumJacEvals(ida, &v) == IDA_SUCCESS) s.jacobian_evaluations = v;
     if (IDAGetNumNonlinSolvIters(ida, &v) == IDA_SUCCESS) s.nonlinear_iterations = v;
     if (IDAGetNumNonlinSolvConvFails(ida, &v) == IDA_SUCCESS) s.nonlinear_convergence_failures = v;
-    if (n_roots > 0 && IDAGetNumGEvals(ida, &v) == IDA_SUCCESS) s.indicator_evaluations = v;
     return s;
   }
 };
@@ -93,6 +139,10 @@ IdaIntegrator::IdaIntegrator(const DaeView& system, const IdaOptions& options)
   for (std::size_t i = 0; i < m.n; ++i)
     abstol[i] = options.absolute_tolerances.size() == 1 ? options.absolute_tolerances[0]
                                                         : options.absolute_tolerances[i];
+  m.y_work = m.sundials.new_vector(m.n);
+  m.yp_work = m.sundials.new_vector(m.n);
+  m.y_event = m.sundials.new_vector(m.n);
+  m.yp_event = m.sundials.new_vector(m.n);
   m.ida = m.sundials.adopt_memory(IDACreate(m.sundials.context()), "IDACreate");
 }
 
@@ -123,46 +173,169 @@ void IdaIntegrator::reinitialize(double t, std::span<const double> y, std::span<
                    "IDASetLinearSolver");
     if (m.system.provides_jacobian())
       sundials.check_linear(IDASetJacFn(m.ida, &Impl::jacobian), "IDASetJacFn");
-    if (m.n_roots > 0)
-      sundials.check(IDARootInit(m.ida, static_cast<int>(m.n_roots), &Impl::roots), "IDARootInit");
     m.initialised = true;
-    return;
+  } else {
+    accumulate_segment();
+    m.segment_started = false;
+    sundials.check(IDAReInit(m.ida, t, m.y, m.yp), "IDAReInit");
+    ++m.reinitializations;
   }
-  accumulate_segment();
-  m.segment_started = false;
-  sundials.check(IDAReInit(m.ida, t, m.y, m.yp), "IDAReInit");
-  ++m.reinitializations;
+  // The indicators at the start (IDARcheck1's evaluation): the reference
+  // of the first search; one IDA cannot evaluate is returned by advance.
+  m.t_lo = t;
+  m.stepped = false;
+  m.slope_lo_valid = false;
+  m.deferred_failure.clear();
+  if (m.n_roots > 0 && m.indicators(t, m.y, m.yp, m.g_lo) != 0)
+    m.deferred_failure = "IDA failed at t = " + format_time(t) + " s with IDA_RTFUNC_FAIL (" + m.problem + ")";
+}
+
+namespace {
+/// IDA's round-off scale at its current point, 100 u (|t_n| + |h|): the
+/// bracket width of its root finder and its "same time" for returns.
+double ida_roundoff(void* ida) {
+  realtype tn = 0.0, hh = 0.0;
+  IDAGetCurrentTime(ida, &tn);
+  IDAGetCurrentStep(ida, &hh);
+  return 100.0 * std::numeric_limits<double>::epsilon() * (std::abs(tn) + std::abs(hh));
+}
+}  // namespace
+
+/// Searches [t_lo, t_hi] of the last step for the earliest event; a found
+/// one is returned in `result` (outcome root, y at the event in y_event).
+/// Returns false on a failure (result says which).
+bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
+  Impl& m = *impl_;
+  auto fail = [&](int code, const std::string& what) {
+    // Report the farthest point IDA reached: y(t_n).
+    realtype tn = t_;
+    if (IDAGetCurrentTime(m.ida, &tn) == IDA_SUCCESS && IDAGetSolution(m.ida, tn, m.y, m.yp) == IDA_SUCCESS)
+      t_ = tn;
+    result.outcome = StepOutcome::failure;
+    result.t = t_;
+    result.return_code = code;
+    result.message = "IDA failed at t = " + format_time(t_) + " s with IDA_RTFUNC_FAIL (" + what + ")";
+    return false;
+  };
+  if (m.n_roots == 0) {
+    m.t_lo = t_hi;
+    return true;
+  }
+  if (const int code = m.indicators_on_interpolant(t_hi, m.g_hi)) return fail(code, m.problem);
+  const EventLocationOptions location{.refinement = RootRefinement::illinois,
+                                      .time_tolerance = ida_roundoff(m.ida),
+                                      .double_crossings = m.options.double_crossings};
+  bool kept = false;
+  const EventSearch search = locate_event(
+      [&](double t, std::span<double> g) { return m.indicators_on_interpolant(t, g); },
+      StepEnds{.t0 = m.t_lo, .t1 = t_hi, .g0 = m.g_lo, .g1 = m.g_hi,
+               .slope0 = m.slope_lo_valid ? std::span<const double>(m.slope_lo) : std::span<const double>()},
+      location,
+      [&] {
+        N_VScale(1.0, m.y_work, m.y_event);
+        N_VScale(1.0, m.yp_work, m.yp_event);
+        kept = true;
+      });
+  for (const HiddenPair& pair : search.hidden_pairs) {
+    ++m.double_crossings;
+    if (location.double_crossings == DoubleCrossingCheck::warn)
+      result.warnings.push_back(
+          hidden_pair_warning(name(), m.system.indicator_name(pair.indicator), m.t_lo, t_hi, pair.approach));
+  }
+  if (search.check_skipped_code != 0)
+    result.warnings.push_back(check_skipped_warning(name(), m.t_lo, t_hi, m.problem));
+  if (search.code != 0)
+    return fail(search.code, m.problem + (search.failed_in_check ? " (while checking for a double crossing)"
+                                                                 : " (while locating an event)"));
+  m.slope_lo = search.slope1;
+  m.slope_lo_valid = !search.slope1.empty();
+  if (!search.found) {
+    m.t_lo = t_hi;
+    m.g_lo = m.g_hi;
+    return true;
+  }
+  if (!kept) {  // at the search's end
+    IDAGetSolution(m.ida, t_hi, m.y_event, m.yp_event);
+  }
+  N_VScale(1.0, m.y_event, m.y);
+  N_VScale(1.0, m.yp_event, m.yp);
+  t_ = search.t;
+  m.t_lo = search.t;
+  result.outcome = StepOutcome::root;
+  result.t = search.t;
+  result.root_directions = search.directions;
+  ++m.root_stops;
+  return true;
 }
 
 StepResult IdaIntegrator::advance(double t_out, double t_stop) {
   Impl& m = *impl_;
   StepResult result;
+  result.t = t_;
   const auto start = std::chrono::steady_clock::now();
+  struct Clock {  // adds this call's wall time on every return
+    Impl& m;
+    std::chrono::steady_clock::time_point start;
+    ~Clock() { m.wall_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+  } clock{m, start};
+  if (!m.deferred_failure.empty()) {
+    result.outcome = StepOutcome::failure;
+    result.return_code = IDA_RTFUNC_FAIL;
+    result.message = m.deferred_failure;
+    return result;
+  }
+  t_out = std::min(t_out, t_stop);
   m.sundials.clear_last_error();
   int flag = IDASetStopTime(m.ida, t_stop);
-  realtype t_return = t_;
-  if (flag == IDA_SUCCESS) {
+  bool at_stop = false;  // IDA returned y(t_stop)
+  long steps_here = 0;
+  while (flag == IDA_SUCCESS || flag == IDA_TSTOP_RETURN) {
+    if (m.stepped) {
+      // The part of the last step not yet searched, up to t_out (IDA's
+      // own schedule in normal mode: a root beyond t_out waits for the
+      // next call); a sliver within IDA's round-off is not searched.
+      realtype tn = t_;
+      IDAGetCurrentTime(m.ida, &tn);
+      const double t_hi = std::min(tn, t_out);
+      if (t_hi - m.t_lo > ida_roundoff(m.ida)) {
+        if (!search_events(t_hi, result)) return result;
+        if (result.outcome == StepOutcome::root) return result;
+      }
+      if (tn >= t_out || at_stop) {
+        if (!(at_stop && t_out == t_stop)) IDAGetSolution(m.ida, t_out, m.y, m.yp);
+        t_ = t_out;
+        result.outcome = StepOutcome::reached;
+        result.t = t_out;
+        result.return_code = at_stop ? IDA_TSTOP_RETURN : IDA_SUCCESS;
+        return result;
+      }
+    }
+    if (steps_here >= m.options.max_steps_per_call) {
+      flag = IDA_TOO_MUCH_WORK;
+      break;
+    }
+    realtype t_return = t_;
     m.segment_started = true;
-    flag = IDASolve(m.ida, t_out, &t_return, m.y, m.yp, IDA_NORMAL);
+    flag = IDASolve(m.ida, t_out, &t_return, m.y, m.yp, IDA_ONE_STEP);
+    ++steps_here;
+    if (flag == IDA_SUCCESS || flag == IDA_TSTOP_RETURN) {
+      m.stepped = true;
+      at_stop = flag == IDA_TSTOP_RETURN;
+    } else {
+      t_ = t_return;
+    }
   }
-  m.wall_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  t_ = t_return;
-  result.t = t_return;
+  result.t = t_;
   result.return_code = flag;
-  if (flag == IDA_ROOT_RETURN) {
-    result.outcome = StepOutcome::root;
-    result.root_directions.assign(m.n_roots, 0);
-    IDAGetRootInfo(m.ida, result.root_directions.data());
-    ++m.root_stops;
-  } else if (flag == IDA_SUCCESS || flag == IDA_TSTOP_RETURN) {
-    result.outcome = StepOutcome::reached;
-  } else {
-    result.outcome = StepOutcome::failure;
-    std::ostringstream msg;
-    msg << "IDA failed at t = " << t_return << " s with " << m.sundials.flag_name(flag);
-    if (!m.sundials.last_error().empty()) msg << " (" << m.sundials.last_error() << ")";
-    result.message = msg.str();
-  }
+  result.outcome = StepOutcome::failure;
+  std::ostringstream msg;
+  msg << "IDA failed at t = " << t_ << " s with " << m.sundials.flag_name(flag);
+  if (flag == IDA_TOO_MUCH_WORK)
+    msg << " (" << m.options.max_steps_per_call << " steps without reaching t_out = " << format_time(t_out)
+        << " s)";
+  else if (!m.sundials.last_error().empty())
+    msg << " (" << m.sundials.last_error() << ")";
+  result.message = msg.str();
   return result;
 }
 
@@ -175,6 +348,8 @@ IntegratorStatistics IdaIntegrator::statistics() const {
   s.wall_time_s = impl_->wall_time_s;
   s.reinitializations = impl_->reinitializations;
   s.root_stops = impl_->root_stops;
+  s.indicator_evaluations = impl_->indicator_evaluations;
+  s.double_crossings = impl_->double_crossings;
   return s;
 }
 

@@ -1,6 +1,20 @@
 #pragma once
 /// SUNDIALS IDA (variable-order BDF for F(t, y, y') = 0) with a dense direct
-/// linear solver and root finding on the system's indicators.
+/// linear solver; events located on IDA's interpolant.
+///
+/// Events: IDA steps in one-step mode, and after every internal step the
+/// part of it not yet searched, [t_lo, min(t_n, t_out)], is searched by
+/// `locate_event` (event_location.h) on IDA's interpolating polynomial
+/// (IDAGetSolution, what IDASolve itself returns at t_out and feeds its
+/// own root finder): the indicators' sign changes, refined by SUNDIALS'
+/// own modified secant (Illinois) to SUNDIALS' bracket 100 u (|t_n| + |h|),
+/// and, unless double_crossings is `off`, an indicator that changes sign
+/// and back inside the step (hidden_crossing.h; slopes by difference
+/// quotients on the interpolant: one indicator evaluation per step, the
+/// start's reused from the previous step's end). The search intervals,
+/// the bracket and the iteration are IDARootfind's, so the events IDA's
+/// root finder found are found at the same times; IDA's own root finding
+/// is not used (it cannot see a pair inside one step).
 ///
 /// The Jacobian is the system's analytic one when it provides it, IDA's
 /// difference quotients otherwise. Counters are accumulated across
@@ -11,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/hidden_crossing.h"
 #include "solver/hybrid_system.h"
 #include "solver/integrator_statistics.h"
 #include "solver/setup_error.h"
@@ -25,6 +40,8 @@ struct IdaOptions {
   long max_steps_per_call = 50000;  ///< IDA's mxstep between two outputs
   double max_step = 0.0;            ///< 0: no limit [s]
   int max_order = 5;
+  /// A pair of sign changes of one indicator inside one step (hidden_crossing.h).
+  DoubleCrossingCheck double_crossings = DoubleCrossingCheck::locate;
 };
 
 class IdaIntegrator {
@@ -40,7 +57,8 @@ class IdaIntegrator {
   /// (y, y'). The first call initialises IDA, later ones re-initialise it.
   void reinitialize(double t, std::span<const double> y, std::span<const double> yp);
   /// Integrates towards t_out without passing t_stop (≥ t_out), stopping
-  /// early at the first root.
+  /// early at the first located event (reported at the far end of its
+  /// final bracket, where the fired indicators have changed sign).
   StepResult advance(double t_out, double t_stop);
   /// The state at the time of the last return.
   std::span<const double> y() const;
@@ -54,6 +72,7 @@ class IdaIntegrator {
 
  private:
   void accumulate_segment();
+  bool search_events(double t_hi, StepResult& result);
   std::unique_ptr<Impl> impl_;
   double t_ = 0.0;
 };

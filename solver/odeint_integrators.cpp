@@ -1,9 +1,8 @@
 #include "solver/odeint_integrators.h"
 
-#include "solver/hidden_crossing.h"
+#include "solver/event_location.h"
 
 #include <Eigen/Core>
-#include <boost/math/tools/toms748_solve.hpp>
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
 
@@ -31,26 +30,6 @@ std::span<const double> view(const State& x) {
   return {x.data(), static_cast<std::size_t>(x.size())};
 }
 std::span<double> view(State& x) { return {x.data(), static_cast<std::size_t>(x.size())}; }
-
-/// SUNDIALS' sign-change rule: +1 rising, −1 falling, 0 none. An indicator
-/// exactly 0 at the start is inactive; reaching exactly 0 counts.
-int crossing(double g0, double g1) {
-  if (g0 < 0.0) return g1 >= 0.0 ? 1 : 0;
-  if (g0 > 0.0) return g1 <= 0.0 ? -1 : 0;
-  return 0;
-}
-
-bool any_crossing(std::span<const double> g0, std::span<const double> g1) {
-  for (std::size_t i = 0; i < g0.size(); ++i)
-    if (crossing(g0[i], g1[i]) != 0) return true;
-  return false;
-}
-
-std::vector<int> crossings(std::span<const double> g0, std::span<const double> g1) {
-  std::vector<int> d(g0.size(), 0);
-  for (std::size_t i = 0; i < g0.size(); ++i) d[i] = crossing(g0[i], g1[i]);
-  return d;
-}
 
 /// A failed evaluation inside an Odeint step; Odeint has no error codes,
 /// so it leaves the step by an exception and the integrator catches it.
@@ -137,24 +116,6 @@ int indicator_slopes(ReducedOde& ode, double t, std::span<const double> y,
   return 0;
 }
 
-std::string hidden_pair_warning(const char* integrator, const std::string& indicator, double t_a,
-                                double t_b, const ClosestApproach& a) {
-  std::ostringstream value;
-  value.precision(12);
-  value << a.value;
-  return std::string(integrator) + ": indicator " + indicator + " changed sign and back inside the step [" +
-         format_time(t_a) + ", " + format_time(t_b) + "] s (" + value.str() + " at t = " +
-         format_time(t_a + a.offset) + " s): a pair of events was not located (double_crossings = warn)";
-}
-
-/// A recoverable evaluation failure inside the double-crossing check skips
-/// it for that step (the check is an addition to the step, which succeeded).
-std::string check_skipped_warning(const char* integrator, double t_a, double t_b,
-                                  const std::string& problem) {
-  return std::string(integrator) + ": double-crossing check skipped for the step [" + format_time(t_a) +
-         ", " + format_time(t_b) + "] s: " + problem;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -224,12 +185,11 @@ struct Rk4Integrator::Impl {
     ++steps;
   }
 
-  /// The double-crossing check of the step of size s from `now` to
-  /// `trial` (no indicator changed sign over it): `earliest` becomes the
-  /// smallest offset at which a hidden pair's indicator has crossed (left
-  /// as is when none did, or when the check only warns). Returns the first
-  /// non-zero evaluation code.
-  int find_hidden_pair(double s, double t_end, double& earliest, std::vector<std::string>& warnings) {
+  /// The end slopes of the step from `now` to `trial` for the
+  /// double-crossing check: one difference quotient along x' into the step
+  /// at each end (the start's is kept from the previous step's end).
+  /// Returns the first non-zero evaluation code.
+  int step_slopes(double s, double t_end) {
     if (!now.slope_valid) {
       if (const int code = indicator_slopes(ode, t, now.y, now.yp, now.g, s, probe, now.slope))
         return code;
@@ -238,26 +198,6 @@ struct Rk4Integrator::Impl {
     if (const int code = indicator_slopes(ode, t_end, trial.y, trial.yp, trial.g, -s, probe, trial.slope))
       return code;
     trial.slope_valid = true;
-    for (std::size_t i = 0; i < now.g.size(); ++i) {
-      if (!may_hide_crossing(now.g[i], now.slope[i], trial.g[i], trial.slope[i])) continue;
-      ClosestApproach a;
-      try {
-        a = closest_approach(
-            [&](double offset) {
-              if (const int code = step_to(offset, t + offset, search)) throw EvaluationFailure{code};
-              return search.g[i];
-            },
-            s, now.g[i] > 0.0 ? 1 : -1);
-      } catch (const EvaluationFailure& f) {
-        return f.code;
-      }
-      if (!a.crossed) continue;
-      ++double_crossings;
-      if (options.double_crossings == DoubleCrossingCheck::warn)
-        warnings.push_back(hidden_pair_warning(Rk4Integrator::name(), ode.system().indicator_name(i), t, t_end, a));
-      else
-        earliest = std::min(earliest, a.offset);
-    }
     return 0;
   }
 };
@@ -314,59 +254,59 @@ StepResult Rk4Integrator::advance(double t_out, double t_stop) {
     if (const int code = m.step_to(s, t_end, m.trial))
       return fail(code, m.ode.last_problem() +
                             (code > 0 ? "; a fixed-step method cannot retry with a smaller step" : ""));
-    double hi = s, t_hi = t_end;
-    const bool crossed = any_crossing(m.now.g, m.trial.g);
+    // The event search on the step, the interpolant being one RK4 step
+    // of variable size from (t, x) (the paper's prediction–correction).
     // The double-crossing check runs on steps with an ordinary crossing
-    // too: a hidden pair may lie before it, and the bisection below, which
-    // tests the step ends only, could step over the pair.
-    if (m.options.double_crossings != DoubleCrossingCheck::off && m.ode.indicator_count() > 0) {
-      double hidden = s;  // where a hidden pair's indicator has crossed, s if nowhere
-      const int code = m.find_hidden_pair(s, t_end, hidden, result.warnings);
+    // too: a hidden pair may lie before it, and the bisection, which tests
+    // the step ends only, could step over the pair.
+    EventLocationOptions location{.refinement = RootRefinement::bisection,
+                                  .time_tolerance = tolerance,
+                                  .double_crossings = m.options.double_crossings};
+    if (location.double_crossings != DoubleCrossingCheck::off && m.ode.indicator_count() > 0) {
+      const int code = m.step_slopes(s, t_end);
       if (code < 0) return fail(code, m.ode.last_problem() + " (while checking for a double crossing)");
       if (code > 0) {
         // The check is an addition to the paper's method: a recoverable
         // failure off the solution skips it for this step, and says so.
         result.warnings.push_back(check_skipped_warning(name(), m.t, t_end, m.ode.last_problem()));
-        hidden = s;
-      }
-      if (hidden < s) {
-        // The step of size `hidden` ends with the indicator crossed, the
-        // bracket's far end. Repeated here, it must still cross (the
-        // algebraic solve's warm start may differ in the last bit from
-        // the search's); if it does not, the pair was a graze at round-off.
-        if (const int c = m.step_to(hidden, m.t + hidden, m.search))
-          return fail(c, m.ode.last_problem() + " (while locating an event by bisection)");
-        if (any_crossing(m.now.g, m.search.g)) {
-          hi = hidden;
-          t_hi = m.t + hidden;
-          std::swap(m.trial, m.search);
-        }
+        location.double_crossings = DoubleCrossingCheck::off;
       }
     }
-    if (!crossed && hi == s) {
+    const bool checked = location.double_crossings != DoubleCrossingCheck::off;
+    bool kept = false;  // m.bracket holds the located evaluation
+    const EventSearch search = locate_event(
+        [&](double offset, std::span<double> g) {
+          const int code = m.step_to(offset, m.t + offset, m.search);
+          if (code == 0) std::copy(m.search.g.begin(), m.search.g.end(), g.begin());
+          return code;
+        },
+        StepEnds{.t0 = 0.0, .t1 = s, .g0 = m.now.g, .g1 = m.trial.g,
+                 .slope0 = checked ? std::span<const double>(m.now.slope) : std::span<const double>(),
+                 .slope1 = checked ? std::span<const double>(m.trial.slope) : std::span<const double>()},
+        location,
+        [&] {
+          std::swap(m.bracket, m.search);
+          kept = true;
+        });
+    for (const HiddenPair& pair : search.hidden_pairs) {
+      ++m.double_crossings;
+      if (location.double_crossings == DoubleCrossingCheck::warn)
+        result.warnings.push_back(hidden_pair_warning(name(), m.ode.system().indicator_name(pair.indicator),
+                                                      m.t, t_end, pair.approach));
+    }
+    if (search.code != 0)
+      return fail(search.code, m.ode.last_problem() + (search.failed_in_check
+                                                           ? " (while checking for a double crossing)"
+                                                           : " (while locating an event by bisection)"));
+    if (search.check_skipped_code != 0)
+      result.warnings.push_back(check_skipped_warning(name(), m.t, t_end, m.ode.last_problem()));
+    if (!search.found) {
       m.accept(m.trial, t_end);
       continue;
     }
-    // Prediction–correction: bisect the step size over (lo, hi], where a
-    // step of size hi ends with an indicator changed and one of size lo
-    // does not, re-integrating one RK4 step from (t, x) each time.
-    double lo = 0.0;
-    std::swap(m.bracket, m.trial);
-    while (hi - lo > tolerance) {
-      const double mid = 0.5 * (lo + hi);
-      if (!(mid > lo && mid < hi)) break;  // the bracket is at round-off
-      if (const int code = m.step_to(mid, m.t + mid, m.trial))
-        return fail(code, m.ode.last_problem() + " (while locating an event by bisection)");
-      if (any_crossing(m.now.g, m.trial.g)) {
-        hi = mid;
-        t_hi = m.t + mid;
-        std::swap(m.bracket, m.trial);
-      } else {
-        lo = mid;
-      }
-    }
-    result.root_directions = crossings(m.now.g, m.bracket.g);
-    m.accept(m.bracket, t_hi);
+    result.root_directions = search.directions;
+    if (kept) m.accept(m.bracket, m.t + search.t);
+    else m.accept(m.trial, t_end);
     ++m.root_stops;
     result.outcome = StepOutcome::root;
     result.t = m.t;
@@ -488,13 +428,190 @@ struct Dopri5Integrator::Impl {
     if (const int code = ode.complete(t_at, view(x_work), y_out, yp_out)) throw EvaluationFailure{code};
   }
 
-  /// Indicator i at t inside the last step (the function toms748 solves).
-  double indicator_at(double t_at, std::size_t i) {
-    state_at(t_at, y_work, yp_work);
-    if (const int code = ode.indicators(t_at, y_work, yp_work, g_work)) throw EvaluationFailure{code};
-    return g_work[i];
+  /// The completed state and the indicators at t inside the last step
+  /// into the work vectors (the event search's interpolant). Returns the
+  /// first non-zero evaluation code.
+  int work_at(double t_at) {
+    try {
+      state_at(t_at, y_work, yp_work);
+    } catch (const EvaluationFailure& f) {
+      return f.code;
+    }
+    return ode.indicators(t_at, y_work, yp_work, g_work);
   }
+
+  /// How a step attempt ended.
+  enum class Stepped { ok, retry, failed };
+  Stepped take_step(double t_a, double t_stop, int& recoverable_failures, int& code, std::string& what);
+  /// The event search on the step [t_a, t_b] just taken: a located event
+  /// becomes the pending root. Returns 0, or the code of a failure whose
+  /// message `what` describes.
+  int search_step(double t_a, double t_b, StepResult& result, std::string& what);
 };
+
+/// One accepted step of the dense stepper from t_a, never past t_stop, and
+/// the completed state and indicators at its end (y_end, yp_end, g_end).
+/// `retry`: a recoverable right-hand-side failure; the stepper restarts
+/// from t_a with a quarter of the step.
+Dopri5Integrator::Impl::Stepped Dopri5Integrator::Impl::take_step(double t_a, double t_stop,
+                                                                  int& recoverable_failures, int& code,
+                                                                  std::string& what) {
+  // Never step past t_stop: a step that would end past it (or within
+  // 1 % of it) is cut (stretched) to end exactly there.
+  double room = t_stop - t_a;
+  if (t_a + room > t_stop) room = std::nextafter(room, 0.0);
+  const double dt = dense.current_time_step();
+  if (dt * 1.01 >= room && dt != room) {
+    const State x = dense.current_state();
+    restart(x, t_a, room);
+  }
+  if (options.double_crossings != DoubleCrossingCheck::off && !slope_ref_valid) {
+    y_start = y_end;  // the completed state at t_a
+    yp_start = yp_end;
+  }
+  const long before = ode.completions();
+  const bool derivative_first = derivative_pending;
+  try {
+    dense.do_step(OdeintSystem{&ode});
+  } catch (const EvaluationFailure& f) {
+    const long tries = (ode.completions() - before - (derivative_first ? 1 : 0)) / kEvaluationsPerTry;
+    rejected += tries + 1;
+    const double dt_failed = dense.current_time_step();
+    t = t_a;
+    y = y_end;
+    yp = yp_end;
+    code = f.code;
+    what = ode.last_problem();
+    if (f.code < 0) return Stepped::failed;
+    if (++recoverable_failures > kMaxRecoverableFailures) {
+      what += "; " + std::to_string(kMaxRecoverableFailures) + " recoverable failures in a row";
+      return Stepped::failed;
+    }
+    const double dt_retry = 0.25 * dt_failed;
+    if (dt_retry < 16.0 * same_time(t_a)) {
+      what += "; the step size fell to " + format_time(dt_retry) + " s";
+      return Stepped::failed;
+    }
+    const State x = dense.current_state();
+    restart(x, t_a, dt_retry);
+    return Stepped::retry;
+  } catch (const std::exception& e) {  // odeint::step_adjustment_error and the like
+    t = t_a;
+    y = y_end;
+    yp = yp_end;
+    code = -1;
+    what = std::string("Odeint: ") + e.what();
+    return Stepped::failed;
+  }
+  recoverable_failures = 0;
+  const long tries = (ode.completions() - before - (derivative_first ? 1 : 0)) / kEvaluationsPerTry;
+  rejected += tries - 1;
+  derivative_pending = false;
+  have_step = true;
+  ++steps;
+  dt_proposal = dense.current_time_step();
+  const double t_b = dense.current_time();
+  // Indicators at the step end, on the completed state there.
+  const int code_end = ode.complete(t_b, view(dense.current_state()), y_end, yp_end);
+  code = code_end != 0 ? code_end : ode.indicators(t_b, y_end, yp_end, g_end);
+  if (code != 0) {
+    t = t_b;
+    y = y_end;
+    yp = yp_end;
+    what = ode.last_problem();
+    return Stepped::failed;
+  }
+  return Stepped::ok;
+}
+
+int Dopri5Integrator::Impl::search_step(double t_a, double t_b, StepResult& result, std::string& what) {
+  auto at_step_end = [&] {
+    t = t_b;
+    y = y_end;
+    yp = yp_end;
+  };
+  EventLocationOptions location{.refinement = RootRefinement::illinois,
+                                // 4 ulp of the step's times: the bracket as narrow as t resolves
+                                .time_tolerance = 4.0 * kEps * std::max(std::abs(t_a), std::abs(t_b)),
+                                .double_crossings = options.double_crossings};
+  if (location.double_crossings != DoubleCrossingCheck::off && ode.indicator_count() > 0) {
+    // The slopes along the flow at both ends (the start's kept from the
+    // previous step's end).
+    int code = 0;
+    if (!slope_ref_valid)
+      code = indicator_slopes(ode, t_a, y_start, yp_start, g_ref, t_b - t_a, probe, slope_ref);
+    if (code == 0) code = indicator_slopes(ode, t_b, y_end, yp_end, g_end, t_a - t_b, probe, slope_end);
+    if (code < 0) {
+      at_step_end();
+      what = ode.last_problem() + " (while checking for a double crossing)";
+      return code;
+    }
+    if (code > 0) {
+      // The step itself succeeded: a recoverable failure off the solution
+      // skips the check for this step, and says so.
+      result.warnings.push_back(check_skipped_warning(Dopri5Integrator::name(), t_a, t_b, ode.last_problem()));
+      location.double_crossings = DoubleCrossingCheck::off;
+    }
+  }
+  const bool checked = location.double_crossings != DoubleCrossingCheck::off;
+  PendingRoot& r = pending;
+  bool kept = false;
+  const EventSearch search = locate_event(
+      [&](double t_at, std::span<double> g) {
+        const int code = work_at(t_at);
+        if (code == 0) std::copy(g_work.begin(), g_work.end(), g.begin());
+        return code;
+      },
+      StepEnds{.t0 = t_a, .t1 = t_b, .g0 = g_ref, .g1 = g_end,
+               .slope0 = checked ? std::span<const double>(slope_ref) : std::span<const double>(),
+               .slope1 = checked ? std::span<const double>(slope_end) : std::span<const double>()},
+      location,
+      [&] {
+        r.x = x_work;
+        std::swap(r.y, y_work);
+        std::swap(r.yp, yp_work);
+        kept = true;
+      });
+  if (checked) {
+    slope_ref = slope_end;
+    slope_ref_valid = true;
+  } else {
+    slope_ref_valid = false;
+  }
+  for (const HiddenPair& pair : search.hidden_pairs) {
+    ++double_crossings;
+    if (location.double_crossings == DoubleCrossingCheck::warn)
+      result.warnings.push_back(hidden_pair_warning(Dopri5Integrator::name(),
+                                                    ode.system().indicator_name(pair.indicator), t_a, t_b,
+                                                    pair.approach));
+  }
+  if (search.check_skipped_code != 0) {
+    result.warnings.push_back(check_skipped_warning(Dopri5Integrator::name(), t_a, t_b, ode.last_problem()));
+    slope_ref_valid = false;
+  }
+  if (search.code != 0) {
+    at_step_end();
+    what = ode.last_problem() + (search.failed_in_check ? " (while checking for a double crossing)"
+                                                        : " (while locating an event)");
+    return search.code;
+  }
+  if (!search.found) {
+    g_ref = g_end;
+    return 0;
+  }
+  if (kept) {
+    r.t = search.t;
+  } else {  // at the step end
+    r.t = t_b;
+    r.x = dense.current_state();
+    r.y = y_end;
+    r.yp = yp_end;
+  }
+  r.g = search.g;
+  r.directions = search.directions;
+  r.active = true;
+  return 0;
+}
 
 Dopri5Integrator::Dopri5Integrator(const DaeView& system, const Dopri5Options& options)
     : impl_(std::make_unique<Impl>(system, options)) {
@@ -596,163 +713,13 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
       return fail(-1, "too much work: " + std::to_string(m.options.max_steps_per_call) +
                           " steps without reaching t_out = " + format_time(t_out) + " s");
     }
-    // Never step past t_stop: a step that would end past it (or within
-    // 1 % of it) is cut (stretched) to end exactly there.
-    double room = t_stop - t_a;
-    if (t_a + room > t_stop) room = std::nextafter(room, 0.0);
-    const double dt = m.dense.current_time_step();
-    if (dt * 1.01 >= room && dt != room) {
-      const State x = m.dense.current_state();
-      m.restart(x, t_a, room);
-    }
-    const bool check_pairs = m.options.double_crossings != DoubleCrossingCheck::off;
-    if (check_pairs && !m.slope_ref_valid) {
-      m.y_start = m.y_end;  // the completed state at t_a
-      m.yp_start = m.yp_end;
-    }
-    const long before = m.ode.completions();
-    const bool derivative_first = m.derivative_pending;
-    try {
-      m.dense.do_step(OdeintSystem{&m.ode});
-    } catch (const EvaluationFailure& f) {
-      const long tries = (m.ode.completions() - before - (derivative_first ? 1 : 0)) / kEvaluationsPerTry;
-      m.rejected += tries + 1;
-      const double dt_failed = m.dense.current_time_step();
-      m.t = t_a;
-      m.y = m.y_end;
-      m.yp = m.yp_end;
-      if (f.code < 0) return fail(f.code, m.ode.last_problem());
-      if (++recoverable_failures > kMaxRecoverableFailures)
-        return fail(f.code, m.ode.last_problem() + "; " + std::to_string(kMaxRecoverableFailures) +
-                                " recoverable failures in a row");
-      const double dt_retry = 0.25 * dt_failed;
-      if (dt_retry < 16.0 * same_time(t_a))
-        return fail(f.code, m.ode.last_problem() + "; the step size fell to " +
-                                format_time(dt_retry) + " s");
-      const State x = m.dense.current_state();
-      m.restart(x, t_a, dt_retry);
-      continue;
-    } catch (const std::exception& e) {  // odeint::step_adjustment_error and the like
-      m.t = t_a;
-      m.y = m.y_end;
-      m.yp = m.yp_end;
-      return fail(-1, std::string("Odeint: ") + e.what());
-    }
-    recoverable_failures = 0;
-    const long tries = (m.ode.completions() - before - (derivative_first ? 1 : 0)) / kEvaluationsPerTry;
-    m.rejected += tries - 1;
-    m.derivative_pending = false;
-    m.have_step = true;
-    ++m.steps;
+    int code = 0;
+    std::string what;
+    const Impl::Stepped stepped = m.take_step(t_a, t_stop, recoverable_failures, code, what);
+    if (stepped == Impl::Stepped::retry) continue;
+    if (stepped == Impl::Stepped::failed) return fail(code, what);
     ++steps_here;
-    m.dt_proposal = m.dense.current_time_step();
-    const double t_b = m.dense.current_time();
-
-    // Indicators at the step end, on the completed state there.
-    const int code_end = m.ode.complete(t_b, view(m.dense.current_state()), m.y_end, m.yp_end);
-    const int code = code_end != 0 ? code_end : m.ode.indicators(t_b, m.y_end, m.yp_end, m.g_end);
-    if (code != 0) {
-      m.t = t_b;
-      m.y = m.y_end;
-      m.yp = m.yp_end;
-      return fail(code, m.ode.last_problem());
-    }
-    // Every indicator's bracket [t_a, t_far]: the step, for one that
-    // changed sign over it, or up to where a hidden pair's indicator has
-    // crossed (the double-crossing check).
-    struct Bracket {
-      std::size_t indicator;
-      double t_far, g_far;
-    };
-    std::vector<Bracket> brackets;
-    for (std::size_t i = 0; i < m.g_end.size(); ++i)
-      if (crossing(m.g_ref[i], m.g_end[i]) != 0 && m.g_end[i] != 0.0) brackets.push_back({i, t_b, m.g_end[i]});
-    if (check_pairs && m.ode.indicator_count() > 0) {
-      try {
-        if (!m.slope_ref_valid) {
-          const int c = indicator_slopes(m.ode, t_a, m.y_start, m.yp_start, m.g_ref, t_b - t_a,
-                                         m.probe, m.slope_ref);
-          if (c != 0) throw EvaluationFailure{c};
-        }
-        const int c = indicator_slopes(m.ode, t_b, m.y_end, m.yp_end, m.g_end, t_a - t_b, m.probe,
-                                       m.slope_end);
-        if (c != 0) throw EvaluationFailure{c};
-        for (std::size_t i = 0; i < m.g_end.size(); ++i) {
-          if (!may_hide_crossing(m.g_ref[i], m.slope_ref[i], m.g_end[i], m.slope_end[i])) continue;
-          const ClosestApproach a = closest_approach(
-              [&](double offset) { return m.indicator_at(t_a + offset, i); }, t_b - t_a,
-              m.g_ref[i] > 0.0 ? 1 : -1);
-          if (!a.crossed) continue;
-          ++m.double_crossings;
-          if (m.options.double_crossings == DoubleCrossingCheck::warn)
-            result.warnings.push_back(
-                hidden_pair_warning(name(), m.ode.system().indicator_name(i), t_a, t_b, a));
-          else
-            brackets.push_back({i, t_a + a.offset, a.value});
-        }
-        m.slope_ref = m.slope_end;
-        m.slope_ref_valid = true;
-      } catch (const EvaluationFailure& f) {
-        if (f.code < 0) {
-          m.t = t_b;
-          m.y = m.y_end;
-          m.yp = m.yp_end;
-          return fail(f.code, m.ode.last_problem() + " (while checking for a double crossing)");
-        }
-        // The step itself succeeded: a recoverable failure off the
-        // solution skips the check for this step (the brackets found so
-        // far stand), and says so.
-        result.warnings.push_back(check_skipped_warning(name(), t_a, t_b, m.ode.last_problem()));
-        m.slope_ref_valid = false;
-      }
-    }
-    if (brackets.empty() && !any_crossing(m.g_ref, m.g_end)) {
-      m.g_ref = m.g_end;
-      continue;
-    }
-    // Locate each sign change on the dense output and keep the earliest.
-    // toms748 keeps f(a) of the start's sign and f(b) of the end's, so b
-    // is the far end of the bracket, where the indicator has changed.
-    double t_root = t_b;
-    try {
-      for (const Bracket& b : brackets) {
-        if (b.g_far == 0.0) {  // a hidden pair's indicator found exactly at 0
-          t_root = std::min(t_root, b.t_far);
-          continue;
-        }
-        std::uintmax_t max_iterations = 200;
-        const auto bracket = boost::math::tools::toms748_solve(
-            [&](double s) { return m.indicator_at(s, b.indicator); }, t_a, b.t_far, m.g_ref[b.indicator],
-            b.g_far,
-            [](double a, double b) { return std::abs(b - a) <= 4.0 * kEps * std::max(std::abs(a), std::abs(b)); },
-            max_iterations);
-        t_root = std::min(t_root, bracket.second);
-      }
-      Impl::PendingRoot& r = m.pending;
-      r.t = t_root;
-      if (t_root < t_b) {
-        m.state_at(t_root, r.y, r.yp);
-        r.x = m.x_work;
-        if (const int c = m.ode.indicators(t_root, r.y, r.yp, r.g)) throw EvaluationFailure{c};
-        r.directions = crossings(m.g_ref, r.g);
-      }
-      if (t_root >= t_b || !any_crossing(m.g_ref, r.g)) {  // at the step end
-        r.t = t_b;
-        r.x = m.dense.current_state();
-        r.y = m.y_end;
-        r.yp = m.yp_end;
-        r.g = m.g_end;
-        r.directions = crossings(m.g_ref, m.g_end);
-      }
-      r.active = true;
-    } catch (const EvaluationFailure& f) {
-      m.t = t_b;  // the accepted step's end, where y_end is
-      m.y = m.y_end;
-      m.yp = m.yp_end;
-      return fail(f.code, m.ode.last_problem() + " (while locating an event)");
-    } catch (const std::exception& e) {
-      return fail(-1, std::string("Boost.Math toms748_solve: ") + e.what());
-    }
+    if (const int c = m.search_step(t_a, m.dense.current_time(), result, what)) return fail(c, what);
   }
 }
 

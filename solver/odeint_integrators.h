@@ -57,9 +57,11 @@ struct Rk4Options {
 ///
 ///   from (t_k, x_k):  s ← h, or less to land exactly on t_out (≤ t_stop)
 ///     x̃ ← RK4 step of size s;  g̃ ← indicators at (t_k + s, x̃)
+///     event search (event_location.h, `locate_event`, bisection) on the
+///     interpolant "one RK4 step of size u from (t_k, x_k)", u ∈ (0, s]:
 ///     no sign change in g:  accept, t_{k+1} = t_k + s
-///     else: bisect s over (lo, hi] = (0, s], re-integrating ONE RK4 step
-///           of size s_mid from (t_k, x_k) and testing the indicators at
+///     else: bisect u over (lo, hi] = (0, s], re-integrating ONE RK4 step
+///           of size u_mid from (t_k, x_k) and testing the indicators at
 ///           its end, until hi − lo ≤ event_time_tolerance; accept the step
 ///           of size hi and return a root at t_k + hi, with the direction
 ///           of every indicator that changed sign over it.
@@ -77,8 +79,9 @@ struct Rk4Options {
 /// major loop), and for an indicator that moves towards 0 at the start and
 /// away at the end, its closest approach to 0 on the RK4 step polynomial
 /// (Brent; each trial re-integrates one step from t_k). If it crossed
-/// there, `locate` bisects (0, offset] as above, `warn` (the default: the
-/// paper's trajectory) adds a warning to the result. A recoverable failure
+/// there, `locate` bisects (0, that offset] as above (the state kept from
+/// the trial that crossed), `warn` (the default: the paper's trajectory)
+/// adds a warning to the result. A recoverable failure
 /// inside the check skips it for that step, with a warning. With several
 /// indicators crossing inside one step the bisection finds the earliest.
 /// k1 of each step is the y' completed at its start (no extra evaluation).
@@ -133,17 +136,16 @@ struct Dopri5Options {
 ///   else: limit the step to end at t_stop (re-initialising the dense
 ///         stepper with dt = t_stop − t_b, stretched by ≤ 1 % to avoid a
 ///         sliver); do_step → [t_a, t_b];  g ← indicators at t_b
-///         for each indicator that changed sign over the step: its root on
-///         the dense output, g_i(complete(calc_state(t))) = 0, by
-///         boost::math::tools::toms748_solve to a bracket of 4 ulp in t
-///         (no re-integration); the earliest is the pending root.
-///         Unless double_crossings is `off`, each indicator that did not
-///         change sign but moves towards 0 at t_a and away at t_b (slopes
-///         by one difference quotient along x' into the step at each end)
-///         is searched for its closest approach to 0 on the dense output
-///         (Brent); if it crossed there, `locate` solves for its first
-///         root on [t_a, that point] like the others, `warn` only adds a
-///         warning to the result.
+///         event search (event_location.h, `locate_event`) on the dense
+///         output, g(complete(calc_state(t))), no re-integration: the
+///         earliest sign change of any indicator, refined by the Illinois
+///         modified secant to a bracket of 4 ulp in t; unless
+///         double_crossings is `off`, the double-crossing check with the
+///         slopes along the flow at both ends (one difference quotient
+///         along x' into the step at each end, the start's kept from the
+///         previous step): `locate` finds the first of a hidden pair,
+///         `warn` only adds a warning to the result. A located event is
+///         the pending root.
 ///   restart at a root r: initialize(x(r), r, dt) so the next step starts
 ///   there; the indicators at r (already crossed) are the new reference.
 ///   After a restart (root or reinitialize) the first step is
