@@ -169,7 +169,7 @@ double cvode_roundoff(void* cvode) {
   realtype tn = 0.0, h = 0.0;
   CVodeGetCurrentTime(cvode, &tn);
   CVodeGetLastStep(cvode, &h);
-  return 100.0 * std::numeric_limits<double>::epsilon() * (std::abs(tn) + std::abs(h));
+  return (std::abs(tn) + std::abs(h)) * std::numeric_limits<double>::epsilon() * 100.0;  // CVODE's order
 }
 }  // namespace
 

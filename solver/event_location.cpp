@@ -111,14 +111,14 @@ class Search {
       slope0.assign(n, 0.0);
       const double probe = t0 + std::min(std::sqrt(kEps) * std::max(1.0, std::abs(t0)), 0.25 * span);
       const double d = probe - t0;
-      const auto& g = evaluate(probe, locate);
+      const auto& g = evaluate(probe, false);
       for (std::size_t i = 0; i < n; ++i) slope0[i] = d > 0.0 ? (g[i] - g0_[i]) / d : 0.0;
     }
     if (slope1.size() != n) {
       slope1.assign(n, 0.0);
       const double probe = t1 - std::min(std::sqrt(kEps) * std::max(1.0, std::abs(t1)), 0.25 * span);
       const double d = t1 - probe;
-      const auto& g = evaluate(probe, locate);
+      const auto& g = evaluate(probe, false);
       for (std::size_t i = 0; i < n; ++i) slope1[i] = d > 0.0 ? (ends_.g1[i] - g[i]) / d : 0.0;
     }
     out_.slope1 = slope1;
@@ -127,8 +127,12 @@ class Search {
       const int first = g0_[i] > 0.0 ? -1 : 1;  // the pair's first crossing
       if (!directions_.empty() && directions_[i] != 0 && directions_[i] != first) continue;
       const ClosestApproach a = closest_approach(
-          [&](double offset) { return evaluate(t0 + offset, locate)[i]; }, span, g0_[i] > 0.0 ? 1 : -1);
-      if (a.crossed) out_.hidden_pairs.push_back({i, a});
+          [&](double offset) { return evaluate(t0 + offset, false)[i]; }, span, g0_[i] > 0.0 ? 1 : -1);
+      if (!a.crossed) continue;
+      out_.hidden_pairs.push_back({i, a});
+      // The search stopped at its first evaluation that crossed (the last
+      // one, still in work_): with `locate`, a bracket end when earlier.
+      if (locate && t0 + a.offset < hi_) move_hi(t0 + a.offset);
     }
   }
 
@@ -153,20 +157,25 @@ class Search {
     double lo = ends_.t0;
     int side = 0, side_before = -1;
     double alpha = 1.0;
-    for (int iteration = 0; iteration < kMaxRefinements && hi_ - lo > tolerance; ++iteration) {
-      // The indicator with the largest |g_hi / (g_hi − g_lo)| among those
-      // that changed strictly over the bracket.
-      std::size_t imax = n;
+    // The indicator with the largest |g_hi / (g_hi − g_lo)| among those
+    // that changed strictly over the bracket; chosen again when hi moves,
+    // kept when lo does (as IDARootfind does).
+    auto choose = [&] {
+      std::size_t best = n;
       double max_fraction = 0.0;
       for (std::size_t i = 0; i < n; ++i) {
         if (g_hi_[i] == 0.0 || !(g_lo_[i] * g_hi_[i] < 0.0) || fires(i, g_hi_[i]) == 0) continue;
         const double fraction = std::abs(g_hi_[i] / (g_hi_[i] - g_lo_[i]));
         if (fraction > max_fraction) {
           max_fraction = fraction;
-          imax = i;
+          best = i;
         }
       }
-      if (imax == n) return;  // only zeros at hi: it is the root
+      return best;
+    };
+    std::size_t imax = choose();
+    if (imax == n) return;  // only zeros at hi: it is the root
+    for (int iteration = 0; iteration < kMaxRefinements && hi_ - lo > tolerance; ++iteration) {
       if (side_before == side) alpha = side == 2 ? 2.0 * alpha : 0.5 * alpha;
       else alpha = 1.0;
       double mid = hi_ - (hi_ - lo) * g_hi_[imax] / (g_hi_[imax] - alpha * g_lo_[imax]);
@@ -188,6 +197,7 @@ class Search {
           if (g[i] != 0.0 && fires(i, g[i]) != 0) strict = true;
         if (!strict) return;
         side = 1;
+        imax = choose();
       } else {
         lo = mid;
         g_lo_ = g;

@@ -52,8 +52,28 @@ struct IdaIntegrator::Impl {
   bool slope_lo_valid = false;
   double t_lo = 0.0;               ///< events are searched up to here
   bool stepped = false;            ///< a step since the last (re)initialisation
+  bool zero_at_start = false;      ///< an indicator exactly 0 at the (re)initialisation
+  N_Vector y_start = nullptr, yp_start = nullptr;  ///< the (re)initialisation's state
   std::string deferred_failure;    ///< from reinitialize, returned by the next advance
   std::string problem;             ///< why the last indicator evaluation failed
+
+  /// IDARcheck1's look just past a start where an indicator is exactly 0:
+  /// g at t0 + max(ttol/|h0|, 0.1) h0 on y0 + δ y0', and such an indicator
+  /// that moved there takes that value as its reference (one that did not
+  /// stays inactive until it moves). Needs h0, so runs after the first step.
+  int look_past_zero_start() {
+    zero_at_start = false;
+    realtype h0 = 0.0;
+    if (IDAGetActualInitStep(ida, &h0) != IDA_SUCCESS || h0 == 0.0) return 0;
+    const double ttol = (std::abs(t_lo) + std::abs(h0)) * std::numeric_limits<double>::epsilon() * 100.0;
+    const double small_h = std::max(ttol / std::abs(h0), 0.1) * h0;
+    N_VLinearSum(1.0, y_start, small_h, yp_start, y_work);
+    std::vector<double> g_plus(n_roots, 0.0);
+    if (const int code = indicators(t_lo + small_h, y_work, yp_start, g_plus)) return code;
+    for (std::size_t i = 0; i < n_roots; ++i)
+      if (g_lo[i] == 0.0 && g_plus[i] != 0.0) g_lo[i] = g_plus[i];
+    return 0;
+  }
 
   Impl(const DaeView& s, const IdaOptions& o)
       : system(s), options(o), n(s.size()), n_roots(s.indicator_count()), g_lo(n_roots, 0.0),
@@ -143,6 +163,8 @@ IdaIntegrator::IdaIntegrator(const DaeView& system, const IdaOptions& options)
   m.yp_work = m.sundials.new_vector(m.n);
   m.y_event = m.sundials.new_vector(m.n);
   m.yp_event = m.sundials.new_vector(m.n);
+  m.y_start = m.sundials.new_vector(m.n);
+  m.yp_start = m.sundials.new_vector(m.n);
   m.ida = m.sundials.adopt_memory(IDACreate(m.sundials.context()), "IDACreate");
 }
 
@@ -188,6 +210,11 @@ void IdaIntegrator::reinitialize(double t, std::span<const double> y, std::span<
   m.deferred_failure.clear();
   if (m.n_roots > 0 && m.indicators(t, m.y, m.yp, m.g_lo) != 0)
     m.deferred_failure = "IDA failed at t = " + format_time(t) + " s with IDA_RTFUNC_FAIL (" + m.problem + ")";
+  m.zero_at_start = std::find(m.g_lo.begin(), m.g_lo.end(), 0.0) != m.g_lo.end();
+  if (m.zero_at_start) {
+    N_VScale(1.0, m.y, m.y_start);
+    N_VScale(1.0, m.yp, m.yp_start);
+  }
 }
 
 namespace {
@@ -197,7 +224,7 @@ double ida_roundoff(void* ida) {
   realtype tn = 0.0, hh = 0.0;
   IDAGetCurrentTime(ida, &tn);
   IDAGetCurrentStep(ida, &hh);
-  return 100.0 * std::numeric_limits<double>::epsilon() * (std::abs(tn) + std::abs(hh));
+  return (std::abs(tn) + std::abs(hh)) * std::numeric_limits<double>::epsilon() * 100.0;  // IDA's order
 }
 }  // namespace
 
@@ -321,10 +348,25 @@ StepResult IdaIntegrator::advance(double t_out, double t_stop) {
     if (flag == IDA_SUCCESS || flag == IDA_TSTOP_RETURN) {
       m.stepped = true;
       at_stop = flag == IDA_TSTOP_RETURN;
+      if (m.zero_at_start) {
+        if (const int code = m.look_past_zero_start()) {
+          result.outcome = StepOutcome::failure;
+          result.return_code = IDA_RTFUNC_FAIL;
+          result.message = "IDA failed at t = " + format_time(t_) + " s with IDA_RTFUNC_FAIL (" + m.problem +
+                           ", code " + describe_code(code) + ")";
+          return result;
+        }
+      }
     } else {
       t_ = t_return;
     }
   }
+  // Report the farthest point IDA reached, y(t_n) (IDASolve's normal mode
+  // returns that on every failure).
+  realtype tn = t_;
+  if (m.stepped && IDAGetCurrentTime(m.ida, &tn) == IDA_SUCCESS && std::isfinite(tn) &&
+      IDAGetSolution(m.ida, tn, m.y, m.yp) == IDA_SUCCESS)
+    t_ = tn;
   result.t = t_;
   result.return_code = flag;
   result.outcome = StepOutcome::failure;
