@@ -18,6 +18,7 @@
 #include "io/hdf5_file.h"
 #include "io/input_error.h"
 #include "io/output_file.h"
+#include "models/kinetics.h"
 #include "validation/hysteresis_study.h"
 #include "validation/paper_study.h"
 #include "validation/provenance.h"
@@ -199,6 +200,10 @@ int main(int argc, char** argv) {
   compare->add_option("-o,--output", compare_out, "HDF5 file to write")->required();
   compare->add_option("--stress", compare_stress, "nominal or measured stress")
       ->check(CLI::IsMember({"nominal", "measured"}));
+  std::string compare_kinetics = "modified";
+  compare->add_option("--kinetics", compare_kinetics, "kinetics law (models/README.md)")
+      ->check(CLI::IsMember(std::vector<std::string>(models::kinetics_names.begin(),
+                                                     models::kinetics_names.end())));
   compare->add_flag("--no-plots", compare_no_plots, "write the HDF5 file only");
 
   auto* fit = app.add_subcommand(
@@ -251,6 +256,7 @@ int main(int argc, char** argv) {
       io::check_outputs(regression_outputs(compare_out, !compare_no_plots),
                         regression_inputs(compare_data, compare_params));
       validation::CompareOptions options;
+      options.regression.variant = models::kinetics_from_string(compare_kinetics);
       options.regression.stress = compare_stress == "measured" ? validation::StressInput::measured
                                                                : validation::StressInput::nominal;
       options.plots = !compare_no_plots;

@@ -15,26 +15,12 @@ std::string_view to_string(IndicatorId id) {
   return "?";
 }
 
-ProcessConditions process_conditions(const IndicatorValues& g, std::span<const Crossing> fired,
-                                     KineticsVariant variant) {
+std::array<int, kIndicatorCount> indicator_signs(const IndicatorValues& g,
+                                                 std::span<const Crossing> fired) {
   std::array<int, kIndicatorCount> sign{};
   for (std::size_t i = 0; i < kIndicatorCount; ++i) sign[i] = (g[i] > 0.0) - (g[i] < 0.0);
   for (const Crossing& c : fired) sign[static_cast<std::size_t>(c.id)] = c.direction > 0 ? 1 : -1;
-  auto s = [&](IndicatorId id) { return sign[static_cast<std::size_t>(id)]; };
-
-  ProcessConditions c{};
-  c.in_austenite_band = s(IndicatorId::austenite_start) >= 0 && s(IndicatorId::austenite_finish) < 0;
-  c.in_martensite_band =
-      s(IndicatorId::martensite_finish) > 0 && s(IndicatorId::martensite_start) <= 0;
-  c.thermal_direction = s(IndicatorId::free_heating_rate);
-  if (variant == KineticsVariant::modified) {
-    c.austenite_direction = s(IndicatorId::austenite_direction) > 0;
-    c.martensite_direction = s(IndicatorId::martensite_direction) < 0;
-  } else {
-    c.austenite_direction = c.thermal_direction > 0;
-    c.martensite_direction = c.thermal_direction < 0;
-  }
-  return c;
+  return sign;
 }
 
 }  // namespace smasim::models

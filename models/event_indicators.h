@@ -1,6 +1,7 @@
 #pragma once
-/// The event indicators of MODEL.md §1.7 and the rule that turns their
-/// values into the truth values the process selection of §1.5 needs.
+/// The event indicators of MODEL.md §1.7 (the union over every kinetics
+/// law: each law picks its set, models/kinetics.h) and the rule that turns
+/// their values into signs with fired crossings counted as crossed.
 
 #include <array>
 #include <span>
@@ -8,7 +9,6 @@
 #include <string_view>
 #include <vector>
 
-#include "models/liang_kinetics.h"
 
 namespace smasim::models {
 
@@ -36,13 +36,12 @@ struct Crossing {
   int direction;
 };
 
-/// MODEL.md §1.5 conditions from the indicator values. An indicator that
-/// fired counts as already crossed (§1.7): its sign is taken as the
-/// direction of its crossing, whatever its computed value, so a root
-/// located a hair before the boundary cannot make a process change be
-/// missed.
-ProcessConditions process_conditions(const IndicatorValues& g, std::span<const Crossing> fired,
-                                     KineticsVariant variant);
+/// The signs (+1, 0, −1) of the indicator values, with those that fired
+/// counted as already crossed (MODEL.md §1.7): a fired indicator's sign is
+/// the direction of its crossing, whatever its computed value, so a root
+/// located a hair before the boundary cannot make a mode change be missed.
+std::array<int, kIndicatorCount> indicator_signs(const IndicatorValues& g,
+                                                 std::span<const Crossing> fired);
 
 }  // namespace smasim::models
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace smasim::models {
 
@@ -12,37 +14,6 @@ namespace {
 // already 0 (heating) or 1 (cooling), MODEL.md §1.5.
 constexpr double kEdgeDenominator = 1e-12;
 }  // namespace
-
-std::string_view to_string(TransformationProcess p) {
-  switch (p) {
-    case TransformationProcess::none: return "none";
-    case TransformationProcess::martensite_to_austenite: return "MA";
-    case TransformationProcess::austenite_to_martensite: return "AM";
-  }
-  return "?";
-}
-
-std::string_view to_string(KineticsVariant v) {
-  return v == KineticsVariant::modified ? "modified" : "original";
-}
-
-std::string_view to_string(InitialPhaseRule r) {
-  switch (r) {
-    case InitialPhaseRule::from_cold: return "from_cold";
-    case InitialPhaseRule::from_hot: return "from_hot";
-    case InitialPhaseRule::given: return "given";
-  }
-  return "?";
-}
-
-std::string_view to_string(InitialHistory h) {
-  switch (h) {
-    case InitialHistory::rest: return "rest";
-    case InitialHistory::heating: return "heating";
-    case InitialHistory::cooling: return "cooling";
-  }
-  return "?";
-}
 
 namespace {
 /// Held at ξ with no heating or cooling under way: every memory at ξ. For
@@ -54,21 +25,69 @@ KineticsState at_rest(double xi) {
   s.xi_at_cooling_start = xi;
   return s;
 }
+
+KineticsVariant liang_variant(KineticsVariant v) {
+  if (v != KineticsVariant::modified && v != KineticsVariant::original)
+    throw std::invalid_argument("LiangKinetics: \"" + std::string(to_string(v)) +
+                                "\" is not a Liang variant (allowed: \"modified\", \"original\")");
+  return v;
+}
+
+using I = IndicatorId;
+constexpr IndicatorId kModifiedIndicators[] = {I::austenite_start,     I::austenite_finish,
+                                               I::martensite_start,    I::martensite_finish,
+                                               I::austenite_direction, I::martensite_direction};
+constexpr IndicatorId kOriginalIndicators[] = {I::austenite_start, I::austenite_finish,
+                                               I::martensite_start, I::martensite_finish,
+                                               I::free_heating_rate};
 }  // namespace
 
+ProcessConditions process_conditions(const IndicatorValues& g, std::span<const Crossing> fired,
+                                     KineticsVariant variant) {
+  const std::array<int, kIndicatorCount> sign = indicator_signs(g, fired);
+  auto s = [&](IndicatorId id) { return sign[static_cast<std::size_t>(id)]; };
+
+  ProcessConditions c{};
+  c.in_austenite_band = s(IndicatorId::austenite_start) >= 0 && s(IndicatorId::austenite_finish) < 0;
+  c.in_martensite_band =
+      s(IndicatorId::martensite_finish) > 0 && s(IndicatorId::martensite_start) <= 0;
+  c.thermal_direction = s(IndicatorId::free_heating_rate);
+  if (variant == KineticsVariant::modified) {
+    c.austenite_direction = s(IndicatorId::austenite_direction) > 0;
+    c.martensite_direction = s(IndicatorId::martensite_direction) < 0;
+  } else {
+    c.austenite_direction = c.thermal_direction > 0;
+    c.martensite_direction = c.thermal_direction < 0;
+  }
+  return c;
+}
+
 LiangKinetics::LiangKinetics(const MaterialParameters& material, KineticsVariant variant)
-    : m_(material),
-      variant_(variant),
+    : Kinetics(material),
+      variant_(liang_variant(variant)),
       a_austenite_(std::numbers::pi / (material.austenite_finish_c - material.austenite_start_c)),
       a_martensite_(std::numbers::pi /
                     (material.martensite_start_c - material.martensite_finish_c)) {}
 
-double LiangKinetics::tau_austenite(double temperature_c, double sigma_mpa) const {
-  return temperature_c - sigma_mpa / m_.stress_influence_a_mpa_per_c;
+std::span<const IndicatorId> LiangKinetics::indicator_set() const {
+  if (variant_ == KineticsVariant::modified) return kModifiedIndicators;
+  return kOriginalIndicators;
 }
 
-double LiangKinetics::tau_martensite(double temperature_c, double sigma_mpa) const {
-  return temperature_c - sigma_mpa / m_.stress_influence_m_mpa_per_c;
+int LiangKinetics::indicator_direction(IndicatorId id) const {
+  // Modified: MA needs s_A > 0, which has the sign of τ_A' (MODEL.md §1.5),
+  // so a falling τ_A can neither start nor end MA: only rising crossings
+  // of the A band edges matter; likewise only falling ones of the M band
+  // edges. Original: MA runs while heating, whichever way τ_A goes (the
+  // stress may rise faster), so both directions matter everywhere.
+  if (variant_ == KineticsVariant::original) return 0;
+  switch (id) {
+    case I::austenite_start:
+    case I::austenite_finish: return +1;
+    case I::martensite_start:
+    case I::martensite_finish: return -1;
+    default: return 0;
+  }
 }
 
 BranchValue LiangKinetics::heating_branch(double tau_a, double xi_m) const {
@@ -149,11 +168,6 @@ InitialKinetics LiangKinetics::initial_kinetics(double temperature_c, double sig
   return k;
 }
 
-double LiangKinetics::stress_influence(TransformationProcess p) const {
-  return p == TransformationProcess::austenite_to_martensite ? m_.stress_influence_m_mpa_per_c
-                                                             : m_.stress_influence_a_mpa_per_c;
-}
-
 bool LiangKinetics::admissible(TransformationProcess p, const ProcessConditions& c,
                                double xi) const {
   switch (p) {
@@ -213,6 +227,13 @@ KineticsState LiangKinetics::reevaluate(const KineticsState& s, const ProcessCon
       break;
   }
   return next;
+}
+
+KineticsState LiangKinetics::reevaluate(const KineticsState& s, const IndicatorValues& g,
+                                        std::span<const Crossing> fired, double xi,
+                                        double temperature_c, double sigma_mpa) const {
+  return reevaluate(s, process_conditions(g, fired, variant_), xi,
+                    tau_austenite(temperature_c, sigma_mpa), tau_martensite(temperature_c, sigma_mpa));
 }
 
 }  // namespace smasim::models

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "models/number_format.h"
 
 namespace smasim::models {
 
@@ -10,16 +14,32 @@ namespace ix = material_point_index;
 MaterialPointDae::MaterialPointDae(const PlantParameters& p, KineticsVariant variant,
                                    InputProfile temperature_c, InputProfile sigma_mpa,
                                    InitialPhase initial_phase)
+    : MaterialPointDae(p, make_kinetics(p.material, variant), std::move(temperature_c),
+                       std::move(sigma_mpa), initial_phase) {}
+
+MaterialPointDae::MaterialPointDae(const PlantParameters& p,
+                                   std::shared_ptr<const Kinetics> kinetics,
+                                   InputProfile temperature_c, InputProfile sigma_mpa,
+                                   InitialPhase initial_phase)
     : p_(p),
-      kinetics_(p.material, variant),
+      kinetics_(std::move(kinetics)),
       temperature_(std::move(temperature_c)),
       sigma_(std::move(sigma_mpa)),
       bounds_(material_point_bounds(temperature_, sigma_)),
       temperature_piece_(temperature_.piece_at(0.0)),
       sigma_piece_(sigma_.piece_at(0.0)),
-      initial_phase_(initial_phase),
-      active_indicators_{IndicatorId::austenite_start, IndicatorId::austenite_finish,
-                         IndicatorId::martensite_start, IndicatorId::martensite_finish} {}
+      initial_phase_(initial_phase) {
+  if (kinetics_->fraction_count() != 1)
+    throw std::invalid_argument("MaterialPointDae: a kinetics law with " +
+                                std::to_string(kinetics_->fraction_count()) +
+                                " fractions needs a larger algebraic block (models/kinetics.h)");
+  for (const IndicatorId id : kinetics_->indicator_set()) {
+    const bool rate = id == IndicatorId::austenite_direction ||
+                      id == IndicatorId::martensite_direction ||
+                      id == IndicatorId::free_heating_rate;
+    if (!rate) active_indicators_.push_back(id);
+  }
+}
 
 void MaterialPointDae::differential_ids(std::span<double> ids) const {
   ids[ix::temperature] = ids[ix::sigma] = 1.0;
@@ -32,7 +52,7 @@ EvaluationStatus MaterialPointDae::residual(double t, std::span<const double> y,
   (void)t;
   r[0] = yp[ix::temperature] - temperature_piece_.slope;
   r[1] = yp[ix::sigma] - sigma_piece_.slope;
-  r[2] = y[ix::xi] - kinetics_.branch(state_, y[ix::temperature], y[ix::sigma]).xi;
+  r[2] = y[ix::xi] - kinetics_->branch(state_, y[ix::temperature], y[ix::sigma]).xi;
   return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); })
              ? EvaluationStatus::ok
              : EvaluationStatus::recoverable;
@@ -50,9 +70,10 @@ EvaluationStatus MaterialPointDae::jacobian(double t, double cj, std::span<const
   at(1, ix::sigma) = cj;
   at(2, ix::xi) = 1.0;
   if (state_.process != TransformationProcess::none) {
-    const double slope = kinetics_.branch(state_, y[ix::temperature], y[ix::sigma]).dxi_dtau;
-    at(2, ix::temperature) = -slope;
-    at(2, ix::sigma) = slope / kinetics_.stress_influence(state_.process);
+    const BranchPartials partials =
+        kinetics_->partial_derivatives(state_, y[ix::temperature], y[ix::sigma]);
+    at(2, ix::temperature) = -partials.dxi_dtemperature;
+    at(2, ix::sigma) = -partials.dxi_dsigma;
   }
   return EvaluationStatus::ok;
 }
@@ -63,8 +84,8 @@ std::string MaterialPointDae::indicator_name(std::size_t i) const {
 
 IndicatorValues MaterialPointDae::all_indicators(std::span<const double> y) const {
   const auto& m = p_.material;
-  const double tau_a = kinetics_.tau_austenite(y[ix::temperature], y[ix::sigma]);
-  const double tau_m = kinetics_.tau_martensite(y[ix::temperature], y[ix::sigma]);
+  const double tau_a = kinetics_->tau_austenite(y[ix::temperature], y[ix::sigma]);
+  const double tau_m = kinetics_->tau_martensite(y[ix::temperature], y[ix::sigma]);
   const double dT = temperature_piece_.slope, dsigma = sigma_piece_.slope;
   // MODEL.md §2: with no mechanics the direction indicators are the exact
   // rates of the effective temperatures.
@@ -96,7 +117,7 @@ void MaterialPointDae::initial_state(double t0, std::span<double> y, std::span<d
   sigma_piece_ = sigma_.piece_at(t0);
   y[ix::temperature] = temperature_piece_.value(t0);
   y[ix::sigma] = sigma_piece_.value(t0);
-  initial_ = kinetics_.initial_kinetics(y[ix::temperature], y[ix::sigma], initial_phase_);
+  initial_ = kinetics_->initial_kinetics(y[ix::temperature], y[ix::sigma], initial_phase_);
   state_ = initial_.state;
   y[ix::xi] = initial_.xi;
   reevaluate(t0, y, yp, {}, "start");
@@ -124,14 +145,14 @@ EvaluationStatus MaterialPointDae::complete_state(double t, std::span<double> y,
   (void)t;
   if (!std::isfinite(y[ix::temperature]) || !std::isfinite(y[ix::sigma]))
     return EvaluationStatus::recoverable;
-  const BranchValue b = kinetics_.branch(state_, y[ix::temperature], y[ix::sigma]);
+  const BranchValue b = kinetics_->branch(state_, y[ix::temperature], y[ix::sigma]);
   y[ix::xi] = b.xi;
   yp[ix::temperature] = temperature_piece_.slope;
   yp[ix::sigma] = sigma_piece_.slope;
   yp[ix::xi] = state_.process == TransformationProcess::none
                    ? 0.0
                    : b.dxi_dtau * (temperature_piece_.slope -
-                                   sigma_piece_.slope / kinetics_.stress_influence(state_.process));
+                                   sigma_piece_.slope / kinetics_->stress_influence(state_.process));
   return EvaluationStatus::ok;
 }
 
@@ -158,17 +179,15 @@ DiscreteUpdate MaterialPointDae::reevaluate(double t, std::span<double> y, std::
   const double temperature = y[ix::temperature], sigma = y[ix::sigma];
   // ξ from the closed form of the state before the change, not the
   // solver's interpolated value (see ActuatorDae::reevaluate).
-  const double xi_before = kinetics_.branch(state_, temperature, sigma).xi;
-  const ProcessConditions c = process_conditions(all_indicators(y), fired, kinetics_.variant());
+  const double xi_before = kinetics_->branch(state_, temperature, sigma).xi;
   const KineticsState before = state_;
-  state_ = kinetics_.reevaluate(before, c, xi_before, kinetics_.tau_austenite(temperature, sigma),
-                                kinetics_.tau_martensite(temperature, sigma));
+  state_ = kinetics_->reevaluate(before, all_indicators(y), fired, xi_before, temperature, sigma);
   if (complete_state(t, y, yp) != EvaluationStatus::ok) {
     // T or σ not finite: there is no consistent state to go on from.
     state_ = before;
     DiscreteUpdate u;
-    u.failure = "the closed form for xi failed (T = " + std::to_string(temperature) +
-                " degC, sigma = " + std::to_string(sigma) + " MPa)";
+    u.failure = "the closed form for xi failed (T = " + format_number(temperature) +
+                " degC, sigma = " + format_number(sigma) + " MPa)";
     return u;
   }
 

@@ -6,13 +6,14 @@
 /// (piecewise constant, so every integrator reproduces them), ξ is
 /// algebraic, ξ = ξ_br(τ) (MODEL.md §1.4).
 
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "models/event_indicators.h"
 #include "models/input_profile.h"
-#include "models/liang_kinetics.h"
+#include "models/kinetics.h"
 #include "models/parameters.h"
 #include "models/process_change.h"
 #include "models/rotary_actuator.h"
@@ -31,6 +32,10 @@ class MaterialPointDae {
   /// (LiangKinetics::initial_kinetics).
   MaterialPointDae(const PlantParameters& p, KineticsVariant variant, InputProfile temperature_c,
                    InputProfile sigma_mpa, InitialPhase initial_phase = {});
+  /// With a kinetics law built elsewhere (models/kinetics.h).
+  MaterialPointDae(const PlantParameters& p, std::shared_ptr<const Kinetics> kinetics,
+                   InputProfile temperature_c, InputProfile sigma_mpa,
+                   InitialPhase initial_phase = {});
 
   std::size_t size() const { return material_point_index::size; }
   void differential_ids(std::span<double> ids) const;
@@ -39,9 +44,10 @@ class MaterialPointDae {
   bool provides_jacobian() const { return true; }
   EvaluationStatus jacobian(double t, double cj, std::span<const double> y,
                             std::span<const double> yp, std::span<double> jac) const;
-  /// Only the band edges g1…g4: with prescribed histories the direction
-  /// indicators τ_A' = T' − σ'/C_A, τ_M' = T' − σ'/C_M and T' are constant
-  /// on a segment and change only at breakpoints.
+  /// Only the kinetics' band edges (g1…g4 for Liang): with prescribed
+  /// histories the direction indicators τ_A' = T' − σ'/C_A,
+  /// τ_M' = T' − σ'/C_M and T' are constant on a segment and change only at
+  /// breakpoints.
   std::size_t indicator_count() const { return active_indicators_.size(); }
   std::string indicator_name(std::size_t i) const;
   EvaluationStatus indicators(double t, std::span<const double> y, std::span<const double> yp,
@@ -57,7 +63,7 @@ class MaterialPointDae {
   /// MaterialPointBounds) that y violates, nullopt inside.
   std::optional<std::string> violated_bound(double t, std::span<const double> y) const;
 
-  const LiangKinetics& kinetics() const { return kinetics_; }
+  const Kinetics& kinetics() const { return *kinetics_; }
   const KineticsState& kinetics_state() const { return state_; }
   KineticsState discrete_state() const { return state_; }
   const std::vector<ProcessChange>& process_changes() const { return changes_; }
@@ -75,7 +81,7 @@ class MaterialPointDae {
                             std::span<const Crossing> fired, std::string cause);
 
   PlantParameters p_;
-  LiangKinetics kinetics_;
+  std::shared_ptr<const Kinetics> kinetics_;
   InputProfile temperature_;
   InputProfile sigma_;
   MaterialPointBounds bounds_;

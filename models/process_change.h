@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "models/liang_kinetics.h"
+#include "models/kinetics.h"
 
 namespace smasim::models {
 
@@ -68,16 +68,6 @@ inline DiscreteUpdate note_reevaluation(std::vector<ProcessChange>& log, double 
     u.undid_previous_change = log_process_change(
         log, {t, std::move(cause), before.process, after.process, xi_before, xi_after, memory_after});
   return u;
-}
-
-/// The memory that belongs to the state's process.
-inline double active_memory(const KineticsState& k) {
-  switch (k.process) {
-    case TransformationProcess::martensite_to_austenite: return k.xi_m;
-    case TransformationProcess::austenite_to_martensite: return k.xi_a;
-    case TransformationProcess::none: break;
-  }
-  return k.xi_hold;
 }
 
 }  // namespace smasim::models

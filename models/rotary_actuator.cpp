@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "models/number_format.h"
+
 namespace smasim::models {
 
 namespace {
@@ -19,13 +21,17 @@ bool all_finite(std::span<const double> v) {
 
 RotaryActuator::RotaryActuator(const PlantParameters& p, KineticsVariant variant,
                                const ActuatorStart& start)
+    : RotaryActuator(p, make_kinetics(p.material, variant), start) {}
+
+RotaryActuator::RotaryActuator(const PlantParameters& p, std::shared_ptr<const Kinetics> kinetics,
+                               const ActuatorStart& start)
     : p_(p),
       d_(derive(p)),
-      kinetics_(p.material, variant),
+      kinetics_(std::move(kinetics)),
       initial_temperature_c_(start.temperature_c.value_or(p.rig.ambient_temperature_c)),
       // σ = σ_0 at the initial equilibrium by the choice of reference, so
       // the phase follows from (T_0, σ_0) without a circular solve.
-      initial_(kinetics_.initial_kinetics(initial_temperature_c_, p.rig.preload_stress_mpa,
+      initial_(kinetics_->initial_kinetics(initial_temperature_c_, p.rig.preload_stress_mpa,
                                           start.phase)) {}
 
 double RotaryActuator::wire_strain_rate(double omega) const {
@@ -61,9 +67,9 @@ std::optional<AlgebraicState> RotaryActuator::solve_algebraic(double theta, doub
   const double xi_high = heating ? std::max(0.0, k.xi_m) : std::max(k.xi_a, 1.0);
   double lo = constitutive_stress(theta, temperature_c, xi_high);  // Ω < 0: more ξ, less σ
   double hi = constitutive_stress(theta, temperature_c, xi_low);
-  const double c = kinetics_.stress_influence(k.process);
+  const double c = kinetics_->stress_influence(k.process);
   auto g = [&](double sigma) {
-    const BranchValue b = kinetics_.branch(k, temperature_c, sigma);
+    const BranchValue b = kinetics_->branch(k, temperature_c, sigma);
     return std::pair{sigma - constitutive_stress(theta, temperature_c, b.xi),
                      1.0 + d_.omega_mpa * b.dxi_dtau / c};
   };
@@ -81,7 +87,7 @@ std::optional<AlgebraicState> RotaryActuator::solve_algebraic(double theta, doub
     sigma = newton > lo && newton < hi ? newton : 0.5 * (lo + hi);  // bisect when Newton leaves
   }
   // (σ, ξ_br(σ)) satisfies F5 exactly and F4 to the tolerance above.
-  const BranchValue b = kinetics_.branch(k, temperature_c, sigma);
+  const BranchValue b = kinetics_->branch(k, temperature_c, sigma);
   return AlgebraicState{sigma, b.xi, b.dxi_dtau};
 }
 
@@ -100,7 +106,7 @@ StateRates RotaryActuator::rates(double theta, double omega, const AlgebraicStat
   const double latent = latent_heat_active ? p_.wire.latent_heat / p_.wire.specific_heat : 0.0;
   double xi_rate = 0.0;
   if (k.process != TransformationProcess::none) {
-    const double c = kinetics_.stress_influence(k.process);
+    const double c = kinetics_->stress_influence(k.process);
     const double s = direction_indicator(free_heating_rate, strain_rate, c);
     // MODEL.md §1.6: τ' = s / (C + Ωξ_br' − (H/c_p)(C − Θ)ξ_br'), denominator ≥ C > 0.
     const double tau_rate =
@@ -122,8 +128,8 @@ StateRates RotaryActuator::rates(double theta, double omega, const AlgebraicStat
 IndicatorValues RotaryActuator::indicators(double omega, double temperature_c, double sigma_mpa,
                                            double free_heating_rate) const {
   const auto& m = p_.material;
-  const double tau_a = kinetics_.tau_austenite(temperature_c, sigma_mpa);
-  const double tau_m = kinetics_.tau_martensite(temperature_c, sigma_mpa);
+  const double tau_a = kinetics_->tau_austenite(temperature_c, sigma_mpa);
+  const double tau_m = kinetics_->tau_martensite(temperature_c, sigma_mpa);
   const double strain_rate = wire_strain_rate(omega);
   return {tau_a - m.austenite_start_c,
           tau_a - m.austenite_finish_c,
@@ -141,18 +147,18 @@ namespace ix = actuator_index;
 
 ActuatorDae::ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputProfile input)
     : plant_(plant), bounds_(actuator_state_bounds(plant.parameters())), drive_(drive), input_(std::move(input)), piece_(input_.piece_at(0.0)) {
-  using I = IndicatorId;
-  active_indicators_ = {I::austenite_start, I::austenite_finish, I::martensite_start,
-                        I::martensite_finish};
-  if (plant_.kinetics().variant() == KineticsVariant::modified) {
-    active_indicators_.push_back(I::austenite_direction);
-    active_indicators_.push_back(I::martensite_direction);
-  } else if (drive_ == ThermalDrive::voltage) {
+  if (plant_.kinetics().fraction_count() != 1)
+    throw std::invalid_argument("ActuatorDae: a kinetics law with " +
+                                std::to_string(plant_.kinetics().fraction_count()) +
+                                " fractions needs a larger algebraic block (models/kinetics.h)");
+  for (const IndicatorId id : plant_.kinetics().indicator_set()) {
     // Under a prescribed temperature T'_0 = T_p' is constant on a segment and
     // changes sign only at breakpoints, where the process is re-evaluated
     // anyway; a root function that sits at exactly 0 would trouble the
-    // root finder (ARCHITECTURE.md, SUNDIALS notes).
-    active_indicators_.push_back(I::free_heating_rate);
+    // root finder (ARCHITECTURE.md, SUNDIALS notes). s_A, s_M move with ε'.
+    if (id == IndicatorId::free_heating_rate && drive_ == ThermalDrive::prescribed_temperature)
+      continue;
+    active_indicators_.push_back(id);
   }
 }
 
@@ -238,10 +244,11 @@ EvaluationStatus ActuatorDae::jacobian(double t, double cj, std::span<const doub
   at(3, ix::xi) = -d.omega_mpa;
   at(4, ix::xi) = 1.0;
   if (state_.process != TransformationProcess::none) {
-    // F5 = ξ − ξ_br(T − σ/C): ∂/∂T = −ξ_br', ∂/∂σ = ξ_br'/C.
-    const double slope = plant_.kinetics().branch(state_, y[ix::temperature], y[ix::sigma]).dxi_dtau;
-    at(4, ix::temperature) = -slope;
-    at(4, ix::sigma) = slope / plant_.kinetics().stress_influence(state_.process);
+    // F5 = ξ − ξ_br(T, σ).
+    const BranchPartials partials =
+        plant_.kinetics().partial_derivatives(state_, y[ix::temperature], y[ix::sigma]);
+    at(4, ix::temperature) = -partials.dxi_dtemperature;
+    at(4, ix::sigma) = -partials.dxi_dsigma;
   }
   return all_finite(std::span<const double>(jac.data(), jac.size())) ? EvaluationStatus::ok
                                                                      : EvaluationStatus::recoverable;
@@ -308,10 +315,10 @@ void ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double
   // The initial phase was chosen at T_0: starting elsewhere would put the
   // run off its own initial equilibrium.
   if (y[ix::temperature] != plant_.initial_temperature_c())
-    throw std::invalid_argument(
-        "actuator: the run starts at T = " + std::to_string(y[ix::temperature]) +
+    throw InitialStateMismatch(
+        "actuator: the run starts at T = " + format_number(y[ix::temperature]) +
         " degC but the plant's initial state is at T_0 = " +
-        std::to_string(plant_.initial_temperature_c()) + " degC (ActuatorStart)");
+        format_number(plant_.initial_temperature_c()) + " degC (ActuatorStart)");
   y[ix::xi] = initial.xi;
   y[ix::sigma] = plant_.constitutive_stress(0.0, y[ix::temperature], initial.xi);
   reevaluate(t0, y, yp, {}, "start");
@@ -343,8 +350,8 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
   auto failed_solve = [&](const char* when) {
     DiscreteUpdate u;
     u.failure = std::string("the algebraic solve for sigma and xi failed ") + when +
-                " (theta = " + std::to_string(y[ix::theta]) + " rad, T = " +
-                std::to_string(temperature) + " degC)";
+                " (theta = " + format_number(y[ix::theta]) + " rad, T = " +
+                format_number(temperature) + " degC)";
     return u;
   };
   const auto projected = plant_.solve_algebraic(y[ix::theta], temperature, state_);
@@ -354,10 +361,8 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
   const double xi_before = y[ix::xi];
   const IndicatorValues g = plant_.indicators(y[ix::omega], temperature, y[ix::sigma],
                                               free_heating_rate(t, temperature));
-  const ProcessConditions c = process_conditions(g, fired, kinetics.variant());
   const KineticsState before = state_;
-  state_ = kinetics.reevaluate(before, c, xi_before, kinetics.tau_austenite(temperature, y[ix::sigma]),
-                               kinetics.tau_martensite(temperature, y[ix::sigma]));
+  state_ = kinetics.reevaluate(before, g, fired, xi_before, temperature, y[ix::sigma]);
 
   // Re-solve the algebraic pair with the (possibly new) branch: for
   // `modified` this reproduces ξ to round-off, for `original` it is the jump.

@@ -9,14 +9,16 @@
 /// members a solver needs (residual, Jacobian, indicators, event handling)
 /// without knowing of any solver.
 
+#include <memory>
 #include <optional>
+#include <stdexcept>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "models/event_indicators.h"
 #include "models/input_profile.h"
-#include "models/liang_kinetics.h"
+#include "models/kinetics.h"
 #include "models/parameters.h"
 #include "models/process_change.h"
 #include "models/state_bounds.h"
@@ -58,10 +60,13 @@ struct ActuatorStart {
 class RotaryActuator {
  public:
   RotaryActuator(const PlantParameters& p, KineticsVariant variant, const ActuatorStart& start = {});
+  /// With a kinetics law built elsewhere (models/kinetics.h).
+  RotaryActuator(const PlantParameters& p, std::shared_ptr<const Kinetics> kinetics,
+                 const ActuatorStart& start = {});
 
   const PlantParameters& parameters() const { return p_; }
   const DerivedQuantities& derived() const { return d_; }
-  const LiangKinetics& kinetics() const { return kinetics_; }
+  const Kinetics& kinetics() const { return *kinetics_; }
 
   /// ε' = −R θ'/L_w (MODEL.md §1.1).
   double wire_strain_rate(double omega) const;
@@ -98,7 +103,7 @@ class RotaryActuator {
  private:
   PlantParameters p_;
   DerivedQuantities d_;
-  LiangKinetics kinetics_;
+  std::shared_ptr<const Kinetics> kinetics_;  ///< shared by copies of the plant (immutable)
   double initial_temperature_c_;
   InitialKinetics initial_;
 };
@@ -109,12 +114,21 @@ enum class ThermalDrive {
   prescribed_temperature,  ///< T = T_p(t); the thermal equation is replaced
 };
 
-/// Indices into the DAE state vector.
+/// Indices into the DAE state vector: the mechanics and the thermal state,
+/// then σ, then the kinetics' fractions (ξ; a law with more fractions
+/// would extend the block after σ, models/kinetics.h).
 namespace actuator_index {
 inline constexpr std::size_t theta = 0, omega = 1, temperature = 2, sigma = 3, xi = 4;
 inline constexpr std::size_t size = 5;
 }  // namespace actuator_index
 
+
+/// A run asked to start somewhere else than the state its plant was built
+/// for (ActuatorStart): a wiring error, not bad input.
+class InitialStateMismatch : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
 
 class ActuatorDae {
  public:
@@ -140,7 +154,7 @@ class ActuatorDae {
                               std::span<double> g) const;
   /// The consistent state at t0: rest at the plant's initial equilibrium
   /// (RotaryActuator::initial_kinetics, ActuatorStart), process selected,
-  /// input piece frozen. Throws std::invalid_argument when a prescribed
+  /// input piece frozen. Throws InitialStateMismatch when a prescribed
   /// T_p(t0) differs from the plant's T_0.
   void initial_state(double t0, std::span<double> y, std::span<double> yp);
   /// At a sample or input breakpoint: freeze the input piece that starts at

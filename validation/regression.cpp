@@ -29,6 +29,7 @@
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
 #include "models/input_profile.h"
+#include "models/kinetics.h"
 #include "validation/hysteresis_study.h"
 #include "validation/provenance.h"
 #include "validation/simulation.h"
@@ -152,8 +153,8 @@ IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models:
   s.initial_state_attributes = initial_state_attributes(r);
   s.initial_xi = r.initial.xi;
   if (r.initial.xi < 1.0) {
-    const models::LiangKinetics kinetics(p.material, options.variant);
-    const double tau_a = kinetics.tau_austenite(temperature.front(), scenario.sigma_mpa.value(0.0));
+    const auto kinetics = models::make_kinetics(p.material, options.variant);
+    const double tau_a = kinetics->tau_austenite(temperature.front(), scenario.sigma_mpa.value(0.0));
     s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_A = " +
                    fixed(tau_a, 2) + " degC " +
                    (tau_a >= p.material.austenite_finish_c ? ">= A_f = " + fixed(p.material.austenite_finish_c, 2) +
@@ -834,15 +835,19 @@ FitSpecification parse_fit_specification(const std::string& text, const std::str
   }
   if (const io::TomlValue* s = sub("simulation")) {
     io::TableReader r(*s, "simulation", source_name, problems);
-    r.reject_unknown({"stress", "variant", "rtol", "atol"});
+    r.reject_unknown({"stress", "kinetics", "variant", "rtol", "atol"});
     spec.regression.solver.relative_tolerance =
         r.number("rtol", "1", 0.0, 1e-2, false, true).value_or(spec.regression.solver.relative_tolerance);
     spec.regression.solver.absolute_tolerance =
         r.number("atol", "1", 0.0, 1e-2, false, true).value_or(spec.regression.solver.absolute_tolerance);
     if (const auto v = r.choice("stress", {"nominal", "measured"}, false))
       spec.regression.stress = *v == "measured" ? StressInput::measured : StressInput::nominal;
-    if (const auto v = r.choice("variant", {"modified", "original"}, false))
-      spec.regression.variant = *v == "original" ? models::KineticsVariant::original : models::KineticsVariant::modified;
+    // `kinetics` names the law (models/kinetics.h); `variant` is its older
+    // spelling, still read so that existing descriptions keep working.
+    if (r.has("kinetics") && r.has("variant"))
+      r.problem("variant", "is the older spelling of `kinetics`: give one of them, not both");
+    else if (const auto v = r.choice(r.has("variant") ? "variant" : "kinetics", models::kinetics_names, false))
+      spec.regression.variant = models::kinetics_from_string(*v);
   }
   if (const io::TomlValue* s = sub("solver")) {
     io::TableReader r(*s, "solver", source_name, problems);

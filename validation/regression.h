@@ -223,7 +223,8 @@ struct FitParameter {
 ///     ...                                                       #   the parameter file's value
 ///     [offsets]    fit = true, lower = -0.5, upper = 0.5        # per-test strain offsets
 ///     [start]      from_data = false                            # see below
-///     [simulation] stress = "nominal" | "measured", variant = "modified" | "original",
+///     [simulation] stress = "nominal" | "measured", kinetics = one of models::kinetics_names
+///                  (older spelling: variant),
 ///                  rtol = 1e-6, atol = 1e-8 (IDA)
 ///     [solver]     max_iterations, function_tolerance, gradient_tolerance,
 ///                  parameter_tolerance, relative_step (numeric derivatives),

@@ -10,6 +10,8 @@
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
+#include "models/kinetics.h"
+#include "models/liang_kinetics.h"
 #include "validation/gains_file.h"
 
 namespace smasim::validation {
@@ -155,7 +157,7 @@ void read_initial(const TomlValue& table, Scenario& s, const std::string& source
                       : history.value_or("rest") == "cooling" ? models::InitialHistory::cooling
                                                               : models::InitialHistory::rest;
   const auto& m = s.parameters.material;
-  const models::LiangKinetics kinetics(m, models::KineticsVariant::modified);
+  const models::LiangKinetics kinetics(m, models::KineticsVariant::modified);  // τ_A, τ_M only
   const double temperature = initial_temperature_c(s), sigma = initial_stress_mpa(s);
   const double tau_a = kinetics.tau_austenite(temperature, sigma);
   const double tau_m = kinetics.tau_martensite(temperature, sigma);
@@ -217,11 +219,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   const bool kind_known = kind.has_value() || !kind_given;
   s.kind = kind.value_or("actuator") == "material_point" ? ScenarioKind::material_point
                                                          : ScenarioKind::actuator;
-  if (auto variants = top.strings("variants", {"modified", "original"})) {
+  if (auto variants = top.strings("variants", models::kinetics_names)) {
     s.variants.clear();
-    for (const auto& v : *variants)
-      s.variants.push_back(v == "original" ? models::KineticsVariant::original
-                                           : models::KineticsVariant::modified);
+    for (const auto& v : *variants) s.variants.push_back(models::kinetics_from_string(v));
   }
   const auto t_end = top.number("t_end", "s", 0.0, 1e9, true, true);
   if (t_end) s.t_end_s = *t_end;
