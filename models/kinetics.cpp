@@ -1,6 +1,7 @@
 #include "models/kinetics.h"
 
 #include "models/liang_kinetics.h"
+#include "models/tanaka_kinetics.h"
 
 namespace smasim::models {
 
@@ -81,6 +82,8 @@ std::shared_ptr<const Kinetics> make_kinetics(const MaterialParameters& material
   switch (variant) {
     case KineticsVariant::modified:
     case KineticsVariant::original: return std::make_shared<LiangKinetics>(material, variant);
+    case KineticsVariant::tanaka:
+    case KineticsVariant::tanaka_original: return std::make_shared<TanakaKinetics>(material, variant);
   }
   throw UnknownKinetics("make_kinetics: no law for kinetics #" +
                         std::to_string(static_cast<int>(variant)));

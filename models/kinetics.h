@@ -64,15 +64,15 @@
 namespace smasim::models {
 
 /// The kinetics laws smasim implements (models/README.md).
-enum class KineticsVariant { modified, original };
+enum class KineticsVariant { modified, original, tanaka, tanaka_original };
 
 /// The names of every law, in KineticsVariant order: what scenario files'
 /// `variants` and dataset descriptions' `kinetics` accept. An
 /// initializer_list so that io::TableReader's choice lists take it as is.
-inline const std::initializer_list<std::string_view> kinetics_names = {"modified",
-                                                                           "original"};
+inline const std::initializer_list<std::string_view> kinetics_names = {
+    "modified", "original", "tanaka", "tanaka_original"};
 
-/// "modified", "original".
+/// "modified", "original", "tanaka", "tanaka_original".
 std::string_view to_string(KineticsVariant v);
 
 /// The law of a name; throws UnknownKinetics (naming what is allowed and
