@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iomanip>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -35,24 +36,60 @@ double temperature_at_change(const SimulationResult& r, double t) {
   throw std::runtime_error("no row recorded after the process change at t = " + io::format_float(t));
 }
 
+namespace {
+/// The temperature at which ξ of a run first passes `level` while `mode`
+/// runs, after t_from, linearly interpolated between rows; NaN if never.
+double temperature_at_fraction(const SimulationResult& r, TransformationProcess mode, double t_from,
+                               double level) {
+  const bool falling = mode == TransformationProcess::martensite_to_austenite;
+  for (std::size_t i = 1; i < r.t.size(); ++i) {
+    if (r.t[i] < t_from || r.process[i] != static_cast<int>(mode) ||
+        r.process[i - 1] != static_cast<int>(mode))
+      continue;
+    const double a = r.xi[i - 1] - level, b = r.xi[i] - level;
+    if (falling ? (a > 0.0 && b <= 0.0) : (a < 0.0 && b >= 0.0))
+      return r.temperature[i - 1] + (r.temperature[i] - r.temperature[i - 1]) * a / (a - b);
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+}  // namespace
+
 MajorLoopSummary summarize_major_loop(const SimulationResult& r) {
   MajorLoopSummary s;
   int found = 0;
+  double ma_start_t = 0.0, am_start_t = 0.0;
+  bool ma_complete = false, am_complete = false;
   for (const models::ProcessChange& c : r.changes) {
     const double temperature = temperature_at_change(r, c.t);
     if (c.to == TransformationProcess::martensite_to_austenite && !(found & 1)) {
       s.ma_start_c = temperature;
+      ma_start_t = c.t;
       found |= 1;
     } else if (c.from == TransformationProcess::martensite_to_austenite && (found & 1)) {
       s.ma_end_c = temperature;  // the last end of M→A
+      ma_complete = c.xi_after <= kJumpThreshold;
       found |= 2;
     } else if (c.to == TransformationProcess::austenite_to_martensite && !(found & 4)) {
       s.am_start_c = temperature;
+      am_start_t = c.t;
       found |= 4;
     } else if (c.from == TransformationProcess::austenite_to_martensite && (found & 4)) {
       s.am_end_c = temperature;
+      am_complete = c.xi_after >= 1.0 - kJumpThreshold;
       found |= 8;
     }
+  }
+  // A law whose branches reach 0 and 1 only asymptotically (Tanaka,
+  // models/README.md) ends a transformation where its direction reverses,
+  // not where it is complete: it is said to finish where 99 % has
+  // transformed (ξ = 0.01, 0.99), the meaning of its A_f and M_f.
+  if ((found & 1) && !ma_complete) {
+    s.ma_end_c = temperature_at_fraction(r, TransformationProcess::martensite_to_austenite, ma_start_t, 0.01);
+    if (std::isfinite(s.ma_end_c)) found |= 2;
+  }
+  if ((found & 4) && !am_complete) {
+    s.am_end_c = temperature_at_fraction(r, TransformationProcess::austenite_to_martensite, am_start_t, 0.99);
+    if (std::isfinite(s.am_end_c)) found |= 8;
   }
   if (found != 15)
     throw std::runtime_error("the run does not hold a complete major loop (both transformations "

@@ -1,7 +1,8 @@
 #pragma once
 /// The hysteresis study (paper Figs. 3 and 4, MODEL.md §6): the major loop
 /// under an open-loop voltage triangle and the two minor-loop sequences,
-/// each minor loop with both Liang variants. Writes DIR/hysteresis.h5 and,
+/// each with the kinetics laws its scenario lists (the major loop with the
+/// continuous ones, the minor loops with all four, models/README.md). Writes DIR/hysteresis.h5 and,
 /// when Debian's Python with matplotlib and h5py is present, PNG figures.
 
 #include <filesystem>
@@ -15,7 +16,10 @@
 namespace smasim::validation {
 
 /// The transformation temperatures and stroke of a major loop, read off
-/// its event log and trajectory.
+/// its event log and trajectory. A transformation ends at the process
+/// change that completes it (ξ = 0 or 1: Liang's finish edges); one that
+/// never completes (Tanaka's exponentials) ends where ξ passes 0.01 (M→A)
+/// or 0.99 (A→M), its nominal A_f, M_f.
 struct MajorLoopSummary {
   double ma_start_c = 0, ma_end_c = 0;  ///< M→A begins / ends [°C]
   double am_start_c = 0, am_end_c = 0;  ///< A→M begins / ends [°C]
