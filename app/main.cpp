@@ -20,6 +20,7 @@
 #include "io/output_file.h"
 #include "validation/hysteresis_study.h"
 #include "validation/paper_study.h"
+#include "validation/plot_command.h"
 #include "validation/provenance.h"
 #include "validation/regression.h"
 #include "validation/rerun.h"
@@ -213,6 +214,18 @@ int main(int argc, char** argv) {
   fit->add_option("--params-out", fit_params_out, "fitted parameter file to write")->required();
   fit->add_flag("--no-plots", fit_no_plots, "write the files only");
 
+  auto* plot = app.add_subcommand(
+      "plot", "figures from smasim HDF5 files (a study's own figures, or every run's), after the fact");
+  validation::PlotOptions plot_options;
+  std::string plot_runs;
+  plot->add_option("files", plot_options.files, "HDF5 files written by smasim")->required();
+  plot->add_option("-o,--output", plot_options.output_directory,
+                   "directory of the figures (default: the first file's directory)");
+  plot->add_option("--runs", plot_runs, "only the run groups whose path matches this glob (fnmatch)");
+  plot->add_option("--format", plot_options.format, "png, pdf or svg")
+      ->check(CLI::IsMember({"png", "pdf", "svg"}));
+  plot->add_option("--report", plot_options.report, "also write the plotted lines' data (TSV)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -225,6 +238,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) return run_scenario(scenario_path, run_output, quiet);
+    if (*plot) {
+      if (plot->count("--runs")) plot_options.runs = plot_runs;
+      return validation::run_plot_command(plot_options, std::cerr);
+    }
     if (*rerun) return rerun_scenario(rerun_input, rerun_output, quiet);
     if (*hysteresis) {
       io::check_outputs(study_outputs(hysteresis_dir, "hysteresis.h5", {}, !no_plots,

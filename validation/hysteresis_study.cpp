@@ -157,7 +157,7 @@ int run_hysteresis_study(const HysteresisStudyOptions& options, std::ostream& lo
   writer.finish();
   log << "wrote " << file.string() << "\n";
   if (options.plots &&
-      draw_plots("hysteresis.py", {file.string(), options.output_directory.string(), ""}, log))
+      draw_plots("plot_file.py", {file.string(), "-o", options.output_directory.string()}, log))
     log << "plots: major_loop.png, minor_loops.png in " << options.output_directory.string() << "\n";
   return status;
 }

@@ -168,9 +168,7 @@ int run_paper_study(const PaperStudyOptions& options, std::ostream& log) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   log << "wrote " << file.string() << " and table1.txt (" << std::setprecision(3) << wall << " s)\n";
   if (options.plots) {
-    const bool ok = draw_plots("hysteresis.py",
-                               {file.string(), options.output_directory.string(), "hysteresis/"}, log) &&
-                    draw_plots("paper.py", {file.string(), options.output_directory.string()}, log);
+    const bool ok = draw_plots("plot_file.py", {file.string(), "-o", options.output_directory.string()}, log);
     if (ok) log << "plots: major_loop.png, minor_loops.png, step_responses.png, phase_plots.png, "
                    "limit_cycles.png in " << options.output_directory.string() << "\n";
   }

@@ -462,7 +462,7 @@ io::FileHeader regression_header(const std::string& study, const std::string& te
 void plot(const fs::path& out, std::ostream& log) {
   const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
   const std::string stem = out.stem().string();
-  if (draw_plots("regression.py", {out.string(), dir.string(), stem}, log))
+  if (draw_plots("plot_file.py", {out.string(), "-o", dir.string()}, log))
     log << "plots: " << (dir / (stem + "_overlay.png")).string() << ", "
         << (dir / (stem + "_residuals.png")).string() << "\n";
 }

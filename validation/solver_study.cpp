@@ -654,7 +654,7 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
   writer.finish();
   log << "wrote " << file.string() << "\n";
   if (options.plots &&
-      draw_plots("solvers.py", {file.string(), options.output_directory.string()}, log))
+      draw_plots("plot_file.py", {file.string(), "-o", options.output_directory.string()}, log))
     log << "plots: work_precision_evaluations.png, work_precision_wall_time.png in "
         << options.output_directory.string() << "\n";
   log << "solver study: " << format("%.1f", seconds_since(study_start)) << " s\n";
@@ -869,7 +869,7 @@ int run_problem_study(const SolverStudyOptions& options, std::ostream& log) {
   writer.finish();
   log << "wrote " << file.string() << "\n";
   if (options.plots &&
-      draw_plots("solvers.py", {"--problems", file.string(), options.output_directory.string()}, log))
+      draw_plots("plot_file.py", {file.string(), "-o", options.output_directory.string()}, log))
     log << "plots: problems.png in " << options.output_directory.string() << "\n";
   log << "problem study: " << format("%.1f", seconds_since(study_start)) << " s\n";
   return status;

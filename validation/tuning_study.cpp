@@ -157,7 +157,7 @@ int run_tuning_study(const TuningStudyOptions& options, std::ostream& log) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   log << "wrote " << file.string() << " and gains.toml (" << r.map.size() + grid.phi.size()
       << " closed-loop runs, " << std::setprecision(3) << wall << " s)\n";
-  if (options.plots && draw_plots("tune.py", {file.string(), options.output_directory.string()}, log))
+  if (options.plots && draw_plots("plot_file.py", {file.string(), "-o", options.output_directory.string()}, log))
     log << "plots: tune.png in " << options.output_directory.string() << "\n";
   return r.found ? 0 : 1;
 }

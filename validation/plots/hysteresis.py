@@ -1,22 +1,16 @@
-#!/usr/bin/python3
-"""Figures of the hysteresis study (paper Figs. 3 and 4) from hysteresis.h5.
+"""Figures of the hysteresis study (paper Figs. 3 and 4), drawn by plot_file.py.
 
-Usage: /usr/bin/python3 hysteresis.py FILE.h5 OUTPUT_DIR [GROUP_PREFIX]
-Writes OUTPUT_DIR/major_loop.png and OUTPUT_DIR/minor_loops.png from the
-groups <prefix>major_loop/..., <prefix>minor_*/... (prefix "" in
-hysteresis.h5, "hysteresis/" in paper.h5). Reads the file with h5py only,
-so it shows the layout any reader sees.
+major_loop and minor_loops from the groups <prefix>major_loop/...,
+<prefix>minor_*/... (prefix "" in hysteresis.h5, "hysteresis/" in
+paper.h5). Reads the file with h5py only, so it shows the layout any
+reader sees.
 """
-import sys
+import matplotlib.pyplot as plt
+import numpy as np
 
-import h5py
-import matplotlib
+from figure_output import COLUMN_IN, PAGE_IN
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-import safe_save  # noqa: E402  (beside this script)
+FIGURES = ["major_loop", "minor_loops"]
 
 JUMP = 1e-9  # |Δξ| above this at a process change is a jump
 
@@ -41,7 +35,7 @@ def temperature_at(group, t):
 
 def major_loop(f, out, prefix):
     g = f[prefix + "major_loop/modified"]
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, ax = plt.subplots(figsize=(COLUMN_IN, 2.8))
     ax.plot(channel(g, "T"), channel(g, "theta_deg"), lw=1.5, label="modified Liang model (IDA)")
     m = g["metrics"]
     for key, style in (("ma_start_T", "r:"), ("ma_end_T", "r--"), ("am_start_T", "b:"), ("am_end_T", "b--")):
@@ -49,16 +43,14 @@ def major_loop(f, out, prefix):
             ax.axvline(m[key][()], color=style[0], ls=style[1:], lw=0.8, label=f"{key} = {m[key][()]:.1f} °C")
     ax.set_xlabel("wire temperature T [°C]")
     ax.set_ylabel("angle θ [deg]")
-    ax.set_title("Major loop: voltage 0 → 4 V → 0 over 200 s (paper Fig. 3)")
-    ax.legend(fontsize=7, loc="upper left")
-    ax.grid(alpha=0.3)
+    ax.set_title("Major loop: V = 0 → 4 V → 0 over 200 s (paper Fig. 3)")
+    ax.legend(loc="upper left")
     fig.tight_layout()
-    safe_save.save(fig, f"{out}/major_loop.png", dpi=130)
-    plt.close(fig)
+    out.save(fig, "major_loop")
 
 
 def minor_loops(f, out, prefix):
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig, axes = plt.subplots(1, 2, figsize=(PAGE_IN, 3.0))
     for ax, name, title in zip(
         axes,
         ("minor_isobaric", "minor_actuator"),
@@ -71,26 +63,16 @@ def minor_loops(f, out, prefix):
                 temp = temperature_at(g, t)
                 ax.plot([temp, temp], [before, after], "k-", lw=2)
                 ax.plot(temp, after, "ko", ms=4)
-                ax.annotate(f"Δξ={after - before:+.3f}", (temp, after), fontsize=7,
+                ax.annotate(f"Δξ={after - before:+.3f}", (temp, after), fontsize=6,
                             xytext=(4, -10), textcoords="offset points")
         ax.set_xlabel("wire temperature T [°C]")
         ax.set_ylabel("martensite fraction ξ [-]")
-        ax.set_title(f"Minor loops {title} (paper Fig. 4)", fontsize=10)
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3)
+        ax.set_title(f"Minor loops {title} (paper Fig. 4)")
+        ax.legend()
     fig.tight_layout()
-    safe_save.save(fig, f"{out}/minor_loops.png", dpi=130)
-    plt.close(fig)
+    out.save(fig, "minor_loops")
 
 
-def main():
-    if len(sys.argv) not in (3, 4):
-        sys.exit(__doc__)
-    prefix = sys.argv[3] if len(sys.argv) == 4 else ""
-    with h5py.File(sys.argv[1], "r") as f:
-        major_loop(f, sys.argv[2], prefix)
-        minor_loops(f, sys.argv[2], prefix)
-
-
-if __name__ == "__main__":
-    safe_save.run(main)
+def draw(f, out, prefix=""):
+    major_loop(f, out, prefix)
+    minor_loops(f, out, prefix)

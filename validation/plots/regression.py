@@ -1,26 +1,19 @@
-#!/usr/bin/python3
-"""Figures of `smasim compare` and `smasim fit` (validation/regression.h).
+"""Figures of `smasim compare` and `smasim fit` (validation/regression.h),
+drawn by plot_file.py.
 
-Usage: /usr/bin/python3 regression.py FILE.h5 OUTPUT_DIR [STEM]
-Writes OUTPUT_DIR/STEM_overlay.png (measured and simulated strain against
-temperature, one panel per test, heating and cooling branches, the
-tangent-intersection temperatures of data and model) and
-OUTPUT_DIR/STEM_residuals.png (simulated - measured strain against
-temperature and against the row index, per test). STEM defaults to the
-file's stem. Reads the groups tests/<name> (and fit, when present) with
-h5py only, so it shows the layout any reader sees.
+STEM_overlay (measured and simulated strain against temperature, one panel
+per test, heating and cooling branches, the tangent-intersection
+temperatures of data and model) and STEM_residuals (simulated - measured
+strain against temperature and against the row index, per test); STEM is
+the file's stem. Reads the groups tests/<name> (and fit, when present)
+with h5py only, so it shows the layout any reader sees.
 """
-import os
-import sys
+import matplotlib.pyplot as plt
+import numpy as np
 
-import h5py
-import matplotlib
+from figure_output import COLUMN_IN, PAGE_IN
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-import safe_save  # noqa: E402  (beside this script)
+FIGURES = ["overlay", "residuals"]  # each after "<stem>_"
 
 
 def channel(group, name):
@@ -56,9 +49,9 @@ def label(g):
     return f"{stress:.0f} MPa" if np.isfinite(stress) else ""
 
 
-def overlay(f, out):
+def overlay(f, out, stem):
     ts = tests(f)
-    fig, axes = plt.subplots(1, max(len(ts), 1), figsize=(4.6 * max(len(ts), 1), 4.4), squeeze=False)
+    fig, axes = plt.subplots(1, max(len(ts), 1), figsize=(min(PAGE_IN, 2.5 * max(len(ts), 1) + 0.6), 3.0), squeeze=False)
     for ax, (name, g) in zip(axes[0], ts):
         T = channel(g, "T")
         data = 100 * channel(g, "strain_measured")
@@ -75,27 +68,25 @@ def overlay(f, out):
                 if np.isfinite(v):
                     ax.axvline(v, color=color, ls=style, lw=0.7, alpha=alpha)
         ax.set_title(f"{name} ({label(g)})\nRMSE {100 * metric(g, 'rmse'):.3f} %, "
-                     f"offset {100 * metric(g, 'offset'):.3f} %", fontsize=9)
+                     f"offset {100 * metric(g, 'offset'):.3f} %")
         ax.set_xlabel("temperature T [°C]")
         ax.set_ylabel("strain [%] (data's zero: hot austenite)")
-        ax.grid(alpha=0.3)
     if ts:
-        axes[0][0].legend(fontsize=7, loc="lower left")
+        axes[0][0].legend(loc="lower left")
     title = "Isobaric tests: data and model (vertical lines: tangent-intersection A_s, A_f, M_s, M_f; faint: data)"
     if "fit" in f:
         m = f["fit"]["metrics"]
         names = [n for n in ("A_s", "A_f", "M_s", "M_f", "C_A", "C_M", "eps_L", "E", "Theta") if n in m]
         fitted = ", ".join(f"{n} = {float(m[n][()]):.4g}" for n in names)
         title += "\nfitted: " + fitted
-    fig.suptitle(title, fontsize=9)
+    fig.suptitle(title, fontsize=7)
     fig.tight_layout()
-    safe_save.save(fig, out, dpi=130)
-    plt.close(fig)
+    out.save(fig, stem + "_overlay")
 
 
-def residuals(f, out):
+def residuals(f, out, stem):
     ts = tests(f)
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6.5))
+    fig, axes = plt.subplots(2, 1, figsize=(COLUMN_IN, 4.6))
     for name, g in ts:
         T = channel(g, "T")
         r = 100 * channel(g, "residual")
@@ -108,25 +99,12 @@ def residuals(f, out):
     for ax in axes:
         ax.axhline(0, color="k", lw=0.6)
         ax.set_ylabel("model - data [% strain]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    axes[0].set_title("Residuals of the strain (simulated with its offset - measured)", fontsize=10)
+        ax.legend()
+    axes[0].set_title("Strain residuals (simulated with its offset - measured)")
     fig.tight_layout()
-    safe_save.save(fig, out, dpi=130)
-    plt.close(fig)
+    out.save(fig, stem + "_residuals")
 
 
-def main(argv):
-    if len(argv) < 3:
-        print(__doc__, file=sys.stderr)
-        return 2
-    path, out_dir = argv[1], argv[2]
-    stem = argv[3] if len(argv) > 3 and argv[3] else os.path.splitext(os.path.basename(path))[0]
-    with h5py.File(path, "r") as f:
-        overlay(f, os.path.join(out_dir, f"{stem}_overlay.png"))
-        residuals(f, os.path.join(out_dir, f"{stem}_residuals.png"))
-    return 0
-
-
-if __name__ == "__main__":
-    safe_save.run(main, sys.argv)
+def draw(f, out, stem):
+    overlay(f, out, stem)
+    residuals(f, out, stem)

@@ -1,12 +1,7 @@
-#!/usr/bin/python3
-"""Work-precision diagrams of the solver study (issue 3).
+"""Work-precision diagrams of the solver study (issue 3), drawn by plot_file.py.
 
-Usage:
-  /usr/bin/python3 solvers.py FILE.h5 OUTPUT_DIR             (solvers.h5)
-  /usr/bin/python3 solvers.py --problems FILE.h5 OUTPUT_DIR  (problems.h5)
-
-solvers.h5 -> OUTPUT_DIR/work_precision_evaluations.png and
-OUTPUT_DIR/work_precision_wall_time.png: max angle error against
+solvers.h5 (command `solvers`) -> work_precision_evaluations and
+work_precision_wall_time: max angle error against
 right-hand-side/residual evaluations and against wall time, log-log, one
 panel per case (<scenario>/<variant>), one line per solver. Runs with a
 different event sequence are hollow markers; failed or diverged runs are
@@ -17,22 +12,20 @@ tolerance), where errors cannot be measured. On the closed-loop case
 left the reference's at some sample carry a black "+" (channel
 same_commands = 0): their error is that of another control history.
 
-problems.h5 -> OUTPUT_DIR/problems.png: significant correct digits (scd)
+problems.h5 (command `solvers --problems`) -> problems: significant correct digits (scd)
 against evaluations and against wall time, one column per problem, one
 line per solver; failed runs as crosses at scd = 0.
 
 Reads the files with h5py only (the layout of validation/solver_study.h).
 """
-import sys
-
 import h5py
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from figure_output import PAGE_IN
 
-import safe_save  # noqa: E402  (beside this script)
+FIGURES = ["work_precision_evaluations", "work_precision_wall_time"]
+PROBLEM_FIGURES = ["problems"]
 
 SOLVERS = ["ida", "cvode", "dopri5", "rk4"]
 STYLE = {"ida": ("C0", "o"), "cvode": ("C1", "s"), "dopri5": ("C2", "^"), "rk4": ("C3", "D")}
@@ -103,82 +96,63 @@ def panel(ax, label, sweeps, x_name, x_label):
     ax.grid(alpha=0.3, which="both", lw=0.3)
 
 
-def plant(path, out):
-    with h5py.File(path, "r") as f:
-        found = cases(f)
-        for x_name, x_label, name in (
-            ("evaluations", "RHS / residual evaluations", "work_precision_evaluations.png"),
-            ("wall_time", "wall time [s] (median)", "work_precision_wall_time.png"),
-        ):
-            n = len(found)
-            cols = 3 if n > 4 else max(1, n)
-            rows = (n + cols - 1) // cols
-            fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.4 * rows), squeeze=False)
-            for ax, (label, sweeps) in zip(axes.flat, found):
-                panel(ax, label, sweeps, x_name, x_label)
-            for ax in list(axes.flat)[n:]:
-                ax.axis("off")
-            axes.flat[0].legend(fontsize=7, loc="lower left")
-            fig.suptitle(
-                "Work-precision: max |θ − θ_ref| (material point: strain as pulley angle); hollow: other "
-                "event sequence, ×: failed/diverged, +: other command sequence (closed loop); grey: below "
-                "reference accuracy",
-                fontsize=9)
-            fig.tight_layout()
-            safe_save.save(fig, f"{out}/{name}", dpi=120)
-            plt.close(fig)
-
-
-def problems(path, out):
-    with h5py.File(path, "r") as f:
-        names = [p for p in ("hires", "rober", "vdpolm", "roberts_dae") if p in f]
-        fig, axes = plt.subplots(2, len(names), figsize=(4 * len(names), 6.4), squeeze=False)
-        for col, problem in enumerate(names):
-            for row, (x_name, x_label) in enumerate(
-                (("evaluations", "RHS / residual evaluations"), ("wall_time", "wall time [s] (median)"))
-            ):
-                ax = axes[row][col]
-                for solver in SOLVERS:
-                    if solver not in f[problem]:
-                        continue
-                    g = f[problem][solver]
-                    colour, marker = STYLE[solver]
-                    x, scd = ch(g, x_name), ch(g, "scd")
-                    ok = np.isfinite(scd)
-                    ax.plot(x[ok], scd[ok], "-" + marker, color=colour, ms=4, lw=1, label=solver)
-                    if (~ok).any():
-                        ax.plot(x[~ok], np.zeros((~ok).sum()), "x", color=colour, ms=7, mew=1.5)
-                    if problem == "roberts_dae" and "root_time_digits" in g:
-                        rd = ch(g, "root_time_digits")
-                        okr = np.isfinite(rd)
-                        ax.plot(x[okr], rd[okr], ":" + marker, mfc="none", color=colour, ms=4, lw=0.8,
-                                label=f"{solver} root times")
-                ax.axhline(8, color="k", lw=0.6, ls=":")
-                ax.set_xscale("log")
-                ax.set_title(problem, fontsize=9)
-                ax.set_xlabel(x_label, fontsize=8)
-                ax.set_ylabel("scd [digits]", fontsize=8)
-                ax.tick_params(labelsize=7)
-                ax.grid(alpha=0.3, which="both", lw=0.3)
-                if row == 0:
-                    ax.legend(fontsize=7)
-        fig.suptitle("Standard stiff problems: mixed significant correct digits (Bari test set) vs work; "
-                     "×: failed", fontsize=9)
+def plant(f, out):
+    found = cases(f)
+    for x_name, x_label, name in (
+        ("evaluations", "RHS / residual evaluations", "work_precision_evaluations"),
+        ("wall_time", "wall time [s] (median)", "work_precision_wall_time"),
+    ):
+        n = len(found)
+        cols = 3 if n > 4 else max(1, n)
+        rows = (n + cols - 1) // cols
+        fig, axes = plt.subplots(rows, cols, figsize=(PAGE_IN, 2.3 * rows + 0.6), squeeze=False)
+        for ax, (label, sweeps) in zip(axes.flat, found):
+            panel(ax, label, sweeps, x_name, x_label)
+        for ax in list(axes.flat)[n:]:
+            ax.axis("off")
+        axes.flat[0].legend(fontsize=7, loc="lower left")
+        fig.suptitle(
+            "Work-precision: max |θ − θ_ref| (material point: strain as pulley angle); hollow: other "
+            "event sequence, ×: failed/diverged, +: other command sequence (closed loop); grey: below "
+            "reference accuracy",
+            fontsize=7, wrap=True)
         fig.tight_layout()
-        safe_save.save(fig, f"{out}/problems.png", dpi=120)
-        plt.close(fig)
+        out.save(fig, name)
 
 
-def main(argv):
-    if len(argv) >= 1 and argv[0] == "--problems":
-        if len(argv) != 3:
-            sys.exit("usage: solvers.py --problems FILE.h5 OUTPUT_DIR")
-        problems(argv[1], argv[2])
-    else:
-        if len(argv) != 2:
-            sys.exit("usage: solvers.py FILE.h5 OUTPUT_DIR")
-        plant(argv[0], argv[1])
-
-
-if __name__ == "__main__":
-    safe_save.run(main, sys.argv[1:])
+def problems(f, out):
+    names = [p for p in ("hires", "rober", "vdpolm", "roberts_dae") if p in f]
+    fig, axes = plt.subplots(2, len(names), figsize=(PAGE_IN, 4.4), squeeze=False)
+    for col, problem in enumerate(names):
+        for row, (x_name, x_label) in enumerate(
+            (("evaluations", "RHS / residual evaluations"), ("wall_time", "wall time [s] (median)"))
+        ):
+            ax = axes[row][col]
+            for solver in SOLVERS:
+                if solver not in f[problem]:
+                    continue
+                g = f[problem][solver]
+                colour, marker = STYLE[solver]
+                x, scd = ch(g, x_name), ch(g, "scd")
+                ok = np.isfinite(scd)
+                ax.plot(x[ok], scd[ok], "-" + marker, color=colour, ms=4, lw=1, label=solver)
+                if (~ok).any():
+                    ax.plot(x[~ok], np.zeros((~ok).sum()), "x", color=colour, ms=7, mew=1.5)
+                if problem == "roberts_dae" and "root_time_digits" in g:
+                    rd = ch(g, "root_time_digits")
+                    okr = np.isfinite(rd)
+                    ax.plot(x[okr], rd[okr], ":" + marker, mfc="none", color=colour, ms=4, lw=0.8,
+                            label=f"{solver} root times")
+            ax.axhline(8, color="k", lw=0.6, ls=":")
+            ax.set_xscale("log")
+            ax.set_title(problem, fontsize=9)
+            ax.set_xlabel(x_label, fontsize=8)
+            ax.set_ylabel("scd [digits]", fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3, which="both", lw=0.3)
+            if row == 0:
+                ax.legend(fontsize=7)
+    fig.suptitle("Standard stiff problems: mixed significant correct digits (Bari test set) vs work; "
+                 "×: failed", fontsize=7)
+    fig.tight_layout()
+    out.save(fig, "problems")

@@ -1,36 +1,27 @@
-#!/usr/bin/python3
-"""Map of the gain-tuning study from tune.h5: TDC settling time over (b̂, ω_n).
-
-Usage: /usr/bin/python3 tune.py TUNE.h5 OUTPUT_DIR   (writes OUTPUT_DIR/tune.png)
+"""Map of the gain-tuning study from tune.h5, drawn by plot_file.py: TDC
+settling time over (b̂, ω_n) and the SMCTE-BL boundary layer (figure tune).
 """
-import sys
+import matplotlib.pyplot as plt
+import numpy as np
 
-import h5py
-import matplotlib
+from figure_output import PAGE_IN
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-import safe_save  # noqa: E402  (beside this script)
+FIGURES = ["tune"]
 
 
-def main():
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    with h5py.File(sys.argv[1], "r") as f:
-        g = f["tdc_map"]
-        b, w = g["b_hat"][()], g["omega_n"][()]
-        ts, ov = g["t_settle"][()], g["overshoot"][()]
-        bs, ws = np.unique(b), np.unique(w)
-        grid = np.full((len(ws), len(bs)), np.nan)
-        for bi, wi, t in zip(b, w, ts):
-            grid[np.searchsorted(ws, wi), np.searchsorted(bs, bi)] = t if np.isfinite(t) else np.nan
-        chosen = (g.attrs["chosen_b_hat"], g.attrs["chosen_omega_n"])
-        p = f["smcte_bl_phi"]
-        phis, phi_ts = p["phi"][()], p["t_settle"][()]
-        chosen_phi = p.attrs["chosen_phi"]
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [3, 2]})
+def draw(f, out):
+    g = f["tdc_map"]
+    b, w = g["b_hat"][()], g["omega_n"][()]
+    ts, ov = g["t_settle"][()], g["overshoot"][()]
+    bs, ws = np.unique(b), np.unique(w)
+    grid = np.full((len(ws), len(bs)), np.nan)
+    for bi, wi, t in zip(b, w, ts):
+        grid[np.searchsorted(ws, wi), np.searchsorted(bs, bi)] = t if np.isfinite(t) else np.nan
+    chosen = (g.attrs["chosen_b_hat"], g.attrs["chosen_omega_n"])
+    p = f["smcte_bl_phi"]
+    phis, phi_ts = p["phi"][()], p["t_settle"][()]
+    chosen_phi = p.attrs["chosen_phi"]
+    fig, axes = plt.subplots(1, 2, figsize=(PAGE_IN, 3.0), gridspec_kw={"width_ratios": [3, 2]})
     im = axes[0].pcolormesh(bs, ws, np.log10(grid), shading="nearest", cmap="viridis")
     fig.colorbar(im, ax=axes[0], label="log10 T_settle [s] (blank: not settled in 100 s)")
     axes[0].plot(*chosen, "r*", ms=14, label=f"chosen b̂ = {chosen[0]:g}, ω_n = {chosen[1]:g}")
@@ -39,17 +30,12 @@ def main():
     axes[0].set_xlabel("b̂ [deg/s² per °C]")
     axes[0].set_ylabel("ω_n [rad/s] (ζ = 1)")
     axes[0].set_title("TDC settling time, 80° step")
-    axes[0].legend(fontsize=8, loc="upper right")
+    axes[0].legend(loc="upper right")
     axes[1].semilogx(phis, phi_ts, "o-")
     axes[1].axvline(chosen_phi, color="r", ls="--", label=f"chosen Φ = {chosen_phi:g} deg/s")
     axes[1].set_xlabel("boundary layer Φ [deg/s]")
     axes[1].set_ylabel("SMCTE-BL T_settle [s]")
     axes[1].set_title("SMCTE-BL tuned against TDC (Eq. 17)")
-    axes[1].grid(alpha=0.3)
-    axes[1].legend(fontsize=8)
+    axes[1].legend()
     fig.tight_layout()
-    safe_save.save(fig, f"{sys.argv[2]}/tune.png", dpi=120)
-
-
-if __name__ == "__main__":
-    safe_save.run(main)
+    out.save(fig, "tune")
