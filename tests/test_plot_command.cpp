@@ -123,7 +123,9 @@ std::set<std::string> names(const fs::path& dir) {
 
 /// Files written once for the whole suite with the CLI itself: the isobaric
 /// minor loops (material point, both variants), a 25 s closed loop, the
-/// same closed loop failing early (max_evaluations), the hysteresis study.
+/// same closed loop failing early (max_evaluations), the hysteresis study;
+/// and one `smasim plot` of the first three overlaid (drawing is what costs:
+/// the tests share it).
 class PlotCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -140,6 +142,12 @@ class PlotCommand : public ::testing::Test {
     std::ofstream(dir_ / "fails.toml") << loop << "\n[solver]\nmax_evaluations = 3000\n";
     ASSERT_EQ(smasim({"run", (dir_ / "fails.toml").string(), "-q", "-o", (dir_ / "fails.h5").string()}, dir_).status, 1);
     ASSERT_EQ(smasim({"hysteresis", "--no-plots", "-o", (dir_ / "hyst").string()}, dir_).status, 0);
+    if (!python_ok_) return;
+    overlay_ = dir_ / "overlay";
+    overlay_outcome_ = smasim({"plot", (dir_ / "mi.h5").string(), (dir_ / "loop.h5").string(),
+                               (dir_ / "fails.h5").string(), "-o", overlay_.string(), "--report",
+                               (dir_ / "overlay.tsv").string()}, dir_);
+    overlay_report_ = read_report(dir_ / "overlay.tsv");
   }
   static void TearDownTestSuite() {
     std::error_code ec;
@@ -152,37 +160,61 @@ class PlotCommand : public ::testing::Test {
     fs::create_directories(out_);
   }
 
-  static inline fs::path dir_;
+  static inline fs::path dir_, overlay_;
   static inline bool python_ok_ = false;
+  static inline Outcome overlay_outcome_;
+  static inline std::vector<ReportLine> overlay_report_;
   fs::path out_;
 };
 
-TEST_F(PlotCommand, MaterialPointRunFileGivesTimeAndLoopFiguresOfItsData) {
-  const Outcome o = smasim({"plot", (dir_ / "mi.h5").string(), "-o", out_.string(), "--report",
-                            (out_ / "r.tsv").string()}, dir_);
-  ASSERT_EQ(o.status, 0) << o.err;
-  EXPECT_EQ(names(out_), (std::set<std::string>{"mi_point_loop.png", "mi_point_time.png", "r.tsv"}));
-  EXPECT_TRUE(is_png(out_ / "mi_point_time.png"));
-  EXPECT_TRUE(is_png(out_ / "mi_point_loop.png"));
-  const std::vector<ReportLine> report = read_report(out_ / "r.tsv");
+constexpr const char* kBase = "mi+loop+fails";
+
+TEST_F(PlotCommand, SeveralFilesGiveEveryRunFigureOverlaidOneLinePerRun) {
+  ASSERT_EQ(overlay_outcome_.status, 0) << overlay_outcome_.err;
+  std::set<std::string> expected;
+  for (const char* f : {"_time.png", "_loop.png", "_point_time.png", "_point_loop.png", "_closed_loop.png",
+                        "_limit_cycle.png"})
+    expected.insert(kBase + std::string(f));
+  EXPECT_EQ(names(overlay_), expected);
+  for (const std::string& f : expected) EXPECT_TRUE(is_png(overlay_ / f)) << f;
+  // Legend: <file stem>:<run path>; each run in the figures of its kind only.
+  std::map<std::string, std::set<std::string>> figures_of;
+  for (const ReportLine& l : overlay_report_)
+    if (!l.label.empty()) figures_of[l.label].insert(l.figure);
+  const std::set<std::string> point{kBase + std::string("_point_time.png"), kBase + std::string("_point_loop.png")};
+  EXPECT_EQ(figures_of["mi:minor_isobaric/modified"], point);
+  EXPECT_EQ(figures_of["mi:minor_isobaric/original"], point);
+  for (const char* run : {"loop:step_tdc/modified", "fails:step_tdc/modified"}) {
+    EXPECT_EQ(figures_of[run], (std::set<std::string>{kBase + std::string("_time.png"), kBase + std::string("_loop.png"),
+                                                      kBase + std::string("_limit_cycle.png")})) << run;
+    EXPECT_EQ(figures_of[run + std::string(" measured")],
+              (std::set<std::string>{kBase + std::string("_closed_loop.png")})) << run;
+  }
+}
+
+TEST_F(PlotCommand, MaterialPointFiguresPlotTheRunsData) {
+  const std::vector<ReportLine>& report = overlay_report_;
+  const std::string time_figure = kBase + std::string("_point_time.png");
+  const std::string loop_figure = kBase + std::string("_point_loop.png");
   for (const char* variant : {"modified", "original"}) {
     const std::string path = std::string("minor_isobaric/") + variant;
+    const std::string label = "mi:" + path;
     const io::RunRecord run = io::read_run(dir_ / "mi.h5", path);
-    const auto xi_t = find(report, "mi_point_time.png", path, "martensite");
+    const auto xi_t = find(report, time_figure, label, "martensite");
     ASSERT_EQ(xi_t.size(), 1u) << path;
     expect_line_is(xi_t[0], run, "t", "xi");
-    const auto strain_t = find(report, "mi_point_time.png", path, "strain");
+    const auto strain_t = find(report, time_figure, label, "strain");
     ASSERT_EQ(strain_t.size(), 1u);
     expect_line_is(strain_t[0], run, "t", "strain", 100.0);
-    const auto sigma_t = find(report, "mi_point_time.png", path, "stress");
+    const auto sigma_t = find(report, time_figure, label, "stress");
     ASSERT_EQ(sigma_t.size(), 1u);
     expect_line_is(sigma_t[0], run, "t", "sigma");
-    const auto xi_T = find(report, "mi_point_loop.png", path, "martensite");
+    const auto xi_T = find(report, loop_figure, label, "martensite");
     ASSERT_EQ(xi_T.size(), 1u);
     expect_line_is(xi_T[0], run, "T", "xi");
   }
   // The original kinetics' ξ jumps (MODEL.md §6) are drawn as bars from ξ
-  // before to ξ after, in the time and the loop view; the modified has none.
+  // before to ξ after at the change's time; the modified has none.
   const io::RunRecord original = io::read_run(dir_ / "mi.h5", "minor_isobaric/original");
   std::size_t jumps = 0;
   for (const io::EventRow& e : original.events) {
@@ -190,54 +222,43 @@ TEST_F(PlotCommand, MaterialPointRunFileGivesTimeAndLoopFiguresOfItsData) {
     ++jumps;
     bool drawn = false;
     for (const ReportLine& l : report)
-      drawn |= l.figure == "mi_point_time.png" && l.points == 2 && l.x0 == e.t && l.x1 == e.t &&
+      drawn |= l.figure == time_figure && l.points == 2 && l.x0 == e.t && l.x1 == e.t &&
                l.y0 == e.xi_before && l.y1 == e.xi_after;
     EXPECT_TRUE(drawn) << "jump at t = " << e.t;
   }
   EXPECT_GE(jumps, 1u);
 }
 
-TEST_F(PlotCommand, ClosedLoopRunGivesClosedLoopAndLimitCycleFigures) {
-  const Outcome o = smasim({"plot", (dir_ / "loop.h5").string(), "-o", out_.string(), "--report",
-                            (out_ / "r.tsv").string()}, dir_);
-  ASSERT_EQ(o.status, 0) << o.err;
-  for (const char* f : {"loop_time.png", "loop_loop.png", "loop_closed_loop.png", "loop_limit_cycle.png"})
-    EXPECT_TRUE(is_png(out_ / f)) << f;
-  const std::vector<ReportLine> report = read_report(out_ / "r.tsv");
+TEST_F(PlotCommand, ClosedLoopFiguresPlotTheSamplesAndTheLast20Seconds) {
+  const std::vector<ReportLine>& report = overlay_report_;
   const io::RunRecord run = io::read_run(dir_ / "loop.h5", "step_tdc/modified");
-  const auto measured = find(report, "loop_closed_loop.png", "step_tdc/modified measured", "angle");
+  const std::string closed = kBase + std::string("_closed_loop.png");
+  const auto measured = find(report, closed, "loop:step_tdc/modified measured", "angle");
   ASSERT_EQ(measured.size(), 1u);
   expect_line_is(measured[0], run, "t_sample", "measured");
-  const auto reference = find(report, "loop_closed_loop.png", "step_tdc/modified reference", "angle");
+  const auto reference = find(report, closed, "loop:step_tdc/modified reference", "angle");
   ASSERT_EQ(reference.size(), 1u);
   expect_line_is(reference[0], run, "t_sample", "reference");
-  const auto voltage = find(report, "loop_time.png", "step_tdc/modified", "voltage");
+  const auto voltage = find(report, kBase + std::string("_time.png"), "loop:step_tdc/modified", "voltage");
   ASSERT_EQ(voltage.size(), 1u);
   expect_line_is(voltage[0], run, "t", "V");
+  const auto angle_T = find(report, kBase + std::string("_loop.png"), "loop:step_tdc/modified", "angle");
+  ASSERT_EQ(angle_T.size(), 1u);
+  expect_line_is(angle_T[0], run, "T", "theta_deg");
   // The limit cycle: the last 20 s of the error on the true angle.
   const std::vector<double>& ts = channel(run, "t_sample");
   const std::vector<double>& theta = channel(run, "theta_sample_deg");
   const std::vector<double>& ref = channel(run, "reference");
   std::size_t first = 0;
   while (ts[first] < ts.back() - 20.0) ++first;
-  const auto cycle = find(report, "loop_limit_cycle.png", "step_tdc/modified", "error on the true angle");
+  const auto cycle = find(report, kBase + std::string("_limit_cycle.png"), "loop:step_tdc/modified",
+                          "error on the true angle");
   ASSERT_EQ(cycle.size(), 1u);
   EXPECT_EQ(cycle[0].points, ts.size() - first);
   EXPECT_EQ(cycle[0].x0, ts[first]);
   EXPECT_EQ(cycle[0].x1, ts.back());
+  EXPECT_DOUBLE_EQ(cycle[0].y0, ref[first] - theta[first]);
   EXPECT_DOUBLE_EQ(cycle[0].y1, ref.back() - theta.back());
-}
-
-TEST_F(PlotCommand, PdfAndSvgAreWrittenAtomically) {
-  for (const std::string format : {"pdf", "svg"}) {
-    const Outcome o = smasim({"plot", (dir_ / "mi.h5").string(), "-o", out_.string(), "--format", format}, dir_);
-    ASSERT_EQ(o.status, 0) << o.err;
-    const std::string text = read(out_ / ("mi_point_time." + format));
-    EXPECT_TRUE(format == "pdf" ? text.rfind("%PDF", 0) == 0 : contains(text, "<svg")) << format;
-  }
-  // Only the figures: no temporaries (safe_save's .partial names) are left.
-  EXPECT_EQ(names(out_), (std::set<std::string>{"mi_point_loop.pdf", "mi_point_loop.svg", "mi_point_time.pdf",
-                                                "mi_point_time.svg"}));
 }
 
 TEST_F(PlotCommand, FailedRunIsPlottedAsFarAsComputedAndSaysWhereItStopped) {
@@ -245,16 +266,15 @@ TEST_F(PlotCommand, FailedRunIsPlottedAsFarAsComputedAndSaysWhereItStopped) {
   ASSERT_TRUE(run.failed);
   const double stop = channel(run, "t").back();
   ASSERT_LT(stop, 25.0);
-  const Outcome o = smasim({"plot", (dir_ / "fails.h5").string(), "-o", out_.string(), "--report",
-                            (out_ / "r.tsv").string()}, dir_);
-  ASSERT_EQ(o.status, 0) << o.err;
-  EXPECT_TRUE(contains(o.out, "step_tdc/modified: failed, plotted as far as computed")) << o.out;
+  const std::string& out = overlay_outcome_.out;
+  EXPECT_TRUE(contains(out, "fails.h5:step_tdc/modified: failed, plotted as far as computed")) << out;
   std::ostringstream where;
   where.precision(9);
   where << "stopped at t = " << stop << " s";
-  EXPECT_TRUE(contains(o.out, where.str())) << o.out << " expected " << where.str();
-  EXPECT_TRUE(contains(o.out, run.failure_message)) << o.out;
-  const auto theta = find(read_report(out_ / "r.tsv"), "fails_time.png", "step_tdc/modified", "angle");
+  EXPECT_TRUE(contains(out, where.str())) << out << " expected " << where.str();
+  EXPECT_TRUE(contains(out, run.failure_message)) << out;
+  EXPECT_FALSE(contains(out, "loop.h5:step_tdc/modified: failed")) << out;
+  const auto theta = find(overlay_report_, kBase + std::string("_time.png"), "fails:step_tdc/modified", "angle");
   ASSERT_EQ(theta.size(), 1u);
   expect_line_is(theta[0], run, "t", "theta_deg");
 }
@@ -276,17 +296,21 @@ TEST_F(PlotCommand, StudyFileRedrawsTheStudysOwnFigures) {
   expect_line_is(minor[1], io::read_run(file, "minor_actuator/original"), "T", "xi");
 }
 
-TEST_F(PlotCommand, SeveralFilesAreOverlaidAndRunsSelectsByPattern) {
-  fs::copy_file(dir_ / "mi.h5", out_ / "other.h5");
-  const Outcome o = smasim({"plot", (dir_ / "mi.h5").string(), (out_ / "other.h5").string(), "-o", out_.string(),
-                            "--runs", "*/original", "--report", (out_ / "r.tsv").string()}, dir_);
-  ASSERT_EQ(o.status, 0) << o.err;
-  EXPECT_TRUE(is_png(out_ / "mi+other_point_time.png"));
-  EXPECT_TRUE(is_png(out_ / "mi+other_point_loop.png"));
-  std::set<std::string> labels;
-  for (const ReportLine& l : read_report(out_ / "r.tsv"))
-    if (!l.label.empty()) labels.insert(l.label);
-  EXPECT_EQ(labels, (std::set<std::string>{"mi:minor_isobaric/original", "other:minor_isobaric/original"}));
+TEST_F(PlotCommand, RunsSelectsByPatternAndPdfAndSvgAreWrittenAtomically) {
+  for (const std::string format : {"pdf", "svg"}) {
+    const Outcome o = smasim({"plot", (dir_ / "mi.h5").string(), "-o", out_.string(), "--runs", "*/original",
+                              "--format", format, "--report", (out_ / (format + ".tsv")).string()}, dir_);
+    ASSERT_EQ(o.status, 0) << o.err;
+    const std::string text = read(out_ / ("mi_point_time." + format));
+    EXPECT_TRUE(format == "pdf" ? text.rfind("%PDF", 0) == 0 : contains(text, "<svg")) << format;
+    std::set<std::string> labels;
+    for (const ReportLine& l : read_report(out_ / (format + ".tsv")))
+      if (!l.label.empty()) labels.insert(l.label);
+    EXPECT_EQ(labels, (std::set<std::string>{"minor_isobaric/original"}));
+  }
+  // Only the figures: no temporaries (safe_save's .partial names) are left.
+  EXPECT_EQ(names(out_), (std::set<std::string>{"mi_point_loop.pdf", "mi_point_loop.svg", "mi_point_time.pdf",
+                                                "mi_point_time.svg", "pdf.tsv", "svg.tsv"}));
   const Outcome none = smasim({"plot", (dir_ / "mi.h5").string(), "-o", out_.string(), "--runs", "nothing*"}, dir_);
   EXPECT_EQ(none.status, 2);
   EXPECT_TRUE(contains(none.err, "no run group matches --runs 'nothing*'")) << none.err;

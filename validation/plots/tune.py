@@ -30,6 +30,7 @@ def draw(f, out):
     axes[0].set_xlabel("b̂ [deg/s² per °C]")
     axes[0].set_ylabel("ω_n [rad/s] (ζ = 1)")
     axes[0].set_title("TDC settling time, 80° step")
+    axes[0].grid(False)
     axes[0].legend(loc="upper right")
     axes[1].semilogx(phis, phi_ts, "o-")
     axes[1].axvline(chosen_phi, color="r", ls="--", label=f"chosen Φ = {chosen_phi:g} deg/s")
