@@ -183,10 +183,8 @@ int RobertsonDae::complete_state(double, std::span<double> y, std::span<double> 
 // Running
 
 namespace {
-/// An implicit method, and not an IMEX split (the problems declare none).
-bool applies_to_stiff(const solver::IntegratorChoice& c) {
-  return solver::capabilities_of(c).implicit && !solver::needs_split(c);
-}
+/// An implicit method (stiff problems need one).
+bool applies_to_stiff(const solver::IntegratorChoice& c) { return solver::capabilities_of(c).implicit; }
 }  // namespace
 
 std::vector<std::string> problem_names() { return {"hires", "rober", "vdpolm", "roberts_dae"}; }
@@ -197,7 +195,7 @@ std::vector<std::string> applicable_solvers(const std::string& problem) {
     std::vector<std::string> labels;
     for (const std::string& label : solver::integrator_labels()) {
       const solver::IntegratorChoice c = solver::parse_integrator_label(label);
-      if (all || applies_to_stiff(c)) labels.push_back(label);
+      if (!solver::needs_split(c) && (all || applies_to_stiff(c))) labels.push_back(label);
     }
     return labels;
   }
@@ -238,6 +236,12 @@ ProblemResult run(Problem& problem, double eta, const ProblemSolverSettings& s) 
     integrator = solver::make_integrator(s.name, view, settings);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string(e.what()) + " (for the problems)");
+  } catch (const solver::SolverSetupError& e) {
+    // Settings the integrator refuses: a failed run with the reason, as a
+    // failure during the run is.
+    r.message = e.what();
+    r.scd = std::nan("");
+    return r;
   }
   d = solver::run_hybrid(problem, *integrator, driver, observe);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

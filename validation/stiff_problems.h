@@ -306,7 +306,8 @@ std::vector<std::string> problem_names();
 /// The solvers (integrator labels, solver::integrator_labels) that apply to
 /// a problem: all for hires and vdpolm; the implicit ones for rober and
 /// roberts_dae (explicit methods would need ~1e14 steps: their stability
-/// bound is h ≲ 3/|λ| with |λ| ≈ 1e4 over 1e11 s).
+/// bound is h ≲ 3/|λ| with |λ| ≈ 1e4 over 1e11 s); never an IMEX method
+/// (arkode-imex), which needs a split the problems do not declare.
 std::vector<std::string> applicable_solvers(const std::string& problem);
 
 /// idaRoberts_dns replayed through smasim's IdaIntegrator: the example's
