@@ -245,7 +245,7 @@ int main(int argc, char** argv) {
     if (*run) return run_scenario(scenario_path, run_output, quiet);
     if (*plot) {
       if (plot->count("--runs")) plot_options.runs = plot_runs;
-      return validation::run_plot_command(plot_options, std::cerr);
+      return validation::run_plot_command(plot_options, std::cout, std::cerr);
     }
     if (*rerun) return rerun_scenario(rerun_input, rerun_output, quiet);
     if (*hysteresis) {

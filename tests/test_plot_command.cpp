@@ -176,6 +176,8 @@ TEST_F(PlotCommand, SeveralFilesGiveEveryRunFigureOverlaidOneLinePerRun) {
                         "_limit_cycle.png"})
     expected.insert(kBase + std::string(f));
   EXPECT_EQ(names(overlay_), expected);
+  EXPECT_TRUE(contains(overlay_outcome_.out, "figures: " + (overlay_ / (kBase + std::string("_time.png"))).string()))
+      << overlay_outcome_.out;
   for (const std::string& f : expected) EXPECT_TRUE(is_png(overlay_ / f)) << f;
   // Legend: <file stem>:<run path>; each run in the figures of its kind only.
   std::map<std::string, std::set<std::string>> figures_of;
@@ -266,7 +268,7 @@ TEST_F(PlotCommand, FailedRunIsPlottedAsFarAsComputedAndSaysWhereItStopped) {
   ASSERT_TRUE(run.failed);
   const double stop = channel(run, "t").back();
   ASSERT_LT(stop, 25.0);
-  const std::string& out = overlay_outcome_.out;
+  const std::string& out = overlay_outcome_.err;
   EXPECT_TRUE(contains(out, "fails.h5:step_tdc/modified: failed, plotted as far as computed")) << out;
   std::ostringstream where;
   where.precision(9);

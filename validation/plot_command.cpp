@@ -77,7 +77,7 @@ fs::path plot_script() {
   return fs::path(SMASIM_SOURCE_DIR) / "validation" / "plots" / "plot_file.py";
 }
 
-int run_plot_command(const PlotOptions& options, std::ostream& log) {
+int run_plot_command(const PlotOptions& options, std::ostream& out, std::ostream& log) {
   if (options.files.empty()) throw io::InputError("smasim plot: no file given");
   std::vector<std::string> argv = script_arguments(options);
   std::vector<std::string> listing = argv;
@@ -103,8 +103,16 @@ int run_plot_command(const PlotOptions& options, std::ostream& log) {
   if (!options.report.empty()) outputs.push_back(options.report);
   io::check_outputs(outputs, options.files, true);
   if (!options.report.empty()) argv.insert(argv.end(), {"--report", options.report.string()});
+  out.flush();
+  log.flush();
   const ChildResult drawn = run_child(argv, false);
-  if (drawn.exit_status == 0) return 0;
+  if (drawn.exit_status == 0) {
+    out << "figures:";
+    for (std::size_t i = 0; i + (options.report.empty() ? 0 : 1) < outputs.size(); ++i)
+      out << " " << outputs[i].string();
+    out << "\n";
+    return 0;
+  }
   if (drawn.exit_status == 2) return 2;
   log << "smasim plot: drawing failed (" << plot_script().string() << " exit status "
       << drawn.exit_status << ")\n";

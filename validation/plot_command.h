@@ -26,7 +26,9 @@ struct PlotOptions {
 /// matplotlib and h5py is missing or drawing failed. Before drawing, the
 /// figure paths are checked against the input files (io::check_outputs:
 /// throws io::InputError, so a figure never replaces an input).
-int run_plot_command(const PlotOptions& options, std::ostream& log);
+/// The paths written go to `out`; problems, and which runs failed and where
+/// they stopped, to `log`.
+int run_plot_command(const PlotOptions& options, std::ostream& out, std::ostream& log);
 
 /// The path of validation/plots/plot_file.py in the source tree.
 std::filesystem::path plot_script();

@@ -420,17 +420,21 @@ def plan(args):
 
 
 def print_status(files, jobs):
+    """Says which file or run failed and where it stopped (on stderr: a study
+    command's buffered stdout would otherwise interleave with it)."""
     for path, _, f in files:
         status = text(f.attrs.get("status", ""))
         if status != "complete":
-            print(f"{path}: file status '{status}': {text(f.attrs.get('failure_message', ''))}")
+            print(f"{path}: file status '{status}': {text(f.attrs.get('failure_message', ''))}",
+                  file=sys.stderr)
     for job in jobs:
         if job[0] == "runs":
             for r in job[1]:
                 if r.failed:
                     t = r.ch("t")
                     where = f"stopped at t = {t[-1]:.9g} s ({t.size} rows)" if t.size else "no rows"
-                    print(f"{r.file_path}:{r.path}: failed, plotted as far as computed: {where}: {r.message}")
+                    print(f"{r.file_path}:{r.path}: failed, plotted as far as computed: {where}: {r.message}",
+                          file=sys.stderr)
 
 
 def main(argv):
@@ -483,7 +487,6 @@ def main(argv):
             report.close()
         for _, _, f in files:
             f.close()
-    print("figures: " + ", ".join(outputs))
     return 0
 
 
