@@ -172,9 +172,9 @@ std::vector<Case> cases() {
       {"{scenario}: colour: unknown key; allowed here: name, description, kind"});
   add("unknown_table", kActuator + "[plotting]\nstyle = 1\n", {"{scenario}: plotting: unknown table; allowed here:"});
   add("unknown_solver_key", kActuator + "[solver]\ntolerance = 1e-6\n",
-      {"{scenario}: solver.tolerance: unknown key; allowed here: name, rtol, atol"});
+      {"{scenario}: solver.tolerance: unknown key; allowed here: name, method, rtol, atol, max_steps, max_step, step, double_crossings, max_evaluations"});
   add("unknown_solver", kActuator + "[solver]\nname = \"euler\"\n",
-      {"{scenario}: solver.name: must be one of \"ida\", \"cvode\", \"rk4\", \"dopri5\", got \"euler\""});
+      {"{scenario}: solver.name: must be one of \"ida\", \"cvode\", \"dopri5\", \"rk4\", \"rosenbrock4\", \"arkode\", got \"euler\""});
   add("unknown_kind", kName + "kind = \"spring\"\n" + kTend + kVoltage,
       {"{scenario}: kind: must be one of \"actuator\", \"material_point\", got \"spring\""});
   add("duplicate_variant", kName + "variants = [\"modified\", \"modified\"]\n" + kTend + kVoltage,

@@ -583,10 +583,12 @@ TEST(ShippedScenarios, CompleteWithTheirProcessChanges) {
     std::vector<std::size_t> changes;  ///< per variant, in the file's order
   };
   // The counts `smasim run` printed before the guards (README: 4 events in
-  // the major loop).
-  const std::vector<Expected> expected = {{"major_loop.toml", {4}},
-                                          {"minor_isobaric.toml", {8, 8}},
-                                          {"minor_actuator.toml", {10, 8}}};
+  // the major loop), in the variants' order modified, original, tanaka,
+  // tanaka_original: Tanaka's transformation completes only asymptotically,
+  // so its major loop has no "A->M complete" event (models/README.md).
+  const std::vector<Expected> expected = {{"major_loop.toml", {4, 4, 3, 3}},
+                                          {"minor_isobaric.toml", {8, 8, 8, 8}},
+                                          {"minor_actuator.toml", {10, 8, 10, 8}}};
   for (const Expected& e : expected) {
     const auto s = validation::load_scenario(fs::path(SMASIM_SOURCE_DIR) / "data/scenarios" / e.file);
     ASSERT_EQ(s.variants.size(), e.changes.size()) << e.file;
