@@ -343,7 +343,20 @@ StepResult IdaIntegrator::advance(double t_out, double t_stop) {
     }
     realtype t_return = t_;
     m.segment_started = true;
-    flag = IDASolve(m.ida, t_out, &t_return, m.y, m.yp, IDA_ONE_STEP);
+    if (!m.stepped) {
+      // The first step after a (re)initialisation: IDA's initial step
+      // size comes from t_out, as in its normal mode.
+      flag = IDASolve(m.ida, t_out, &t_return, m.y, m.yp, IDA_ONE_STEP);
+    } else {
+      // Exactly one step, returned by normal mode's "t_n passed t_out"
+      // test: one-step mode would shorten IDA's next step size towards
+      // t_stop before returning, and the search's bracket (from that
+      // step size, as IDARootfind's) would then differ from IDA's own.
+      realtype tn = t_;
+      IDAGetCurrentTime(m.ida, &tn);
+      flag = IDASolve(m.ida, std::nextafter(tn, std::numeric_limits<double>::infinity()), &t_return, m.y,
+                      m.yp, IDA_NORMAL);
+    }
     ++steps_here;
     if (flag == IDA_SUCCESS || flag == IDA_TSTOP_RETURN) {
       m.stepped = true;

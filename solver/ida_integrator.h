@@ -2,7 +2,9 @@
 /// SUNDIALS IDA (variable-order BDF for F(t, y, y') = 0) with a dense direct
 /// linear solver; events located on IDA's interpolant.
 ///
-/// Events: IDA steps in one-step mode, and after every internal step the
+/// Events: IDA returns after every internal step (one-step mode for the
+/// first step of a segment, normal mode with t_out just past t_n after
+/// that, so that IDA's step size is not yet cut towards t_stop), and the
 /// part of it not yet searched, [t_lo, min(t_n, t_out)], is searched by
 /// `locate_event` (event_location.h) on IDA's interpolating polynomial
 /// (IDAGetSolution, what IDASolve itself returns at t_out and feeds its
