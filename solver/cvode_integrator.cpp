@@ -233,6 +233,12 @@ bool CvodeIntegrator::search_events(double t_hi, StepResult& result) {
   else CVodeGetDky(m.cvode, t_hi, 0, m.x);
   t_ = search.t;
   m.t_lo = search.t;
+  // The next search starts at the event with the indicators there (the
+  // fired ones already past 0), as IDARootfind's glo = ghi: a caller that
+  // steps on without re-initialising (the idaRoberts_dns replay) would otherwise find the
+  // same crossing again from the old g_lo, forever.
+  m.g_lo = search.g;
+  m.slope_lo_valid = false;
   // The returned state, completed (one complete_state call, as for every return).
   if (m.ode.complete(t_, as_span(m.x), m.y, m.yp) != 0) {
     result.outcome = StepOutcome::failure;

@@ -288,6 +288,13 @@ bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
   N_VScale(1.0, m.yp_event, m.yp);
   t_ = search.t;
   m.t_lo = search.t;
+  // The next search starts at the event with the indicators there (the
+  // fired ones already past 0; one exactly at 0 stays inactive until the
+  // next step moves it), as IDARootfind's glo = ghi: a caller that
+  // steps on without re-initialising (the idaRoberts_dns replay) would otherwise find the
+  // same crossing again from the old g_lo, forever.
+  m.g_lo = search.g;
+  m.slope_lo_valid = false;
   result.outcome = StepOutcome::root;
   result.t = search.t;
   result.root_directions = search.directions;
