@@ -233,26 +233,26 @@ void set_string_attribute(hid_t object, const Place& p, const std::string& name,
 
 /// A scalar double attribute (metrics mirrored on their run group, so that
 /// `h5dump -a` and `group.attrs` show them without opening datasets).
-void set_double_attribute(hid_t object, const Place& p, const std::string& name, double value) {
+/// A scalar numeric attribute, replacing one of the same name: stored as
+/// `file_type`, written from `*value` of `memory_type`.
+void set_scalar_attribute(hid_t object, const Place& p, const std::string& name, hid_t file_type,
+                          hid_t memory_type, const void* value) {
   const std::string what = "attribute '" + name + "'";
   if (check_tri(H5Aexists(object, name.c_str()), p, "cannot look up " + what))
     check(H5Adelete(object, name.c_str()), p, "cannot replace " + what);
   Handle space = scalar_space(p);
-  Handle attr = own(H5Acreate2(object, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
-                               H5P_DEFAULT),
+  Handle attr = own(H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
                     H5Aclose, p, "cannot create " + what);
-  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), p, "cannot write " + what);
+  check(H5Awrite(attr.get(), memory_type, value), p, "cannot write " + what);
   attr.close(p, "cannot close " + what);
 }
 
+void set_double_attribute(hid_t object, const Place& p, const std::string& name, double value) {
+  set_scalar_attribute(object, p, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
+}
+
 void set_uint64_attribute(hid_t object, const Place& p, const std::string& name, std::uint64_t value) {
-  const std::string what = "attribute '" + name + "'";
-  Handle space = scalar_space(p);
-  Handle attr = own(H5Acreate2(object, name.c_str(), H5T_STD_U64LE, space.get(), H5P_DEFAULT,
-                               H5P_DEFAULT),
-                    H5Aclose, p, "cannot create " + what);
-  check(H5Awrite(attr.get(), H5T_NATIVE_UINT64, &value), p, "cannot write " + what);
-  attr.close(p, "cannot close " + what);
+  set_scalar_attribute(object, p, name, H5T_STD_U64LE, H5T_NATIVE_UINT64, &value);
 }
 
 /// A scalar variable-length UTF-8 string dataset (an input's text: a
@@ -932,7 +932,8 @@ Hdf5Writer Hdf5Writer::create(const fs::path& final_path, const FileHeader& head
   auto state = std::make_unique<State>();
   state->final_path = final_path;
   try {
-    // An existing final path that is not a regular file: io::InputError.
+    // Every failure to create is a run-time failure (OutputError: see
+    // OutputFile::create), reported as this writer's Hdf5Error.
     state->output = OutputFile::create(final_path);
   } catch (const OutputError& e) {
     throw Hdf5Error(cannot + e.what());

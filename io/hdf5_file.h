@@ -103,10 +103,11 @@ class Hdf5Writer {
   /// and writes the file attributes, with status "incomplete".
   /// An existing file at `final_path` is left untouched until finish()
   /// replaces it.
-  /// Throws io::InputError when `final_path` exists and is not a regular
-  /// file (directory, FIFO, device, socket, symbolic link); Hdf5Error naming
-  /// `final_path` when its directory does not exist or is not writable,
-  /// when a header attribute uses a reserved name (smasim_version,
+  /// Throws Hdf5Error (a run-time failure: io::check_outputs refuses bad
+  /// output paths before anything is created) naming `final_path` when it
+  /// exists and is not a regular file (directory, FIFO, device, socket,
+  /// symbolic link), when its directory does not exist or is not writable
+  /// or the temporary cannot be created there, when a header attribute uses a reserved name (smasim_version,
   /// git_revision, scenario, created, status, failure_message) or is both a
   /// string and a numeric attribute, when two inputs share a name or one is
   /// not a valid member name, or when any string holds a NUL.

@@ -877,45 +877,59 @@ MeasuredTest read_test(const TestDescription& test, TestKind kind) {
   return parse_text_test(read_input_file(test.file, kMaxTextDataBytes), test.file.string(), test, kind);
 }
 
-std::vector<MeasuredTest> load_measured_data(const fs::path& path) {
-  DatasetDescription d;
-  if (lower(path.extension().string()) == ".toml") {
-    d = load_dataset_description(path);
-  } else if (is_hdf5_extension(path)) {
+bool is_dataset_description(const fs::path& path) { return lower(path.extension().string()) == ".toml"; }
+
+namespace {
+
+/// The description of one path given to load_measured_data.
+DatasetDescription describe_path(const fs::path& path) {
+  if (is_dataset_description(path)) return load_dataset_description(path);
+  if (is_hdf5_extension(path))
     throw InputError(input_problem(path.string(), "",
                                    "an HDF5 data file needs a dataset description (.toml) that "
                                    "names its datasets and units; see io/measured_data.h"));
-  } else {
-    d = describe_bare_text_file(path);
-  }
+  return describe_bare_text_file(path);
+}
+
+}  // namespace
+
+std::vector<MeasuredTest> load_measured_data(const fs::path& path) {
+  const DatasetDescription d = describe_path(path);
   std::vector<MeasuredTest> tests;
   for (const TestDescription& t : d.tests) tests.push_back(read_test(t, d.kind));
   return tests;
 }
 
 std::vector<MeasuredTest> load_measured_data(const std::vector<fs::path>& paths) {
-  std::vector<MeasuredTest> all;
+  return read_measured_data(paths).tests;
+}
+
+MeasuredData read_measured_data(const std::vector<fs::path>& paths) {
+  MeasuredData all;
   for (const fs::path& p : paths) {
-    for (MeasuredTest& t : load_measured_data(p)) {
-      for (const MeasuredTest& other : all)
+    DatasetDescription d = describe_path(p);
+    for (const TestDescription& description : d.tests) {
+      MeasuredTest t = read_test(description, d.kind);
+      for (const MeasuredTest& other : all.tests)
         if (other.name == t.name)
           throw InputError(input_problem(t.source, "",
                                          "test name \"" + t.name + "\" is also used by " +
                                              other.source + "; give the tests distinct names"));
-      all.push_back(std::move(t));
+      all.tests.push_back(std::move(t));
     }
+    all.descriptions.push_back(std::move(d));
   }
-  if (all.empty()) throw InputError("no measured data given");
+  if (all.tests.empty()) throw InputError("no measured data given");
   return all;
 }
 
-std::string describe_sources(const std::vector<fs::path>& paths) {
+std::string describe_sources(const std::vector<DatasetDescription>& descriptions) {
   std::string all;
-  for (const fs::path& p : paths) {
-    if (lower(p.extension().string()) == ".toml") {
-      all += "# ---- dataset description " + p.string() + "\n" + read_input_file(p) + "\n";
+  for (const DatasetDescription& d : descriptions) {
+    if (is_dataset_description(d.source)) {
+      all += "# ---- dataset description " + d.source + "\n" + d.text + "\n";
     } else {
-      all += "# ---- bare data file " + p.string() + "\n";
+      all += "# ---- bare data file " + d.source + "\n";
     }
   }
   return all;

@@ -173,8 +173,22 @@ MeasuredTest parse_text_test(const std::string& text, const std::string& source_
 std::vector<MeasuredTest> load_measured_data(const std::filesystem::path& path);
 /// The tests of all paths, in order; InputError if two tests share a name.
 std::vector<MeasuredTest> load_measured_data(const std::vector<std::filesystem::path>& paths);
-/// The description texts of the paths (for output file headers): each
-/// description's text, or "# bare data file <path>" for a bare file.
-std::string describe_sources(const std::vector<std::filesystem::path>& paths);
+
+/// What read_measured_data read: the description of each path (a bare
+/// file's as describe_bare_text_file gives it) and all their tests.
+struct MeasuredData {
+  std::vector<DatasetDescription> descriptions;  ///< one per path, in order
+  std::vector<MeasuredTest> tests;               ///< as load_measured_data(paths)
+};
+/// As load_measured_data(paths), keeping the descriptions: each description
+/// file is read once, so its `text` is exactly what was parsed (what an
+/// output's header stores, even if the file changes meanwhile).
+MeasuredData read_measured_data(const std::vector<std::filesystem::path>& paths);
+/// The description texts (for output file headers): each description's
+/// text, or "# bare data file <path>" for a bare file.
+std::string describe_sources(const std::vector<DatasetDescription>& descriptions);
+/// True if `path` is read as a dataset description (.toml, any case), the
+/// rule of load_measured_data.
+bool is_dataset_description(const std::filesystem::path& path);
 
 }  // namespace smasim::io

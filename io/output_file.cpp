@@ -8,9 +8,11 @@
 #include <sys/random.h>
 #include <sys/stat.h>
 #include <pthread.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <array>
+#include <optional>
 #include <atomic>
 #include <cerrno>
 #include <climits>
@@ -47,10 +49,34 @@ struct Slot {
 Slot g_slots[kSlots];
 std::once_flag g_handlers_installed;
 
+// Temporaries may be created on any thread (the fit runs a thread pool),
+// and a process-directed signal runs the handler on any thread that does not
+// block it. Blocking the signals in the creating thread alone (SignalsBlocked)
+// does not stop the handler from running on another thread while this one is
+// between creating its file and registering it, and leaving that file behind.
+// So creation and handler exclude each other through two lock-free atomics
+// (sequentially consistent, Dekker-style): a creator counts itself in
+// g_creations_in_progress, then looks at g_dying; the handler sets g_dying,
+// then waits until no creation is in progress before it walks the table.
+// Either the creator sees g_dying (and creates nothing: the process is about
+// to end) or the handler sees the creator and waits for its registration.
+// The creator's own thread never runs the handler meanwhile (its signals are
+// blocked), so the wait cannot deadlock. This needs nothing from the threads
+// that create no temporaries (no mask at pool creation), and keeps the
+// handler async-signal-safe (atomics, nanosleep, unlinkat, raise).
+std::atomic<int> g_creations_in_progress{0};
+std::atomic<bool> g_dying{false};
+
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free atomics");
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs lock-free atomics");
 
 extern "C" void remove_temporaries_and_reraise(int signal_number) {
   const int saved_errno = errno;
+  g_dying.store(true);
+  while (g_creations_in_progress.load() > 0) {
+    struct timespec pause_100us {0, 100'000};
+    (void)::nanosleep(&pause_100us, nullptr);
+  }
   for (Slot& slot : g_slots) {
     const int dir = slot.directory_fd.load(std::memory_order_acquire);
     if (dir >= 0) (void)::unlinkat(dir, slot.name, 0);  // async-signal-safe
@@ -93,6 +119,26 @@ class SignalsBlocked {
  private:
   sigset_t saved_{};
   bool blocked_ = false;
+};
+
+/// Counts a creation of a temporary as in progress for its lifetime (see
+/// g_creations_in_progress); construct it with the signals blocked. If a
+/// signal is being handled, creates nothing and waits for the handler to end
+/// the process.
+class CreationInProgress {
+ public:
+  CreationInProgress() noexcept {
+    g_creations_in_progress.fetch_add(1);
+    if (g_dying.load()) {
+      g_creations_in_progress.fetch_sub(1);
+      // The handler re-raises its signal with the default action, which ends
+      // the process; this thread keeps its signals blocked until then.
+      for (;;) ::pause();
+    }
+  }
+  ~CreationInProgress() { g_creations_in_progress.fetch_sub(1); }
+  CreationInProgress(const CreationInProgress&) = delete;
+  CreationInProgress& operator=(const CreationInProgress&) = delete;
 };
 
 /// Registers (directory_fd, name) for removal by a signal; -1 if the table
@@ -230,8 +276,8 @@ int open_directory(const fs::path& final_path) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0) {
     const int error = errno;
-    throw InputError(final_path.string() + ": cannot open its directory '" + dir.string() +
-                     "': " + errno_text(error));
+    throw OutputError(final_path.string() + ": cannot open its directory '" + dir.string() +
+                      "': " + errno_text(error));
   }
   return fd;
 }
@@ -271,6 +317,35 @@ std::vector<fs::path> remove_stale_temporaries(const fs::path& final_path) {
 }
 
 // ---------------------------------------------------------------- checks ---
+
+namespace {
+
+/// Whether a file can be created in `dir` for the output `out`: access(2)
+/// does not tell (root passes it on /proc, and an NFS or FUSE server may
+/// refuse what the mode bits allow), so a probe under the output's own
+/// temporary name is created (O_EXCL) and removed at once, with the
+/// signals blocked (a SIGKILL in between leaves a temporary the next run
+/// cleans, as for any other). The reason when it cannot be; a full disk or
+/// an I/O error is not the path's fault: OutputError (exit 1).
+std::optional<std::string> cannot_create_in(const fs::path& dir, const fs::path& out) {
+  const SignalsBlocked blocked;
+  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd < 0) return "cannot open its directory '" + dir.string() + "': " + errno_text(errno);
+  const std::string name = temporary_name_prefix(out) + random_chars() + std::string(kSuffix);
+  const int fd = ::openat(dir_fd, name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  const int error = errno;
+  if (fd >= 0) {
+    ::close(fd);
+    (void)::unlinkat(dir_fd, name.c_str(), 0);
+  }
+  ::close(dir_fd);
+  if (fd >= 0 || error == EEXIST) return std::nullopt;
+  if (error == ENOSPC || error == EDQUOT || error == EIO)
+    throw OutputError(out.string() + ": cannot create a file in '" + dir.string() + "': " + errno_text(error));
+  return "cannot create a file in directory '" + dir.string() + "': " + errno_text(error);
+}
+
+}  // namespace
 
 void check_outputs(const std::vector<fs::path>& outputs, const std::vector<fs::path>& inputs,
                    bool directories_may_be_created) {
@@ -349,6 +424,8 @@ void check_outputs(const std::vector<fs::path>& outputs, const std::vector<fs::p
     else if (::access(dir.c_str(), W_OK | X_OK) != 0)
       problems.push_back(input_problem(source, "", "directory '" + dir.string() +
                                                        "' is not writable: " + errno_text(errno)));
+    else if (const auto why = missing ? std::nullopt : cannot_create_in(dir, out))
+      problems.push_back(input_problem(source, "", *why));
 
     seen_outputs.push_back(std::move(o));
   }
@@ -361,9 +438,14 @@ void check_outputs(const std::vector<fs::path>& outputs, const std::vector<fs::p
 
 // ------------------------------------------------------------ OutputFile ---
 
+// Every failure here is an OutputError (exit 1): check_outputs has judged
+// every output path before the command created anything (that is where bad
+// output paths are bad input, exit 2), so what goes wrong now happens at run
+// time, possibly after other outputs of the command exist (paper.h5 before
+// table1.txt): a directory made unwritable, removed or replaced meanwhile.
 OutputFile OutputFile::create(const fs::path& final_path) {
   if (names_no_file(final_path))
-    throw InputError(input_problem(final_path.string(), "", "an output path must name a file"));
+    throw OutputError(final_path.string() + ": an output path must name a file");
   OutputFile out;
   out.final_path_ = final_path;
   out.directory_fd_ = open_directory(final_path);
@@ -371,7 +453,7 @@ OutputFile OutputFile::create(const fs::path& final_path) {
 
   struct stat st {};
   if (::fstatat(out.directory_fd_, final_name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && !S_ISREG(st.st_mode))
-    throw InputError(input_problem(final_path.string(), "", not_regular_message(final_path, st)));
+    throw OutputError(final_path.string() + ": " + not_regular_message(final_path, st));
 
   remove_stale_in(out.directory_fd_, final_path, nullptr);
 
@@ -379,21 +461,19 @@ OutputFile OutputFile::create(const fs::path& final_path) {
   std::call_once(g_handlers_installed, install_handlers);
   for (int attempt = 0; attempt < 100; ++attempt) {
     const std::string name = prefix + random_chars() + std::string(kSuffix);
-    // No signal between creating the file and registering it for removal.
+    // No signal handled between creating the file and registering it for
+    // removal: not on this thread (blocked), nor on any other (the handler
+    // waits for creations in progress).
     const SignalsBlocked blocked;
+    const CreationInProgress in_progress;
     // 0666 & ~umask, as any other program's output (HDF5 creates so too).
     const int fd = ::openat(out.directory_fd_, name.c_str(),
                             O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
     if (fd < 0) {
       if (errno == EEXIST) continue;
       const int error = errno;
-      const std::string message = final_path.string() + ": cannot create a temporary file in '" +
-                                  directory_of(final_path).string() + "': " + errno_text(error);
-      // A full disk or an I/O error is a failure at run time; anything else
-      // (no such directory, no permission, read-only) is a path that cannot
-      // be used, i.e. bad input, found before any work.
-      if (error == ENOSPC || error == EDQUOT || error == EIO) throw OutputError(message);
-      throw InputError(message);
+      throw OutputError(final_path.string() + ": cannot create a temporary file in '" +
+                        directory_of(final_path).string() + "': " + errno_text(error));
     }
     const int lock_error = lock_whole_file(fd);
     struct stat by_fd {}, by_name {};

@@ -29,7 +29,10 @@
 ///   fixed table of (directory fd, name) entries that the async-signal-safe
 ///   handler walks with unlinkat(2). The handlers are installed on first use
 ///   and only for signals whose disposition is the default (a SIGHUP ignored
-///   under nohup stays ignored).
+///   under nohup stays ignored). Temporaries may be created on any thread:
+///   the handler, whichever thread it runs on, waits for creations in
+///   progress to be registered, and no creation starts once it runs
+///   (output_file.cpp, g_creations_in_progress).
 /// - A failed write (ENOSPC, EFBIG, EIO, …) throws OutputError naming the
 ///   file and errno's message; the temporary is removed by the destructor and
 ///   nothing appears at the final path.
@@ -93,11 +96,13 @@ class OutputFile {
   /// Removes stale temporaries of `final_path` (remove_stale_temporaries),
   /// then creates a fresh, empty, locked temporary beside it and registers
   /// it for removal on SIGINT/SIGTERM/SIGHUP.
-  /// Throws io::InputError if `final_path` names no file or exists and is
-  /// not a regular file (lstat), or the temporary cannot be created for a
-  /// reason of the path (its directory cannot be opened; ENOENT, EACCES,
-  /// EROFS, …); OutputError if it cannot be created for a full disk or an
-  /// I/O error (ENOSPC, EDQUOT, EIO).
+  /// Throws OutputError (a run-time failure, exit 1) if `final_path` names
+  /// no file or exists and is not a regular file (lstat), or the temporary
+  /// cannot be created (its directory cannot be opened; ENOENT, EACCES,
+  /// EROFS, ENOSPC, EIO, …). Never io::InputError: bad output paths are
+  /// refused by check_outputs before a command creates anything; a create
+  /// that fails afterwards may come after other outputs of the command exist
+  /// (`smasim paper`: table1.txt after paper.h5), so it is not bad input.
   static OutputFile create(const std::filesystem::path& final_path);
 
   /// Holds no file (a placeholder to move a created one into).

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "io/toml_prescan.h"
+#include "models/number_text.h"
 #include "io/utf8.h"
 
 namespace smasim::io {
@@ -261,9 +262,7 @@ std::string describe(const TomlValue& v) {
 }
 
 std::string format_float(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  std::string text(buffer, result.ptr);
+  std::string text = models::shortest_text(value);
   if (text.find_first_of(".eni") == std::string::npos) text += ".0";  // "150" would be an integer
   return text;
 }

@@ -2,22 +2,35 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <sstream>
 
 namespace smasim::models {
 
 namespace {
 
-/// "<what> = <value> <unit> is outside [<low>, <high>] <unit> (<why>)", or
-/// nullopt when low ≤ value ≤ high (a NaN is outside).
-std::optional<std::string> outside(const char* what, double value, double low, double high,
-                                   const char* unit, const char* why) {
-  if (value >= low && value <= high) return std::nullopt;
-  std::ostringstream s;
-  s.precision(6);
-  s << what << " = " << value << " " << unit << " is outside [" << low << ", " << high << "] "
-    << unit << " (" << why << ")";
-  return s.str();
+/// One bound of one state quantity: low ≤ value ≤ high, and why.
+struct Bound {
+  const char* what;
+  double value;
+  double low, high;
+  const char* unit;
+  const char* why;
+};
+
+/// For the first bound in `bounds` whose value is outside it (a NaN is):
+/// "<what> = <value> <unit> is outside [<low>, <high>] <unit> (<why>)";
+/// nullopt when every value is inside its bound.
+std::optional<std::string> first_violated(std::initializer_list<Bound> bounds) {
+  for (const Bound& b : bounds) {
+    if (b.value >= b.low && b.value <= b.high) continue;
+    std::ostringstream s;
+    s.precision(6);
+    s << b.what << " = " << b.value << " " << b.unit << " is outside [" << b.low << ", " << b.high << "] "
+      << b.unit << " (" << b.why << ")";
+    return s.str();
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -44,19 +57,16 @@ StateBounds actuator_state_bounds(const PlantParameters& p) {
 std::optional<std::string> violated_actuator_bound(const StateBounds& b, double theta, double omega,
                                                    double temperature_c, double sigma_mpa,
                                                    double xi) {
-  if (auto v = outside("theta", theta, -b.theta_max_rad, b.theta_max_rad, "rad",
-                       "the pulley would have wound the whole wire, L_w/R"))
-    return v;
-  if (auto v = outside("omega", omega, -b.omega_max_rad_per_s, b.omega_max_rad_per_s, "rad/s",
-                       "more kinetic energy than the wire and spring can store or do"))
-    return v;
-  if (auto v = outside("sigma", sigma_mpa, -b.sigma_max_mpa, b.sigma_max_mpa, "MPa",
-                       "Eq. 1 at 100 % strain, any xi and T: no wire carries it"))
-    return v;
-  if (auto v = outside("T", temperature_c, b.temperature_min_c, b.temperature_max_c, "degC",
-                       "absolute zero to the melting point of NiTi"))
-    return v;
-  return outside("xi", xi, b.xi_min, b.xi_max, "", "a fraction in [0, 1], with a margin of 1");
+  return first_violated({
+      {"theta", theta, -b.theta_max_rad, b.theta_max_rad, "rad", "the pulley would have wound the whole wire, L_w/R"},
+      {"omega", omega, -b.omega_max_rad_per_s, b.omega_max_rad_per_s, "rad/s",
+       "more kinetic energy than the wire and spring can store or do"},
+      {"sigma", sigma_mpa, -b.sigma_max_mpa, b.sigma_max_mpa, "MPa",
+       "Eq. 1 at 100 % strain, any xi and T: no wire carries it"},
+      {"T", temperature_c, b.temperature_min_c, b.temperature_max_c, "degC",
+       "absolute zero to the melting point of NiTi"},
+      {"xi", xi, b.xi_min, b.xi_max, "", "a fraction in [0, 1], with a margin of 1"},
+  });
 }
 
 MaterialPointBounds material_point_bounds(const InputProfile& temperature_c,
@@ -72,13 +82,12 @@ MaterialPointBounds material_point_bounds(const InputProfile& temperature_c,
 std::optional<std::string> violated_material_point_bound(const MaterialPointBounds& b,
                                                          double temperature_c, double sigma_mpa,
                                                          double xi) {
-  if (auto v = outside("T", temperature_c, b.temperature_min_c, b.temperature_max_c, "degC",
-                       "the prescribed temperatures, widened by 1 degC"))
-    return v;
-  if (auto v = outside("sigma", sigma_mpa, b.sigma_min_mpa, b.sigma_max_mpa, "MPa",
-                       "the prescribed stresses, widened by 1 MPa"))
-    return v;
-  return outside("xi", xi, b.xi_min, b.xi_max, "", "a fraction in [0, 1], with a margin of 1");
+  return first_violated({
+      {"T", temperature_c, b.temperature_min_c, b.temperature_max_c, "degC",
+       "the prescribed temperatures, widened by 1 degC"},
+      {"sigma", sigma_mpa, b.sigma_min_mpa, b.sigma_max_mpa, "MPa", "the prescribed stresses, widened by 1 MPa"},
+      {"xi", xi, b.xi_min, b.xi_max, "", "a fraction in [0, 1], with a margin of 1"},
+  });
 }
 
 }  // namespace smasim::models

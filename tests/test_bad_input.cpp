@@ -317,7 +317,7 @@ std::vector<Case> cases() {
   // Refused by io::check_outputs before anything is created.
   add("output_dir_missing", kActuator, {"{out}: directory", "does not exist"}, "", Output::missing_dir);
   add("output_under_regular_file", kActuator, {"{out}: ", "is not a directory"}, "", Output::under_file);
-  add("output_in_proc", kActuator, {"{out}", "cannot create a temporary file in '/proc'"}, "", Output::proc);
+  add("output_in_proc", kActuator, {"{out}", "cannot create a file in directory '/proc'"}, "", Output::proc);
   add("output_is_directory", kActuator, {"{out}: exists and is a directory", "replaces only regular files"}, "",
       Output::directory);
   return c;

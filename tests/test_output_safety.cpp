@@ -296,9 +296,11 @@ TEST_F(OutputSafety, OutputFileRefusesNonRegularPathsWithoutOpeningThem) {
   fs::create_directory(dir_ / "dir");
   fs::create_symlink(dir_ / "target", dir_ / "link");
   for (const char* name : {"fifo", "dir", "link"}) {
-    // A FIFO opened for writing would block here: the refusal must come first.
-    EXPECT_THROW(io::OutputFile::create(dir_ / name), io::InputError) << name;
-    EXPECT_THROW(io::write_text_file(dir_ / name, "x"), io::InputError) << name;
+    // A FIFO opened for writing would block here: the refusal must come
+    // first. check_outputs refuses these as bad input before a command
+    // creates anything; found by create, they are a failure at run time.
+    EXPECT_THROW(io::OutputFile::create(dir_ / name), io::OutputError) << name;
+    EXPECT_THROW(io::write_text_file(dir_ / name, "x"), io::OutputError) << name;
   }
   EXPECT_TRUE(fs::is_fifo(dir_ / "fifo"));
   EXPECT_FALSE(fs::exists(dir_ / "target"));
@@ -311,6 +313,41 @@ TEST_F(OutputSafety, OutputFileRefusesNonRegularPathsWithoutOpeningThem) {
   EXPECT_THROW(out.commit(), io::OutputError);
   EXPECT_TRUE(fs::is_fifo(dir_ / "late"));
   EXPECT_TRUE(temporaries_of(dir_ / "late").empty());
+}
+
+TEST_F(OutputSafety, ACreateThatFailsAfterTheChecksIsARunTimeFailureNotBadInput) {
+  // check_outputs passed these paths (exit 2 is only for what it finds);
+  // then, as for `smasim paper`'s table1.txt after paper.h5 exists, the
+  // directory went away or became a file, or the path a directory. That is
+  // an OutputError (exit 1), never io::InputError (exit 2).
+  fs::create_directory(dir_ / "gone");
+  fs::create_directory(dir_ / "plain");
+  const std::vector<fs::path> outputs{dir_ / "gone" / "table1.txt", dir_ / "plain" / "table1.txt",
+                                      dir_ / "now_a_directory.txt"};
+  io::check_outputs(outputs, {});
+  fs::remove(dir_ / "gone");
+  fs::remove(dir_ / "plain");
+  write("plain", "x");  // a file where a directory is expected: ENOTDIR
+  fs::create_directory(dir_ / "now_a_directory.txt");
+  for (const fs::path& out : outputs) {
+    try {
+      io::write_text_file(out, "row\n");
+      ADD_FAILURE() << "no error for " << out;
+    } catch (const io::OutputError& e) {
+      EXPECT_TRUE(contains(e.what(), out.string())) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << out << ": not an OutputError: " << e.what();
+    }
+    try {
+      io::Hdf5Writer::create(out, {});
+      ADD_FAILURE() << "no error for " << out;
+    } catch (const io::Hdf5Error& e) {
+      EXPECT_TRUE(contains(e.what(), out.string())) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << out << ": not an Hdf5Error: " << e.what();
+    }
+  }
+  EXPECT_EQ(names(), (std::vector<std::string>{"now_a_directory.txt", "plain"}));
 }
 
 TEST_F(OutputSafety, CheckOutputsListsEveryProblemNamingBothPaths) {
@@ -455,6 +492,42 @@ TEST_F(OutputSafety, SigintSigtermSighupRemoveTheTemporariesAndKillAsUsual) {
     ::kill(child, sig);
     EXPECT_EQ(wait_for(child), -sig) << "re-raised: the usual status";
     EXPECT_TRUE(names().empty()) << "signal " << sig << " left " << (names().empty() ? "" : names().front());
+  }
+}
+
+TEST_F(OutputSafety, SignalsRemoveTemporariesCreatedOnEveryThread) {
+  // Temporaries created on several threads at once (the fit runs a thread
+  // pool): the handler may run on any thread while another is between
+  // creating its temporary and registering it. Every round, a child keeps
+  // four threads creating and discarding temporaries and is sent SIGTERM at
+  // a moment it cannot choose; nothing may be left behind.
+  constexpr int kThreads = 4;
+  for (int round = 0; round < 40; ++round) {
+    int pipe_fds[2];
+    ASSERT_EQ(::pipe(pipe_fds), 0);
+    const pid_t child = fork();
+    if (child == 0) {
+      std::vector<std::thread> threads;
+      for (int k = 0; k < kThreads; ++k)
+        threads.emplace_back([&, k] {
+          const fs::path path = dir_ / ("t" + std::to_string(k) + ".txt");
+          for (;;) {
+            io::OutputFile f = io::OutputFile::create(path);
+            f.write("x");
+          }
+        });
+      (void)!::write(pipe_fds[1], "r", 1);
+      for (std::thread& t : threads) t.join();
+      _exit(0);
+    }
+    char ready = 0;
+    ASSERT_EQ(::read(pipe_fds[0], &ready, 1), 1);
+    ::close(pipe_fds[0]);
+    ::close(pipe_fds[1]);
+    std::this_thread::sleep_for(std::chrono::microseconds(200 * (round % 10)));
+    ::kill(child, SIGTERM);
+    ASSERT_EQ(wait_for(child), -SIGTERM);
+    ASSERT_TRUE(names().empty()) << "round " << round << " left " << names().front();
   }
 }
 

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <hdf5.h>
+#include <sys/inotify.h>
+#include <unistd.h>
 
 #include <charconv>
 #include <cmath>
@@ -14,6 +16,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
@@ -270,6 +273,77 @@ TEST_F(ProvenanceTest, CompareStoresDescriptionsAndDigestsOfTheMeasuredData) {
   const io::InputFile* resolved = input_named(h, "resolved_parameters");
   ASSERT_NE(resolved, nullptr);
   EXPECT_EQ(io::to_toml(io::parse_parameters(resolved->text, "resolved")), io::to_toml(io::load_parameters(params)));
+}
+
+/// How often `file` is opened while `action` runs (inotify IN_OPEN; closes
+/// are watched too, since inotify merges identical consecutive events).
+int opens_of(const fs::path& file, const std::function<void()>& action) {
+  const int fd = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+  if (fd < 0 || ::inotify_add_watch(fd, file.c_str(), IN_OPEN | IN_CLOSE) < 0) {
+    ADD_FAILURE() << "inotify on " << file << ": " << std::strerror(errno);
+    if (fd >= 0) ::close(fd);
+    return -1;
+  }
+  action();
+  int opens = 0;
+  alignas(inotify_event) char buffer[4096];
+  for (ssize_t n; (n = ::read(fd, buffer, sizeof buffer)) > 0;)
+    for (char* at = buffer; at < buffer + n; at += sizeof(inotify_event) + reinterpret_cast<inotify_event*>(at)->len)
+      if (reinterpret_cast<inotify_event*>(at)->mask & IN_OPEN) ++opens;
+  ::close(fd);
+  return opens;
+}
+
+TEST_F(ProvenanceTest, CompareAndFitReadEachInputOnceAndStoreWhatTheyParsed) {
+  // Read once, parsed and stored from that one text: a file that changes
+  // while the command runs cannot make the stored copy differ from what was
+  // used (before: --params was read 3 times, a description 4 times).
+  const fs::path data = fs::path(SMASIM_SOURCE_DIR) / "data/measured/synthetic_isobaric";
+  for (const char* f : {"dataset.toml", "isobaric_50MPa.txt", "isobaric_150MPa.txt", "isobaric_200MPa.txt"})
+    fs::copy_file(data / f, dir / f);
+  const fs::path params = dir / "start.toml";
+  fs::copy_file(data / "true_parameters.toml", params);
+  std::string spec = io::read_input_file(fs::path(SMASIM_SOURCE_DIR) / "data/fit/default.toml");
+  const std::string key = "max_iterations = 200";
+  ASSERT_NE(spec.find(key), std::string::npos);
+  spec.replace(spec.find(key), key.size(), "max_iterations = 1");  // the inputs matter here, not the fit
+  write_text(dir / "fit.toml", spec);
+  const std::string smasim = quoted(SMASIM_BINARY);
+  std::string output;
+  int status = -1;
+  const int compare_opens = opens_of(params, [&] {
+    status = run_command(smasim + " compare " + quoted(dir / "isobaric_50MPa.txt") + " --params " + quoted(params) +
+                             " -o " + quoted(dir / "c.h5") + " --no-plots",
+                         output);
+  });
+  ASSERT_EQ(status, 0) << output;
+  EXPECT_EQ(compare_opens, 1);
+  const int fit_opens = opens_of(params, [&] {
+    status = run_command(smasim + " fit " + quoted(dir / "isobaric_50MPa.txt") + " --fit " + quoted(dir / "fit.toml") +
+                             " --params " + quoted(params) + " -o " + quoted(dir / "f.h5") + " --params-out " +
+                             quoted(dir / "fitted.toml") + " --no-plots",
+                         output);
+  });
+  EXPECT_TRUE(status == 0 || status == 1) << output;  // 1: not converged in one iteration
+  EXPECT_EQ(fit_opens, 1);
+  // A description: read once by the output check (io::check_outputs needs
+  // the data files it names), once to be parsed and stored.
+  const int description_opens = opens_of(dir / "dataset.toml", [&] {
+    status = run_command(smasim + " compare " + quoted(dir / "dataset.toml") + " -o " + quoted(dir / "d.h5") +
+                             " --no-plots",
+                         output);
+  });
+  ASSERT_EQ(status, 0) << output;
+  EXPECT_EQ(description_opens, 2);
+  for (const char* out : {"c.h5", "f.h5"}) {
+    const io::FileHeader h = io::read_header(dir / out);
+    ASSERT_NE(input_named(h, "parameters"), nullptr) << out;
+    EXPECT_EQ(input_named(h, "parameters")->text, io::read_input_file(params)) << out;
+  }
+  const io::FileHeader d = io::read_header(dir / "d.h5");
+  ASSERT_NE(input_named(d, "dataset_description"), nullptr);
+  EXPECT_EQ(input_named(d, "dataset_description")->text, io::read_input_file(dir / "dataset.toml"));
+  EXPECT_NE(d.scenario_text.find(io::read_input_file(dir / "dataset.toml")), std::string::npos);
 }
 
 TEST_F(ProvenanceTest, StudiesStoreTheirScenariosAndOneResolvedParameterSet) {

@@ -404,8 +404,19 @@ void print_comparison(std::ostream& log, const TestComparison& c) {
 
 namespace {
 
-models::PlantParameters load_start_parameters(const fs::path& params) {
-  return params.empty() ? models::PlantParameters{} : io::load_parameters(params);
+/// The --params file of compare and fit, read once: the parameters are
+/// parsed from, and the output stores, the same text (a file changed while
+/// the command runs cannot make them differ).
+struct StartParameters {
+  fs::path path;     ///< empty: the embedded defaults (MODEL.md 5)
+  std::string text;  ///< the file's text ("" for the defaults)
+  models::PlantParameters values;
+};
+
+StartParameters read_start_parameters(const fs::path& params) {
+  StartParameters s{params, read_text_or_empty(params), {}};
+  if (!params.empty()) s.values = io::parse_parameters(s.text, params.string());
+  return s;
 }
 
 void require_isobaric(const std::vector<io::MeasuredTest>& tests, const RegressionOptions& o) {
@@ -419,12 +430,12 @@ void require_isobaric(const std::vector<io::MeasuredTest>& tests, const Regressi
   if (!problems.empty()) throw io::InputError(io::join(problems));
 }
 
-std::string input_texts(const std::vector<fs::path>& data, const fs::path& params,
+std::string input_texts(const io::MeasuredData& data, const StartParameters& params,
                         const std::string& extra) {
-  std::string text = "# ---- parameters " + (params.empty() ? std::string("(embedded defaults, MODEL.md 5)") : params.string()) + "\n";
-  text += read_text_or_empty(params) + "\n";
+  std::string text = "# ---- parameters " + (params.path.empty() ? std::string("(embedded defaults, MODEL.md 5)") : params.path.string()) + "\n";
+  text += params.text + "\n";
   if (!extra.empty()) text += extra + "\n";
-  text += io::describe_sources(data);
+  text += io::describe_sources(data.descriptions);
   return text;
 }
 
@@ -432,21 +443,16 @@ std::string input_texts(const std::vector<fs::path>& data, const fs::path& param
 /// specification, each dataset description in full; each measured data
 /// file by size and SHA-256 (up to kMaxTextDataBytes: too large to embed);
 /// the parameters used.
-std::vector<io::InputFile> regression_inputs(const std::vector<fs::path>& data, const fs::path& params,
-                                             const models::PlantParameters& start,
-                                             const std::vector<io::MeasuredTest>& tests,
+std::vector<io::InputFile> regression_inputs(const io::MeasuredData& data, const StartParameters& params,
                                              const fs::path& fit_spec = {}, const std::string& fit_text = {}) {
   InputList inputs;
-  if (!params.empty()) inputs.add_text("parameters", "parameters", params.string(), io::read_input_file(params));
+  if (!params.path.empty()) inputs.add_text("parameters", "parameters", params.path.string(), params.text);
   if (!fit_spec.empty()) inputs.add_text("fit_specification", "fit_specification", fit_spec.string(), fit_text);
-  for (const fs::path& d : data) {
-    std::string extension = d.extension().string();  // the rule of io::load_measured_data
-    for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (extension == ".toml")
-      inputs.add_text("dataset_description", "dataset_description", d.string(), io::read_input_file(d));
-  }
-  for (const io::MeasuredTest& t : tests) inputs.add_digest("measured_data", "measured_data", t.source);
-  inputs.add_resolved_parameters(start, fit_spec.empty() ? "every test" : "the start of the fit");
+  for (const io::DatasetDescription& d : data.descriptions)
+    if (io::is_dataset_description(d.source))
+      inputs.add_text("dataset_description", "dataset_description", d.source, d.text);
+  for (const io::MeasuredTest& t : data.tests) inputs.add_digest("measured_data", "measured_data", t.source);
+  inputs.add_resolved_parameters(params.values, fit_spec.empty() ? "every test" : "the start of the fit");
   return inputs.files();
 }
 
@@ -474,10 +480,7 @@ std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
   std::vector<fs::path> files;
   for (const fs::path& p : data) {
     files.push_back(p);
-    // The same rule as io::load_measured_data: .toml (any case) is a description.
-    std::string extension = p.extension().string();
-    for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (extension != ".toml") continue;
+    if (!io::is_dataset_description(p)) continue;
     for (const io::TestDescription& t : io::load_dataset_description(p).tests) files.push_back(t.file);
   }
   return files;
@@ -490,11 +493,13 @@ int run_compare(const std::vector<fs::path>& data, const fs::path& params, const
 
 int run_compare(const std::vector<fs::path>& data, const fs::path& params, const fs::path& out,
                 const CompareOptions& options, std::ostream& log) {
-  const models::PlantParameters p = load_start_parameters(params);
-  const std::vector<io::MeasuredTest> tests = io::load_measured_data(data);
+  const StartParameters start = read_start_parameters(params);
+  const models::PlantParameters& p = start.values;
+  const io::MeasuredData measured = io::read_measured_data(data);
+  const std::vector<io::MeasuredTest>& tests = measured.tests;
   require_isobaric(tests, options.regression);
-  io::FileHeader header = regression_header("compare", input_texts(data, params, ""), options.regression);
-  header.inputs = regression_inputs(data, params, p, tests);
+  io::FileHeader header = regression_header("compare", input_texts(measured, start, ""), options.regression);
+  header.inputs = regression_inputs(measured, start);
   io::Hdf5Writer writer = io::Hdf5Writer::create(out, header);
   int status = 0;
   log << "compare: " << tests.size() << " tests, parameters "
@@ -1032,33 +1037,59 @@ std::vector<std::pair<std::string, double>> estimate_start_from_data(
   return changed;
 }
 
-FitResult fit_isobaric(const std::vector<io::MeasuredTest>& tests, const FitSpecification& spec_in,
-                       const models::PlantParameters& start, std::ostream* progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  require_isobaric(tests, spec_in.regression);
-  FitSpecification spec = spec_in;
-  std::vector<std::pair<std::string, double>> from_data;
-  if (spec.start_from_data) {
-    from_data = estimate_start_from_data(tests, spec, start);
-    if (progress) {
-      *progress << "fit: initial values from the data (tangent-intersection temperatures):";
-      for (const auto& [name, v] : from_data) *progress << " " << name << " = " << general(v, 5);
-      *progress << "\n";
-    }
-  }
-  std::vector<std::string> problems;
-  const Layout layout(spec, start, problems);
-  if (!problems.empty()) throw io::InputError(io::join(problems));
+namespace {
 
-  std::vector<double> x = layout.initial();
-  const models::PlantParameters initial_parameters = layout.parameters(x.data());
+/// Where a fit starts: the specification with the initial values estimated
+/// from the data when it asks for that ([start] from_data), and those
+/// estimates.
+struct FitStart {
+  FitSpecification spec;
+  std::vector<std::pair<std::string, double>> from_data;
+};
+
+/// The start of a fit, checked without simulating anything: io::InputError
+/// when the tests are not isobaric, the fitted parameters do not form a
+/// layout, or the initial values are not a feasible start. Cheap, so that
+/// run_fit refuses bad input before it creates any output (exit 2, nothing
+/// written), and fit_isobaric again for its direct callers.
+FitStart checked_fit_start(const std::vector<io::MeasuredTest>& tests, const FitSpecification& spec_in,
+                           const models::PlantParameters& start) {
+  require_isobaric(tests, spec_in.regression);
+  FitStart s{spec_in, {}};
+  if (s.spec.start_from_data) s.from_data = estimate_start_from_data(tests, s.spec, start);
+  std::vector<std::string> problems;
+  const Layout layout(s.spec, start, problems);
+  if (!problems.empty()) throw io::InputError(io::join(problems));
+  const std::vector<double> x = layout.initial();
   if (!layout.feasible(x.data())) {
     std::string why;
-    for (const models::ParameterViolation& v : models::validate(initial_parameters)) why += "; " + v.key + ": " + v.message;
-    throw io::InputError(io::input_problem(spec.source, "parameters",
+    for (const models::ParameterViolation& v : models::validate(layout.parameters(x.data())))
+      why += "; " + v.key + ": " + v.message;
+    throw io::InputError(io::input_problem(s.spec.source, "parameters",
                                            "the initial values are not a feasible start (bounds, "
                                            "min_band_width, C > Theta + margin)" + why));
   }
+  return s;
+}
+
+}  // namespace
+
+FitResult fit_isobaric(const std::vector<io::MeasuredTest>& tests, const FitSpecification& spec_in,
+                       const models::PlantParameters& start, std::ostream* progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const FitStart fit_start = checked_fit_start(tests, spec_in, start);
+  const FitSpecification& spec = fit_start.spec;
+  const std::vector<std::pair<std::string, double>>& from_data = fit_start.from_data;
+  if (spec.start_from_data && progress) {
+    *progress << "fit: initial values from the data (tangent-intersection temperatures):";
+    for (const auto& [name, v] : from_data) *progress << " " << name << " = " << general(v, 5);
+    *progress << "\n";
+  }
+  std::vector<std::string> problems;
+  const Layout layout(spec, start, problems);  // checked by checked_fit_start: no problems
+
+  std::vector<double> x = layout.initial();
+  const models::PlantParameters initial_parameters = layout.parameters(x.data());
   // Offsets start at their closed-form least-squares values.
   std::vector<double> offsets(tests.size(), 0.0);
   for (std::size_t k = 0; k < tests.size(); ++k) {
@@ -1238,15 +1269,18 @@ int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const f
 int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const fs::path& params,
             const fs::path& out, const fs::path& params_out, const FitOptions& fit_options,
             std::ostream& log) {
-  const models::PlantParameters start = load_start_parameters(params);
+  const StartParameters start_file = read_start_parameters(params);
+  const models::PlantParameters& start = start_file.values;
   const FitSpecification spec = load_fit_specification(fit_spec, start);
-  const std::vector<io::MeasuredTest> tests = io::load_measured_data(data);
-  require_isobaric(tests, spec.regression);
-  // Create the output first, so that an unwritable path fails before the work.
+  const io::MeasuredData measured = io::read_measured_data(data);
+  const std::vector<io::MeasuredTest>& tests = measured.tests;
+  // Bad input is refused before any output exists; then the output is
+  // created first, so that a failure to write it comes before the work.
+  (void)checked_fit_start(tests, spec, start);
   io::FileHeader header = regression_header(
-      "fit", input_texts(data, params, "# ---- fit specification " + fit_spec.string() + "\n" + spec.text),
+      "fit", input_texts(measured, start_file, "# ---- fit specification " + fit_spec.string() + "\n" + spec.text),
       spec.regression);
-  header.inputs = regression_inputs(data, params, start, tests, fit_spec, spec.text);
+  header.inputs = regression_inputs(measured, start_file, fit_spec, spec.text);
   io::Hdf5Writer writer = io::Hdf5Writer::create(out, header);
 
   log << "fit: " << tests.size() << " tests, start "
@@ -1261,7 +1295,13 @@ int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const f
                                   " with " + fit_spec.string() + "; final cost " +
                                   general(r.final_cost) + ", " + r.termination.substr(0, r.termination.find(':'));
   const std::string text = io::to_toml(r.parameters, "fit", description);
-  (void)io::parse_parameters(text, params_out.string());  // every command must accept it
+  try {
+    (void)io::parse_parameters(text, params_out.string());  // every command must accept it
+  } catch (const io::InputError& e) {
+    // smasim's own output, not the user's input: a failure at run time
+    // (exit 1; `out` exists by now), never exit 2.
+    throw std::logic_error(std::string("fit: the fitted parameter file does not read back: ") + e.what());
+  }
 
   io::RunRecord fit;
   fit.path = "fit";
