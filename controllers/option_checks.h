@@ -11,8 +11,8 @@
 namespace smasim::controllers::detail {
 
 /// The shortest text that reads back as `value` (std::to_string's "%f"
-/// prints 1e-8 as "0.000000"). A copy of models::shortest_text
-/// (models/number_text.h), kept on purpose: controllers/ may use nothing but
+/// prints 1e-8 as "0.000000"). A copy of models::format_number
+/// (models/number_format.h), kept on purpose: controllers/ may use nothing but
 /// the standard library (ARCHITECTURE.md), so it cannot include models/.
 inline std::string format_number(double value) {
   char text[32];

@@ -17,7 +17,7 @@
 #include <sstream>
 
 #include "io/toml_prescan.h"
-#include "models/number_text.h"
+#include "models/number_format.h"
 #include "io/utf8.h"
 
 namespace smasim::io {
@@ -262,7 +262,7 @@ std::string describe(const TomlValue& v) {
 }
 
 std::string format_float(double value) {
-  std::string text = models::shortest_text(value);
+  std::string text = models::format_number(value);
   if (text.find_first_of(".eni") == std::string::npos) text += ".0";  // "150" would be an integer
   return text;
 }

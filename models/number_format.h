@@ -1,13 +1,19 @@
 #pragma once
-/// Numbers in error messages: the shortest text that reads back as the
-/// same double ("45.4", "1e-07"), not std::to_string's fixed six decimals
-/// ("0.000000" for 1e-7).
+/// The one shortest-round-trip number formatting of the library: models/
+/// messages quote values with it, and io::format_float builds TOML floats
+/// on it (io/ may use models/; models/ may not use io/). controllers/ keeps
+/// its own copy (controllers/option_checks.h), since it may use nothing but
+/// the standard library (ARCHITECTURE.md).
 
 #include <charconv>
 #include <string>
+#include <system_error>
 
 namespace smasim::models {
 
+/// The shortest text that reads back as the same double: "0.55", "1e-06",
+/// "150", "inf", "nan" (std::to_chars without a format; std::to_string's
+/// "%f" would print 1e-8 as "0.000000").
 inline std::string format_number(double x) {
   char buffer[32];
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, x);

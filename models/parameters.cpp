@@ -6,7 +6,7 @@
 
 #include "models/parameters.h"
 
-#include "models/number_text.h"
+#include "models/number_format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -49,27 +49,27 @@ class Checker {
   /// Records every non-finite value once.
   void finite(const Entry& e) {
     if (!std::isfinite(e.value)) {
-      add(e, "must be a finite number, got " + shortest_text(e.value));
+      add(e, "must be a finite number, got " + format_number(e.value));
     }
   }
 
   void greater_than_zero(const Entry& e) {
     if (std::isfinite(e.value) && !(e.value > 0.0)) {
-      add(e, "must be greater than 0" + with_unit(e) + ", got " + shortest_text(e.value));
+      add(e, "must be greater than 0" + with_unit(e) + ", got " + format_number(e.value));
     }
   }
 
   void at_least_zero(const Entry& e) {
     if (std::isfinite(e.value) && !(e.value >= 0.0)) {
-      add(e, "must be at least 0" + with_unit(e) + ", got " + shortest_text(e.value));
+      add(e, "must be at least 0" + with_unit(e) + ", got " + format_number(e.value));
     }
   }
 
   /// `e` must exceed `other`; reported on `e`, naming `other` and its value.
   void greater_than(const Entry& e, const Entry& other) {
     if (std::isfinite(e.value) && std::isfinite(other.value) && !(e.value > other.value)) {
-      add(e, "must be greater than " + std::string(other.key) + " (" + shortest_text(other.value) +
-                 with_unit(other) + "), got " + shortest_text(e.value));
+      add(e, "must be greater than " + std::string(other.key) + " (" + format_number(other.value) +
+                 with_unit(other) + "), got " + format_number(e.value));
     }
   }
 
@@ -80,9 +80,9 @@ class Checker {
     if (!std::isfinite(e.value) || reported(e)) return;
     const bool above_low = range.low_open ? e.value > range.low : e.value >= range.low;
     if (above_low && e.value <= range.high) return;
-    add(e, "must be in " + std::string(range.low_open ? "(" : "[") + shortest_text(range.low) + ", " +
-               shortest_text(range.high) + "]" + with_unit(e) + " (" + std::string(range.why) +
-               "), got " + shortest_text(e.value));
+    add(e, "must be in " + std::string(range.low_open ? "(" : "[") + format_number(range.low) + ", " +
+               format_number(range.high) + "]" + with_unit(e) + " (" + std::string(range.why) +
+               "), got " + format_number(e.value));
   }
 
   std::vector<ParameterViolation> take() { return std::move(violations_); }
@@ -204,10 +204,10 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
           std::sqrt((kNiTiMeltingTemperatureC - r.ambient_temperature_c) * d.electrical_resistance * d.conductance);
       violations.push_back(
           {"rig.V_max",
-           "heats the wire to " + shortest_text(d.max_temperature_c) +
+           "heats the wire to " + format_number(d.max_temperature_c) +
                " °C at full voltage (T_amb + V_max²/(R_e h A_s)), above the melting point of NiTi (" +
-               shortest_text(kNiTiMeltingTemperatureC) + " °C): with this wire and wire.h at most " +
-               shortest_text(highest_voltage) + " V, got " + shortest_text(r.max_voltage)});
+               format_number(kNiTiMeltingTemperatureC) + " °C): with this wire and wire.h at most " +
+               format_number(highest_voltage) + " V, got " + format_number(r.max_voltage)});
     }
   }
   return violations;

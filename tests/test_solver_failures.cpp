@@ -288,10 +288,11 @@ std::vector<double> expect_marked_failed(const CommandLineRun& run, const std::s
   EXPECT_NE(rec.failure_message.find("state at t = "), std::string::npos) << rec.failure_message;
   for (const io::Channel& c : rec.channels)
     if (c.name == "t") {
-      if (!c.values.empty())
+      if (!c.values.empty()) {
         EXPECT_NEAR(c.values.back(), number_after(rec.failure_message, package + " failed at t = "),
                     1e-5 * std::max(1.0, c.values.back()))
             << "the last row is not where the run failed: " << rec.failure_message;
+      }
       return c.values;
     }
   ADD_FAILURE() << "no time channel in " << run.out;
