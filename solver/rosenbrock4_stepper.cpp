@@ -12,7 +12,20 @@ namespace odeint = boost::numeric::odeint;
 namespace ublas = boost::numeric::ublas;
 using Vec = ublas::vector<double>;
 using Mat = ublas::matrix<double>;
-using Dense = odeint::rosenbrock4_dense_output<odeint::rosenbrock4_controller<odeint::rosenbrock4<double>>>;
+/// Odeint's RODAS4 coefficients (Hairer & Wanner's rodas.f, METH = 1) with
+/// d4 = γ_4 = Σ_j γ_4j corrected: Boost (1.74 at least) has +0.0362 where
+/// rodas.f has −0.0362. d_i multiply h·df/dt in the stages, so only a
+/// non-autonomous f sees it, and there the wrong sign makes the method
+/// order 1 (x' = t is wrong by 7 % in one step) while the embedded error
+/// estimate, built from the same stages, does not notice (the test
+/// Rosenbrock4Stepper.NonAutonomousOrder pins it). The member hides the
+/// base's d4 for rosenbrock4's `m_coef.d4`; the dense output's d21…d35 do
+/// not involve d_i.
+struct CorrectedRodasCoefficients : odeint::default_rosenbrock_coefficients<double> {
+  const double d4 = -0.3620000000000023e-01;
+};
+using Dense = odeint::rosenbrock4_dense_output<
+    odeint::rosenbrock4_controller<odeint::rosenbrock4<double, CorrectedRodasCoefficients>>>;
 }  // namespace
 
 struct Rosenbrock4Stepper::Impl {
@@ -20,7 +33,7 @@ struct Rosenbrock4Stepper::Impl {
   mutable Vec x_out;
   std::vector<double> jac_buffer;
   Impl(std::size_t m, double atol, double rtol)
-      : dense(odeint::make_dense_output(atol, rtol, odeint::rosenbrock4<double>())), x_out(m),
+      : dense(odeint::make_dense_output(atol, rtol, odeint::rosenbrock4<double, CorrectedRodasCoefficients>())), x_out(m),
         jac_buffer(m * m, 0.0) {}
 };
 

@@ -1,6 +1,8 @@
 // The integrators added through the registry (rosenbrock4, arkode's ERK,
 // DIRK and IMEX), against the references the existing solver tests use:
 //  - the bouncing ball's closed-form bounce times (tests/bouncing_ball.h);
+//  - rosenbrock4's stepper on non-autonomous linear ODEs (its df/dt
+//    terms): exact on x' = 2t in one step, order 4 on x' = 3t² − x;
 //  - the reduced ODE's Jacobian by the implicit-function theorem against
 //    difference quotients (the plant, in its transformation band);
 //  - the SMA plant's minor loops: IDA's process-change sequence at IDA's
@@ -21,6 +23,7 @@
 #include "solver/hybrid_driver.h"
 #include "solver/integrator_registry.h"
 #include "solver/reduced_jacobian.h"
+#include "solver/rosenbrock4_stepper.h"
 #include "solver/setup_error.h"
 #include "tests/bouncing_ball.h"
 #include "validation/scenario.h"
@@ -88,6 +91,53 @@ TEST(NewIntegrators, BounceTimesMatchTheClosedForm) {
     EXPECT_EQ(s.events, static_cast<long>(bounces.size()));
     if (uses_jacobian(c)) EXPECT_GT(s.jacobian_evaluations, 0) << c.label();
     else EXPECT_EQ(s.jacobian_evaluations, 0) << c.label();
+  }
+}
+
+TEST(Rosenbrock4Stepper, NonAutonomousOrder) {
+  // Boost.Odeint's RODAS4 coefficients carry d4 with the wrong sign
+  // (rosenbrock4_stepper.cpp): every d_i multiplies h·df/dt, so only an f
+  // with an explicit t sees it, as the major loop's voltage ramp does. It
+  // made rosenbrock4 order 1 there (0.25 … 2.6e-4 deg over rtol 1e-3 …
+  // 1e-10) while its error estimate stayed small.
+  using Fn = solver::Rosenbrock4Stepper;
+  {
+    // x' = 2t: a Rosenbrock method of order ≥ 2 is exact for it in one step.
+    // With atol = rtol = 1 the first trial step h = 0.1 is accepted.
+    Fn stepper(1, 1.0, 1.0);
+    const Fn::Rhs rhs = [](const double*, double* dxdt, double t) { dxdt[0] = 2.0 * t; };
+    const Fn::Jacobian jac = [](const double*, double* j, double t, double* dfdt) {
+      (void)t;
+      j[0] = 0.0;
+      dfdt[0] = 2.0;
+    };
+    const double x0 = 0.0;
+    stepper.initialize(&x0, 0.0, 0.1);
+    const auto [t0, t1] = stepper.do_step(rhs, jac);
+    ASSERT_EQ(t0, 0.0);
+    ASSERT_EQ(t1, 0.1);  // accepted as tried
+    EXPECT_NEAR(stepper.current_state()[0], 0.01, 1e-15) << "x(0.1) of x' = 2t, x(0) = 0";
+  }
+  // x' = 3t² − x, x(0) = 0 on [0, 2]: x = 3(t² − 2t + 2 − 2e^−t). The error
+  // falls with the tolerance (order 4 under error-per-step control: about
+  // the tolerance); with the sign error it fell 10× per 2 decades.
+  const Fn::Rhs rhs = [](const double* x, double* dxdt, double t) { dxdt[0] = 3.0 * t * t - x[0]; };
+  const Fn::Jacobian jac = [](const double*, double* j, double t, double* dfdt) {
+    j[0] = -1.0;
+    dfdt[0] = 6.0 * t;
+  };
+  const double t_end = 2.0;
+  const double exact = 3.0 * (t_end * t_end - 2.0 * t_end + 2.0 - 2.0 * std::exp(-t_end));
+  for (const double tol : {1e-6, 1e-8, 1e-10}) {
+    Fn stepper(1, tol, tol);
+    const double x0 = 0.0;
+    stepper.initialize(&x0, 0.0, 1e-4);
+    while (stepper.current_time() < t_end) stepper.do_step(rhs, jac);
+    double x = 0.0;
+    stepper.calc_state(t_end, &x);
+    std::printf("  rosenbrock4 stepper, x' = 3t^2 - x, tol %g: |error| at t = 2: %.2e\n", tol,
+                std::abs(x - exact));
+    EXPECT_LT(std::abs(x - exact), 10.0 * tol) << "tol " << tol;
   }
 }
 
