@@ -198,6 +198,19 @@ void ArkodeIntegrator::reinitialize(double t, std::span<const double> y, std::sp
       sundials.check_linear(ARKStepSetLinearSolver(m.arkode, sundials.linear_solver(), sundials.matrix()),
                             "ARKStepSetLinearSolver");
       sundials.check_linear(ARKStepSetJacFn(m.arkode, &Impl::jacobian_fn), "ARKStepSetJacFn");
+      // Rebuild I − γJ at the first stage of every step (the Jacobian itself
+      // is still reused, ARKODE's default up to 51 steps). ARKODE's Newton
+      // test accepts the first correction δ when rate·|δ| ≤ nlscoef, with
+      // the rate carried over from the last solve and reset only at an
+      // lsetup; by default lsetup waits until γ has drifted 20 % (or 20
+      // steps). On the actuator that goes wrong: in `none` the stage
+      // equations are linear, Newton solves them to round-off, the rate
+      // estimate falls to ~1e-10, and later stages accept one iteration
+      // made with a γ up to 20 % stale, an error of that fraction of δ
+      // that no test sees. Measured: DIRK's error on the minor actuator
+      // loops stalled at 1e-5…1e-4 deg for rtol 1e-5…1e-10 and now falls
+      // to 2e-10 deg; the cost is a 3×3 LU per step.
+      sundials.check(ARKStepSetLSetupFrequency(m.arkode, 1), "ARKStepSetLSetupFrequency");
     }
     if (m.n_roots > 0)
       sundials.check(ARKStepRootInit(m.arkode, static_cast<int>(m.n_roots), &Impl::roots), "ARKStepRootInit");

@@ -14,6 +14,11 @@
 ///          caller's (validation/integrator_choice.h declares the plant's:
 ///          the mechanics implicit, the heat balance explicit).
 ///
+/// Newton's matrix I − γJ is rebuilt at every step (ARKStepSetLSetupFrequency
+/// 1; the Jacobian is reused as ARKODE decides): with ARKODE's default (a
+/// rebuild once γ drifts 20 %) its convergence test, which trusts the last
+/// solve's rate, accepted stale-γ iterates (arkode_integrator.cpp).
+///
 /// f_E and f_I of one stage are one completion: the last (t, x, f) is
 /// cached, so an IMEX stage costs what an ERK or DIRK stage does.
 ///

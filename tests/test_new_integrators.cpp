@@ -234,14 +234,14 @@ TEST(NewIntegrators, MinorLoopsAsIda) {
                   "steps %ld, rejected %ld, rhs %ld, jac %ld\n",
                   std::string(models::to_string(variant)).c_str(), c.label().c_str(), dt, dtheta, stats.steps,
                   stats.rejected_steps, stats.residual_evaluations, stats.jacobian_evaluations);
-      // Measured at rtol 1e-8 (printed above): rosenbrock4 and arkode's ERK
-      // are within 1e-7 deg and 1e-8 s of IDA; arkode's DIRK and IMEX stages
-      // leave 1e-4 deg in theta, and IMEX (the heat balance explicit) one
-      // event 4e-4 s late on the modified variant.
-      const std::string method = c.method;
-      const bool stage_limited = method == "dirk" || method == "imex";
-      EXPECT_LT(dt, method == "imex" ? 1e-3 : 1e-6) << c.label();
-      EXPECT_LT(dtheta, stage_limited ? 1e-3 : 1e-5) << c.label();
+      // Measured at rtol 1e-8 (printed above): all within 1e-8 s of IDA's
+      // event times except IMEX (5e-8 s), and within 2e-7 deg in theta
+      // except IMEX (9e-7 deg, the heat balance explicit). DIRK and IMEX
+      // were 1e-4 deg off and IMEX one event 4e-4 s late while ARKODE kept
+      // Newton's matrix until γ drifted 20 % (arkode_integrator.cpp): this
+      // is the check that would have caught it.
+      EXPECT_LT(dt, 1e-6) << c.label();
+      EXPECT_LT(dtheta, 1e-5) << c.label();
     }
   }
 }
