@@ -4,7 +4,9 @@
 //  - rosenbrock4's stepper on non-autonomous linear ODEs (its df/dt
 //    terms): exact on x' = 2t in one step, order 4 on x' = 3t² − x;
 //  - the reduced ODE's Jacobian by the implicit-function theorem against
-//    difference quotients (the plant, in its transformation band);
+//    difference quotients (the plant, in its transformation band; and at
+//    every output row of the study's scenarios, in every process of the
+//    actuator and the material point);
 //  - the SMA plant's minor loops: IDA's process-change sequence at IDA's
 //    event times (IDA at rtol 1e-10 as in test_ode_integrators);
 //  - the standard problems' published reference values (scd) and the
@@ -15,10 +17,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numbers>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "models/material_point.h"
 #include "models/rotary_actuator.h"
 #include "solver/hybrid_driver.h"
 #include "solver/integrator_registry.h"
@@ -28,6 +33,7 @@
 #include "tests/bouncing_ball.h"
 #include "validation/scenario.h"
 #include "validation/simulation.h"
+#include "validation/solver_study.h"
 #include "validation/stiff_problems.h"
 
 using namespace smasim;
@@ -188,6 +194,102 @@ TEST(ReducedJacobian, ImplicitFunctionTheoremMatchesDifferenceQuotients) {
   EXPECT_LT(y[models::actuator_index::xi], 0.99);
   std::printf("  plant at t = %g s (xi = %.4f): max relative |J_ift - J_dq| = %.2e\n", kT,
               y[models::actuator_index::xi], worst);
+}
+
+namespace {
+
+/// Along a CVODE run of `system`, at every output row: the reduced
+/// Jacobian (which must come from the implicit-function theorem) against
+/// central differences of f. A row where the forward and backward quotients
+/// disagree sits on a kink of f (a band edge within the increment) and is
+/// skipped. Returns the worst relative difference per process.
+template <class System>
+std::map<models::TransformationProcess, std::pair<int, double>> jacobian_along_run(System& system,
+                                                                                   const validation::Scenario& s) {
+  solver::DaeAdapter<System> view(system);
+  solver::ReducedOde ode(view);
+  solver::ReducedJacobian jacobian(ode);
+  const std::size_t m = ode.size(), n = ode.full_size();
+  const auto index = ode.differential_indices();
+  std::map<models::TransformationProcess, std::pair<int, double>> worst;
+  const auto cvode = solver::make_integrator("cvode", view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
+  const solver::DriverResult r = solver::run_hybrid(
+      system, *cvode, {.t_start = 0.0, .t_end = s.t_end_s, .output_interval = s.output_interval_s},
+      [&](double t, std::span<const double> y_row, std::span<const double>, const models::KineticsState& k,
+          RowKind kind) {
+        if (kind != RowKind::output) return;
+        std::vector<double> x(m), y(y_row.begin(), y_row.end()), yp(n), analytic(m * m);
+        ode.gather(y, x);
+        ASSERT_EQ(ode.complete(t, x, y, yp), 0);
+        ASSERT_EQ(jacobian.evaluate(t, y, yp, analytic), 0);
+        ASSERT_TRUE(jacobian.analytic()) << "t = " << t;
+        auto f_at = [&](const std::vector<double>& xs) {
+          std::vector<double> yw = y, ypw(n), f(m);
+          EXPECT_EQ(ode.complete(t, xs, yw, ypw), 0);
+          ode.gather(ypw, f);
+          return f;
+        };
+        const std::vector<double> f0 = f_at(x);
+        double scale = 0.0, row_worst = 0.0;
+        for (double a : analytic) scale = std::max(scale, std::abs(a));
+        for (std::size_t j = 0; j < m; ++j) {
+          const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+          std::vector<double> xp = x, xm = x;
+          xp[j] += h, xm[j] -= h;
+          const std::vector<double> fp = f_at(xp), fm = f_at(xm);
+          for (std::size_t i = 0; i < m; ++i) {
+            const double forward = (fp[i] - f0[i]) / h, backward = (f0[i] - fm[i]) / h;
+            const double floor = 1e-3 * std::max(scale, 1e-12);
+            if (std::abs(forward - backward) > 1e-3 * std::max(std::abs(forward), floor)) return;  // a kink
+            const double dq = (fp[i] - fm[i]) / (2.0 * h);
+            row_worst = std::max(row_worst, std::abs(analytic[i * m + j] - dq) / std::max(std::abs(dq), floor));
+          }
+        }
+        auto& w = worst[k.process];
+        ++w.first;
+        w.second = std::max(w.second, row_worst);
+      });
+  EXPECT_TRUE(r.completed) << r.message;
+  return worst;
+}
+
+}  // namespace
+
+TEST(ReducedJacobian, EqualsDifferenceQuotientsInEveryProcess) {
+  // Each scenario of the solver study that has a reduced ODE: the actuator
+  // under voltage (major loop) and prescribed temperature (minor loops),
+  // and the material point, both kinetics variants. Measured (printed):
+  // ~1e-9 relative in none, 4e-8 in MA, 3.4e-7 in AM (the quotients' own
+  // truncation and the algebraic solve's round-off); the material point's
+  // f is the prescribed slopes, J = 0 exactly. Written when rosenbrock4 and
+  // ARKODE's DIRK lost accuracy on the plant: the Jacobian was not why.
+  std::set<models::TransformationProcess> actuator_processes, point_processes;
+  for (const validation::StudyCase& c : validation::solver_study_cases()) {
+    if (c.scenario.controller || c.label.find("stiff") != std::string::npos) continue;
+    std::map<models::TransformationProcess, std::pair<int, double>> worst;
+    const bool point = c.scenario.kind == validation::ScenarioKind::material_point;
+    if (point) {
+      models::MaterialPointDae system(c.scenario.parameters, c.variant, c.scenario.temperature_c, c.scenario.sigma_mpa,
+                                      c.scenario.initial);
+      worst = jacobian_along_run(system, c.scenario);
+    } else {
+      const models::RotaryActuator plant(c.scenario.parameters, c.variant,
+                                         {.temperature_c = validation::initial_temperature_c(c.scenario),
+                                          .phase = c.scenario.initial});
+      const bool voltage = c.scenario.drive == models::ThermalDrive::voltage;
+      models::ActuatorDae system(plant, c.scenario.drive, voltage ? c.scenario.voltage : c.scenario.temperature_c);
+      worst = jacobian_along_run(system, c.scenario);
+    }
+    for (const auto& [process, w] : worst) {
+      std::printf("  %-24s %-4s %4d rows: max relative |J_ift - J_dq| = %.1e\n", c.label.c_str(),
+                  std::string(models::to_string(process)).c_str(), w.first, w.second);
+      EXPECT_LT(w.second, 1e-6) << c.label << " " << models::to_string(process);
+      if (w.first > 0) (point ? point_processes : actuator_processes).insert(process);
+    }
+  }
+  // Every process was checked somewhere, in both systems.
+  for (const auto* seen : {&actuator_processes, &point_processes})
+    EXPECT_EQ(seen->size(), 3u) << (seen == &actuator_processes ? "actuator" : "material point");
 }
 
 TEST(NewIntegrators, MinorLoopsAsIda) {
