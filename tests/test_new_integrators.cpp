@@ -1,8 +1,12 @@
 // The integrators added through the registry (rosenbrock4, arkode's ERK,
 // DIRK and IMEX), against the references the existing solver tests use:
 //  - the bouncing ball's closed-form bounce times (tests/bouncing_ball.h);
+//  - rosenbrock4's stepper on non-autonomous linear ODEs (its df/dt
+//    terms): exact on x' = 2t in one step, order 4 on x' = 3t² − x;
 //  - the reduced ODE's Jacobian by the implicit-function theorem against
-//    difference quotients (the plant, in its transformation band);
+//    difference quotients (the plant, in its transformation band; and at
+//    every output row of the study's scenarios, in every process of the
+//    actuator and the material point);
 //  - the SMA plant's minor loops: IDA's process-change sequence at IDA's
 //    event times (IDA at rtol 1e-10 as in test_ode_integrators);
 //  - the standard problems' published reference values (scd) and the
@@ -13,18 +17,23 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numbers>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "models/material_point.h"
 #include "models/rotary_actuator.h"
 #include "solver/hybrid_driver.h"
 #include "solver/integrator_registry.h"
 #include "solver/reduced_jacobian.h"
+#include "solver/rosenbrock4_stepper.h"
 #include "solver/setup_error.h"
 #include "tests/bouncing_ball.h"
 #include "validation/scenario.h"
 #include "validation/simulation.h"
+#include "validation/solver_study.h"
 #include "validation/stiff_problems.h"
 
 using namespace smasim;
@@ -91,6 +100,53 @@ TEST(NewIntegrators, BounceTimesMatchTheClosedForm) {
   }
 }
 
+TEST(Rosenbrock4Stepper, NonAutonomousOrder) {
+  // Boost.Odeint's RODAS4 coefficients carry d4 with the wrong sign
+  // (rosenbrock4_stepper.cpp): every d_i multiplies h·df/dt, so only an f
+  // with an explicit t sees it, as the major loop's voltage ramp does. It
+  // made rosenbrock4 order 1 there (0.25 … 2.6e-4 deg over rtol 1e-3 …
+  // 1e-10) while its error estimate stayed small.
+  using Fn = solver::Rosenbrock4Stepper;
+  {
+    // x' = 2t: a Rosenbrock method of order ≥ 2 is exact for it in one step.
+    // With atol = rtol = 1 the first trial step h = 0.1 is accepted.
+    Fn stepper(1, 1.0, 1.0);
+    const Fn::Rhs rhs = [](const double*, double* dxdt, double t) { dxdt[0] = 2.0 * t; };
+    const Fn::Jacobian jac = [](const double*, double* j, double t, double* dfdt) {
+      (void)t;
+      j[0] = 0.0;
+      dfdt[0] = 2.0;
+    };
+    const double x0 = 0.0;
+    stepper.initialize(&x0, 0.0, 0.1);
+    const auto [t0, t1] = stepper.do_step(rhs, jac);
+    ASSERT_EQ(t0, 0.0);
+    ASSERT_EQ(t1, 0.1);  // accepted as tried
+    EXPECT_NEAR(stepper.current_state()[0], 0.01, 1e-15) << "x(0.1) of x' = 2t, x(0) = 0";
+  }
+  // x' = 3t² − x, x(0) = 0 on [0, 2]: x = 3(t² − 2t + 2 − 2e^−t). The error
+  // falls with the tolerance (order 4 under error-per-step control: about
+  // the tolerance); with the sign error it fell 10× per 2 decades.
+  const Fn::Rhs rhs = [](const double* x, double* dxdt, double t) { dxdt[0] = 3.0 * t * t - x[0]; };
+  const Fn::Jacobian jac = [](const double*, double* j, double t, double* dfdt) {
+    j[0] = -1.0;
+    dfdt[0] = 6.0 * t;
+  };
+  const double t_end = 2.0;
+  const double exact = 3.0 * (t_end * t_end - 2.0 * t_end + 2.0 - 2.0 * std::exp(-t_end));
+  for (const double tol : {1e-6, 1e-8, 1e-10}) {
+    Fn stepper(1, tol, tol);
+    const double x0 = 0.0;
+    stepper.initialize(&x0, 0.0, 1e-4);
+    while (stepper.current_time() < t_end) stepper.do_step(rhs, jac);
+    double x = 0.0;
+    stepper.calc_state(t_end, &x);
+    std::printf("  rosenbrock4 stepper, x' = 3t^2 - x, tol %g: |error| at t = 2: %.2e\n", tol,
+                std::abs(x - exact));
+    EXPECT_LT(std::abs(x - exact), 10.0 * tol) << "tol " << tol;
+  }
+}
+
 TEST(ReducedJacobian, ImplicitFunctionTheoremMatchesDifferenceQuotients) {
   // The plant inside the A band (heating at 3 V): ξ depends on T and σ, so
   // dz/dx is not trivial.
@@ -140,6 +196,102 @@ TEST(ReducedJacobian, ImplicitFunctionTheoremMatchesDifferenceQuotients) {
               y[models::actuator_index::xi], worst);
 }
 
+namespace {
+
+/// Along a CVODE run of `system`, at every output row: the reduced
+/// Jacobian (which must come from the implicit-function theorem) against
+/// central differences of f. A row where the forward and backward quotients
+/// disagree sits on a kink of f (a band edge within the increment) and is
+/// skipped. Returns the worst relative difference per process.
+template <class System>
+std::map<models::TransformationProcess, std::pair<int, double>> jacobian_along_run(System& system,
+                                                                                   const validation::Scenario& s) {
+  solver::DaeAdapter<System> view(system);
+  solver::ReducedOde ode(view);
+  solver::ReducedJacobian jacobian(ode);
+  const std::size_t m = ode.size(), n = ode.full_size();
+  const auto index = ode.differential_indices();
+  std::map<models::TransformationProcess, std::pair<int, double>> worst;
+  const auto cvode = solver::make_integrator("cvode", view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
+  const solver::DriverResult r = solver::run_hybrid(
+      system, *cvode, {.t_start = 0.0, .t_end = s.t_end_s, .output_interval = s.output_interval_s},
+      [&](double t, std::span<const double> y_row, std::span<const double>, const models::KineticsState& k,
+          RowKind kind) {
+        if (kind != RowKind::output) return;
+        std::vector<double> x(m), y(y_row.begin(), y_row.end()), yp(n), analytic(m * m);
+        ode.gather(y, x);
+        ASSERT_EQ(ode.complete(t, x, y, yp), 0);
+        ASSERT_EQ(jacobian.evaluate(t, y, yp, analytic), 0);
+        ASSERT_TRUE(jacobian.analytic()) << "t = " << t;
+        auto f_at = [&](const std::vector<double>& xs) {
+          std::vector<double> yw = y, ypw(n), f(m);
+          EXPECT_EQ(ode.complete(t, xs, yw, ypw), 0);
+          ode.gather(ypw, f);
+          return f;
+        };
+        const std::vector<double> f0 = f_at(x);
+        double scale = 0.0, row_worst = 0.0;
+        for (double a : analytic) scale = std::max(scale, std::abs(a));
+        for (std::size_t j = 0; j < m; ++j) {
+          const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+          std::vector<double> xp = x, xm = x;
+          xp[j] += h, xm[j] -= h;
+          const std::vector<double> fp = f_at(xp), fm = f_at(xm);
+          for (std::size_t i = 0; i < m; ++i) {
+            const double forward = (fp[i] - f0[i]) / h, backward = (f0[i] - fm[i]) / h;
+            const double floor = 1e-3 * std::max(scale, 1e-12);
+            if (std::abs(forward - backward) > 1e-3 * std::max(std::abs(forward), floor)) return;  // a kink
+            const double dq = (fp[i] - fm[i]) / (2.0 * h);
+            row_worst = std::max(row_worst, std::abs(analytic[i * m + j] - dq) / std::max(std::abs(dq), floor));
+          }
+        }
+        auto& w = worst[k.process];
+        ++w.first;
+        w.second = std::max(w.second, row_worst);
+      });
+  EXPECT_TRUE(r.completed) << r.message;
+  return worst;
+}
+
+}  // namespace
+
+TEST(ReducedJacobian, EqualsDifferenceQuotientsInEveryProcess) {
+  // Each scenario of the solver study that has a reduced ODE: the actuator
+  // under voltage (major loop) and prescribed temperature (minor loops),
+  // and the material point, both kinetics variants. Measured (printed):
+  // ~1e-9 relative in none, 4e-8 in MA, 3.4e-7 in AM (the quotients' own
+  // truncation and the algebraic solve's round-off); the material point's
+  // f is the prescribed slopes, J = 0 exactly. Written when rosenbrock4 and
+  // ARKODE's DIRK lost accuracy on the plant: the Jacobian was not why.
+  std::set<models::TransformationProcess> actuator_processes, point_processes;
+  for (const validation::StudyCase& c : validation::solver_study_cases()) {
+    if (c.scenario.controller || c.label.find("stiff") != std::string::npos) continue;
+    std::map<models::TransformationProcess, std::pair<int, double>> worst;
+    const bool point = c.scenario.kind == validation::ScenarioKind::material_point;
+    if (point) {
+      models::MaterialPointDae system(c.scenario.parameters, c.variant, c.scenario.temperature_c, c.scenario.sigma_mpa,
+                                      c.scenario.initial);
+      worst = jacobian_along_run(system, c.scenario);
+    } else {
+      const models::RotaryActuator plant(c.scenario.parameters, c.variant,
+                                         {.temperature_c = validation::initial_temperature_c(c.scenario),
+                                          .phase = c.scenario.initial});
+      const bool voltage = c.scenario.drive == models::ThermalDrive::voltage;
+      models::ActuatorDae system(plant, c.scenario.drive, voltage ? c.scenario.voltage : c.scenario.temperature_c);
+      worst = jacobian_along_run(system, c.scenario);
+    }
+    for (const auto& [process, w] : worst) {
+      std::printf("  %-24s %-4s %4d rows: max relative |J_ift - J_dq| = %.1e\n", c.label.c_str(),
+                  std::string(models::to_string(process)).c_str(), w.first, w.second);
+      EXPECT_LT(w.second, 1e-6) << c.label << " " << models::to_string(process);
+      if (w.first > 0) (point ? point_processes : actuator_processes).insert(process);
+    }
+  }
+  // Every process was checked somewhere, in both systems.
+  for (const auto* seen : {&actuator_processes, &point_processes})
+    EXPECT_EQ(seen->size(), 3u) << (seen == &actuator_processes ? "actuator" : "material point");
+}
+
 TEST(NewIntegrators, MinorLoopsAsIda) {
   // The actuator's minor loops (prescribed temperature, both variants), as
   // in test_ode_integrators: IDA's sequence at IDA's times.
@@ -184,14 +336,14 @@ TEST(NewIntegrators, MinorLoopsAsIda) {
                   "steps %ld, rejected %ld, rhs %ld, jac %ld\n",
                   std::string(models::to_string(variant)).c_str(), c.label().c_str(), dt, dtheta, stats.steps,
                   stats.rejected_steps, stats.residual_evaluations, stats.jacobian_evaluations);
-      // Measured at rtol 1e-8 (printed above): rosenbrock4 and arkode's ERK
-      // are within 1e-7 deg and 1e-8 s of IDA; arkode's DIRK and IMEX stages
-      // leave 1e-4 deg in theta, and IMEX (the heat balance explicit) one
-      // event 4e-4 s late on the modified variant.
-      const std::string method = c.method;
-      const bool stage_limited = method == "dirk" || method == "imex";
-      EXPECT_LT(dt, method == "imex" ? 1e-3 : 1e-6) << c.label();
-      EXPECT_LT(dtheta, stage_limited ? 1e-3 : 1e-5) << c.label();
+      // Measured at rtol 1e-8 (printed above): all within 1e-8 s of IDA's
+      // event times except IMEX (5e-8 s), and within 2e-7 deg in theta
+      // except IMEX (9e-7 deg, the heat balance explicit). DIRK and IMEX
+      // were 1e-4 deg off and IMEX one event 4e-4 s late while ARKODE kept
+      // Newton's matrix until γ drifted 20 % (arkode_integrator.cpp): this
+      // is the check that would have caught it.
+      EXPECT_LT(dt, 1e-6) << c.label();
+      EXPECT_LT(dtheta, 1e-5) << c.label();
     }
   }
 }
