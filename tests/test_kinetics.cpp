@@ -162,8 +162,9 @@ TEST(KineticsJacobian, BranchPartialsMatchDifferenceQuotients) {
           if (p.dxi_dtemperature != 0.0) ++checked_slopes;
         }
       }
-      if (mode != TransformationProcess::none)
+      if (mode != TransformationProcess::none) {
         EXPECT_GT(checked_slopes, 10) << to_string(v) << " " << to_string(mode);
+      }
     }
   }
 }

@@ -92,8 +92,9 @@ TEST(TanakaKinetics, ContinuousLawsAreContinuousOnTheMinorLoops) {
       for (const models::ProcessChange& c : r.changes)
         EXPECT_LE(std::abs(c.xi_after - c.xi_before), 1e-9) << scenario << " " << to_string(v) << " t " << c.t;
       for (std::size_t i = 0; i + 1 < r.t.size(); ++i)
-        if (r.row_kind[i] == static_cast<int>(solver::RowKind::before_event))
+        if (r.row_kind[i] == static_cast<int>(solver::RowKind::before_event)) {
           EXPECT_LE(std::abs(r.xi[i + 1] - r.xi[i]), 1e-9) << scenario << " " << to_string(v) << " t " << r.t[i];
+        }
     }
   }
 }
