@@ -7,6 +7,22 @@
 # report fails the test it happens in (ASan aborts, UBSan does not recover),
 # and so the script. Extra arguments go to ctest (e.g. -R Scenario).
 #
+# A few whole-study tests are left out of the sanitizer run (they pass in
+# the plain build of scripts/test.sh, and the code they run is run under the
+# sanitizers by smaller tests): the standard-problem study (every integrator
+# down to rtol 1e-12 on HIRES, ROBER, Van der Pol and the Robertson DAE;
+# about 150 s plain, far over 10 min instrumented; StiffProblems.* others
+# run every integrator on the problems), the two full Ceres fits (about 65 s
+# each plain; OutputSafety.NonConvergedFitLeavesParamsOutUntouched and
+# RegressionTest.* others run the fit, its thread pool and its output), the
+# solver-study sweep (SolverStudy.* others run its code at smaller sizes),
+# and the figure tests
+# (PlotCommand.*: the time is matplotlib's, identical in both builds; the
+# C++ side of `smasim plot` runs under the sanitizers in
+# PlotCommand.ForeignHdf5AndNonHdf5FilesAreRefusedWithNothingWritten).
+# SMASIM_ASAN_ALL=1 runs them too. Without the exclusions, CI on 2 cores
+# would exceed its 30 min budget.
+#
 # SMASIM_ASAN_EXTRA_FLAGS adds compiler flags; it defaults to -O1 (the level
 # the AddressSanitizer documentation recommends): the Debug build type stays
 # (assertions on, -g), but at -O0 the Eigen-heavy studies run so slowly that
@@ -34,6 +50,11 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:check_initi
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 cd "$build"
 status=0
-ctest --output-on-failure -j"$(nproc)" --timeout 1200 "$@" || status=$?
+excluded=()
+if [ "${SMASIM_ASAN_ALL:-0}" != 1 ]; then
+  excluded=(-E '^(StiffProblems\.ProblemStudyChecksItselfAndWritesItsFile|RegressionTest\.FitRecoversTheSyntheticParametersAndStartingFromTheDataIsSooner|RegressionTest\.FlexinolJointFitConvergesFromTheDefaultParameterFile|SolverStudy\.ErrorFallsAlongEachSweep|PlotCommand\.(RunsSelectsByPatternAndPdfAndSvgAreWrittenAtomically|StudyFileRedrawsTheStudysOwnFigures|AFigureNeverReplacesAnInput|MaterialPointFiguresPlotTheRunsData|ClosedLoopFiguresPlotTheSamplesAndTheLast20Seconds|FailedRunIsPlottedAsFarAsComputedAndSaysWhereItStopped|SeveralFilesGiveEveryRunFigureOverlaidOneLinePerRun))$')
+  echo "sanitize: left out (see the header of this script): ${excluded[1]}"
+fi
+ctest --output-on-failure -j"$(nproc)" --timeout 1200 "${excluded[@]}" "$@" || status=$?
 echo "sanitize: tests took $(( $(date +%s) - built )) s (build + tests $(( $(date +%s) - start )) s)"
 exit $status
