@@ -37,6 +37,9 @@ struct IntegratorCapabilities {
   bool implicit = false;        ///< solves a nonlinear system per step (stiff problems)
   bool uses_jacobian = false;   ///< builds a Jacobian (analytic when the system offers one)
   bool fixed_step = false;      ///< steps by `fixed_step`, not by tolerances
+  /// A fixed-step method's right-hand-side evaluations per step, at least
+  /// (rk4: 4): what a scenario's work limit is checked against before a run.
+  int evaluations_per_step = 0;
   IntegratorForm form = IntegratorForm::reduced_ode;
   /// The library root finder takes declared directions (IDASetRootDirection,
   /// CVodeSetRootDirection, ARKStepSetRootDirection); the Odeint integrators

@@ -267,10 +267,12 @@ TEST(Scenario, RangeEndsAreAllowed) {
 }
 
 TEST(Scenario, WorkLimitsAcceptTheirBoundsAndIgnoreWhatTheRunDoesNotUse) {
-  // The printed bounds themselves are accepted (t_end/1e7 and t_end/1e9).
+  // The printed bounds themselves are accepted (t_end/1e7 and t_end/1e9),
+  // with the evaluation limit that 1e9 rk4 steps need (4 per step).
   const Scenario s = parse_scenario(
       "name = \"w\"\nt_end = 10.0\n[voltage]\ntimes = [0.0]\nvalues = [1.0]\n"
-      "[output]\ninterval = 1e-06\n[solver]\nname = \"rk4\"\nstep = 1e-08\nmax_step = 1e-08\n",
+      "[output]\ninterval = 1e-06\n[solver]\nname = \"rk4\"\nstep = 1e-08\nmax_step = 1e-08\n"
+      "max_evaluations = 4000000000\n",
       "w.toml", "/nowhere");
   EXPECT_EQ(s.output_interval_s, 1e-6);
   EXPECT_EQ(s.solver.fixed_step_s, 1e-8);
@@ -281,6 +283,31 @@ TEST(Scenario, WorkLimitsAcceptTheirBoundsAndIgnoreWhatTheRunDoesNotUse) {
       "w.toml", "/nowhere"));
   EXPECT_NO_THROW(parse_scenario(
       "name = \"w\"\nt_end = 10.0\n[controller]\nlaw = \"tdc\"\n[output]\ninterval = 1e-300\n",
+      "w.toml", "/nowhere"));
+}
+
+TEST(Scenario, AFixedStepWhoseWorkExceedsTheEvaluationLimitIsRefusedBeforeTheRun) {
+  // 200 s at h = 4e-7 s: 5e8 rk4 steps (within their own bound of 1e9), at
+  // least 2e9 evaluations, over the default limit of 1e9 (the run would
+  // stop there after hours).
+  const std::string text =
+      "name = \"w\"\nt_end = 200.0\n[voltage]\ntimes = [0.0]\nvalues = [1.0]\n"
+      "[solver]\nname = \"rk4\"\nstep = 4e-07\n";
+  try {
+    (void)parse_scenario(text, "w.toml", "/nowhere");
+    ADD_FAILURE() << "accepted";
+  } catch (const io::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("w.toml: solver.step: rk4 at step 4e-07 s over t_end = 200.0 s needs at least 2e+09 "
+                     "right-hand-side evaluations (4 per step), more than solver.max_evaluations = 1e+09 "
+                     "(the default)"),
+              std::string::npos)
+        << m;
+  }
+  // Raised to what the step needs, it is accepted; ida ignores the step.
+  EXPECT_NO_THROW(parse_scenario(text + "max_evaluations = 2000000000\n", "w.toml", "/nowhere"));
+  EXPECT_NO_THROW(parse_scenario(
+      "name = \"w\"\nt_end = 200.0\n[voltage]\ntimes = [0.0]\nvalues = [1.0]\n[solver]\nstep = 1e-07\n",
       "w.toml", "/nowhere"));
 }
 

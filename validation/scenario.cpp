@@ -303,6 +303,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   // Where the settings of the work limits came from (checked at the end).
   Origin period_origin = Origin::defaulted, interval_origin = Origin::defaulted;
   Origin step_origin = Origin::defaulted;
+  bool max_evaluations_given = false;  // solver.max_evaluations (for the message)
   auto sub_table = [&](const std::string& key) -> const TomlValue* {
     if (!top.has(key)) return nullptr;
     const TomlValue& t = root.as_table().at(key);
@@ -390,7 +391,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
     if (auto v = r.number("atol", "1", 0.0, 1.0, false, true)) s.solver.absolute_tolerance = *v;
     if (auto v = r.integer("max_steps", 1, 100000000, false)) s.solver.max_steps = *v;
     if (auto v = r.number("max_step", "s", 0.0, 1e9, false)) s.solver.max_step_s = *v;
-    if (auto v = r.integer("max_evaluations", 1, 1000000000000L, false)) s.solver.max_evaluations = *v;
+    if (auto v = r.integer("max_evaluations", 1, 1000000000000L, false)) {
+      s.solver.max_evaluations = *v;
+      max_evaluations_given = true;
+    }
   }
   if (const TomlValue* t = sub_table("events")) {
     TableReader r(*t, "events", source_name, problems);
@@ -416,9 +420,26 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
       require_at_most(problems, source_name, "output.interval", s.output_interval_s,
                       interval_origin, s.t_end_s, kMaxOutputRows, "must be", "output rows");
     }
-    if (solver::integrator_entry(s.solver.name).capabilities.fixed_step)
+    const solver::IntegratorCapabilities& can = solver::integrator_entry(s.solver.name).capabilities;
+    if (can.fixed_step) {
       require_at_most(problems, source_name, "solver.step", s.solver.fixed_step_s, step_origin,
                       s.t_end_s, kMaxForcedSteps, "must be", s.solver.name + " steps");
+      // The work the step forces, known before the run: refused here rather
+      // than found after hours at the driver's evaluation limit.
+      const double least_evaluations = can.evaluations_per_step * (s.t_end_s / s.solver.fixed_step_s);
+      // (One problem per key: a step already over kMaxForcedSteps says so.)
+      if (step_origin != Origin::invalid && s.solver.fixed_step_s >= s.t_end_s / kMaxForcedSteps &&
+          least_evaluations > static_cast<double>(s.solver.max_evaluations))
+        problems.push_back(io::input_problem(
+            source_name, "solver.step",
+            s.solver.name + " at step " + io::format_float(s.solver.fixed_step_s) + " s over t_end = " +
+                io::format_float(s.t_end_s) + " s needs at least " + io::format_float(least_evaluations) +
+                " right-hand-side evaluations (" + std::to_string(can.evaluations_per_step) +
+                " per step), more than solver.max_evaluations = " +
+                io::format_float(static_cast<double>(s.solver.max_evaluations)) +
+                (max_evaluations_given ? "" : " (the default)") +
+                ": raise max_evaluations (at most 1e12) or the step"));
+    }
     if (s.solver.max_step_s > 0.0)
       require_at_most(problems, source_name, "solver.max_step", s.solver.max_step_s, Origin::given, s.t_end_s,
                       kMaxForcedSteps, "must be 0 (no limit) or", "steps");
