@@ -92,126 +92,22 @@ std::unique_ptr<AnyIntegrator> make_arkode(const DaeView& system, const Integrat
 
 }  // namespace
 
-const std::vector<IntegratorEntry>& integrator_registry() {
-  static const std::vector<IntegratorEntry> entries = {
-      {.name = "ida",
-       .summary = "SUNDIALS IDA: variable-order BDF on the DAE, analytic or difference-quotient Jacobian",
-       .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
-                        .form = IntegratorForm::dae, .root_directions = true},
-       .methods = {},
-       .options = "rtol, atol, max_steps, max_step",
-       .make = &make_ida},
-      {.name = "cvode",
-       .summary = "SUNDIALS CVODE: variable-order BDF on the reduced ODE, difference-quotient Jacobian",
-       .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
-                        .form = IntegratorForm::reduced_ode, .root_directions = true},
-       .methods = {},
-       .options = "rtol, atol, max_steps, max_step",
-       .make = &make_cvode},
-      {.name = "dopri5",
-       .summary = "Boost.Odeint Dormand-Prince 5(4), dense output, events on the interpolant",
-       .capabilities = {.implicit = false, .uses_jacobian = false, .fixed_step = false,
-                        .form = IntegratorForm::reduced_ode, .root_directions = false,
-                        .double_crossings_default = DoubleCrossingCheck::locate},
-       .methods = {},
-       .options = "rtol, atol (one value), max_steps, double_crossings",
-       .make = &make_dopri5},
-      {.name = "rk4",
-       .summary = "Boost.Odeint classical Runge-Kutta at a fixed step, the paper's event bisection",
-       .capabilities = {.implicit = false, .uses_jacobian = false, .fixed_step = true,
-                        .evaluations_per_step = 4, .form = IntegratorForm::reduced_ode,
-                        .root_directions = false, .double_crossings_default = DoubleCrossingCheck::warn},
-       .methods = {},
-       .options = "step, double_crossings",
-       .make = &make_rk4},
-      {.name = "rosenbrock4",
-       .summary = "Boost.Odeint Rosenbrock 4(3), linearly implicit, dense output, Jacobian of the reduced ODE",
-       .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
-                        .form = IntegratorForm::reduced_ode, .root_directions = false,
-                        .double_crossings_default = DoubleCrossingCheck::locate},
-       .methods = {},
-       .options = "rtol, atol (one value), max_steps, double_crossings",
-       .make = &make_rosenbrock4},
-      {.name = "arkode",
-       .summary = "SUNDIALS ARKODE ARKStep, order 4: adaptive ERK, DIRK (Newton, dense, reduced Jacobian) or IMEX",
-       .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
-                        .form = IntegratorForm::reduced_ode, .root_directions = true},
-       .methods = {{.name = "dirk",
-                    .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
-                                     .form = IntegratorForm::reduced_ode, .root_directions = true}},
-                   {.name = "erk",
-                    .capabilities = {.implicit = false, .uses_jacobian = false, .fixed_step = false,
-                                     .form = IntegratorForm::reduced_ode, .root_directions = true}},
-                   {.name = "imex",
-                    .capabilities = {.implicit = true, .uses_jacobian = true, .fixed_step = false,
-                                     .form = IntegratorForm::reduced_ode, .root_directions = true},
-                    .needs_split = true}},
-       .options = "rtol, atol, max_steps, max_step, method (dirk, erk, imex)",
-       .make = &make_arkode},
-  };
-  return entries;
-}
-
-std::vector<std::string> integrator_names() {
-  std::vector<std::string> names;
-  for (const IntegratorEntry& e : integrator_registry()) names.push_back(e.name);
-  return names;
-}
-
-std::string integrator_name_list() {
-  std::string list;
-  for (const IntegratorEntry& e : integrator_registry()) list += (list.empty() ? "\"" : ", \"") + e.name + "\"";
-  return list;
-}
-
-const IntegratorEntry* find_integrator(std::string_view name) {
-  const auto& entries = integrator_registry();
-  const auto it = std::find_if(entries.begin(), entries.end(),
-                               [&](const IntegratorEntry& e) { return e.name == name; });
-  return it == entries.end() ? nullptr : &*it;
-}
-
-const IntegratorEntry& integrator_entry(std::string_view name) {
-  if (const IntegratorEntry* e = find_integrator(name)) return *e;
-  throw std::invalid_argument("integrator \"" + std::string(name) + "\" is not known (known: " +
-                              integrator_name_list() + ")");
-}
-
 namespace {
-const IntegratorMethod* find_method(const IntegratorEntry& e, std::string_view method) {
-  for (const IntegratorMethod& m : e.methods)
-    if (m.name == method) return &m;
+
+using Factory = std::unique_ptr<AnyIntegrator> (*)(const DaeView& system, const IntegratorSettings& settings);
+
+/// The factory of every catalogued integrator (integrator_catalog.cpp);
+/// IntegratorRegistry.EveryEntryIsBuiltByItsFactory checks that none is missing.
+Factory factory_of(std::string_view name) {
+  static const std::pair<std::string_view, Factory> factories[] = {
+      {"ida", &make_ida},         {"cvode", &make_cvode},           {"dopri5", &make_dopri5},
+      {"rk4", &make_rk4},         {"rosenbrock4", &make_rosenbrock4}, {"arkode", &make_arkode}};
+  for (const auto& [n, f] : factories)
+    if (n == name) return f;
   return nullptr;
 }
+
 }  // namespace
-
-IntegratorCapabilities capabilities_of(const IntegratorChoice& choice) {
-  const IntegratorEntry& e = integrator_entry(choice.name);
-  if (const IntegratorMethod* m = find_method(e, choice.method)) return m->capabilities;
-  return e.capabilities;
-}
-
-bool needs_split(const IntegratorChoice& choice) {
-  const IntegratorEntry& e = integrator_entry(choice.name);
-  const IntegratorMethod* m = choice.method.empty() ? (e.methods.empty() ? nullptr : &e.methods.front())
-                                                    : find_method(e, choice.method);
-  return m && m->needs_split;
-}
-
-IntegratorChoice parse_integrator_label(std::string_view label) {
-  const std::size_t dash = label.find('-');
-  if (dash == std::string_view::npos) return {std::string(label), {}};
-  return {std::string(label.substr(0, dash)), std::string(label.substr(dash + 1))};
-}
-
-std::vector<std::string> integrator_labels() {
-  std::vector<std::string> labels;
-  for (const IntegratorEntry& e : integrator_registry()) {
-    if (e.methods.empty()) labels.push_back(e.name);
-    for (const IntegratorMethod& m : e.methods) labels.push_back(e.name + "-" + m.name);
-  }
-  return labels;
-}
 
 std::unique_ptr<AnyIntegrator> make_integrator(std::string_view name, const DaeView& system,
                                                const IntegratorSettings& settings) {
@@ -223,7 +119,9 @@ std::unique_ptr<AnyIntegrator> make_integrator(std::string_view name, const DaeV
                                 (allowed.empty() ? std::string(" (it has no methods)")
                                                  : " (allowed: " + allowed + ")"));
   }
-  return e.make(system, settings);
+  const Factory make = factory_of(e.name);
+  if (!make) throw std::logic_error("integrator \"" + e.name + "\" is catalogued but has no factory");
+  return make(system, settings);
 }
 
 }  // namespace smasim::solver

@@ -118,10 +118,10 @@ struct IntegratorEntry {
   std::vector<IntegratorMethod> methods;
   /// The IntegratorSettings it reads, in words (documentation).
   std::string options;
-  /// Throws SolverSetupError on bad settings or a failed set-up.
-  std::unique_ptr<AnyIntegrator> (*make)(const DaeView& system, const IntegratorSettings& settings);
 };
 
+/// The catalogue (integrator_catalog.cpp, no solver library behind it) and
+/// make_integrator (integrator_registry.cpp, every integrator behind it).
 /// Every integrator, in the order studies show them.
 const std::vector<IntegratorEntry>& integrator_registry();
 /// The names in registry order.
@@ -132,6 +132,8 @@ std::string integrator_name_list();
 const IntegratorEntry* find_integrator(std::string_view name);
 /// The entry, or std::invalid_argument("integrator \"x\" is not known (known: …)").
 const IntegratorEntry& integrator_entry(std::string_view name);
+/// The method of `e` named `method`, or nullptr.
+const IntegratorMethod* find_method(const IntegratorEntry& e, std::string_view method);
 /// An integrator and one of its methods, as studies label it: "cvode",
 /// "arkode-dirk" (name, '-', method; names hold no '-').
 struct IntegratorChoice {

@@ -70,7 +70,6 @@ TEST(IntegratorRegistry, ListsEveryIntegratorOnceWithItsCapabilities) {
   for (const solver::IntegratorEntry& e : solver::integrator_registry()) {
     EXPECT_EQ(e.name.find('-'), std::string::npos) << e.name << ": labels split at '-'";
     EXPECT_FALSE(e.summary.empty()) << e.name;
-    EXPECT_NE(e.make, nullptr) << e.name;
   }
   // Labels: one per integrator without methods, one per method otherwise,
   // and each parses back.
@@ -78,6 +77,27 @@ TEST(IntegratorRegistry, ListsEveryIntegratorOnceWithItsCapabilities) {
     const solver::IntegratorChoice c = solver::parse_integrator_label(label);
     const solver::IntegratorEntry& e = solver::integrator_entry(c.name);
     EXPECT_EQ(c.method.empty(), e.methods.empty()) << label;
+  }
+}
+
+TEST(IntegratorRegistry, EveryEntryIsBuiltByItsFactory) {
+  // The catalogue (integrator_catalog.cpp) and the factories
+  // (integrator_registry.cpp) are two tables: every catalogued name and
+  // method must build an integrator of that name that runs.
+  for (const std::string& label : solver::integrator_labels()) {
+    const solver::IntegratorChoice c = solver::parse_integrator_label(label);
+    if (solver::needs_split(c)) continue;  // the ball declares no IMEX split
+    test::BouncingBall ball(0.8);
+    solver::DaeAdapter<test::BouncingBall> view(ball);
+    solver::IntegratorSettings settings{.relative_tolerance = 1e-8, .absolute_tolerances = {1e-10},
+                                        .fixed_step = 1e-3, .method = c.method};
+    const auto integrator = solver::make_integrator(c.name, view, settings);
+    ASSERT_NE(integrator, nullptr) << label;
+    EXPECT_EQ(integrator->name(), c.name) << label;
+    solver::DriverResult result;
+    const std::vector<double> times = bounce_times(*integrator, ball, result);
+    EXPECT_TRUE(result.completed) << label << ": " << result.message;
+    EXPECT_FALSE(times.empty()) << label;
   }
 }
 
