@@ -298,6 +298,54 @@ TEST_F(PlotCommand, StudyFileRedrawsTheStudysOwnFigures) {
   expect_line_is(minor[1], io::read_run(file, "minor_actuator/original"), "T", "xi");
 }
 
+TEST_F(PlotCommand, PaperCompareAndFitFilesRedrawTheirStudysFigures) {
+  // The study commands draw through plot_file.py on their own file, so
+  // `smasim plot FILE` re-draws a study's figures under its names; here from
+  // files written with --no-plots. Every figure must plot data (report lines
+  // with points), and a re-drawn step response must be the run's own angle.
+  const fs::path paper_dir = out_ / "paper";
+  ASSERT_EQ(smasim({"paper", "--no-plots", "-o", paper_dir.string()}, dir_).status, 0);
+  const fs::path synthetic = kSource / "data/measured/synthetic_isobaric/dataset.toml";
+  const fs::path compared = out_ / "cmp.h5";
+  ASSERT_EQ(smasim({"compare", synthetic.string(), "--no-plots", "-o", compared.string()}, dir_).status, 0);
+  // One iteration is enough for a fit file (it is written, marked not converged).
+  std::string spec = read(kSource / "data/fit/default.toml");
+  const std::string key = "max_iterations = 200";
+  ASSERT_NE(spec.find(key), std::string::npos);
+  spec.replace(spec.find(key), key.size(), "max_iterations = 1");
+  std::ofstream(out_ / "fit.toml") << spec;
+  const fs::path fitted = out_ / "fit.h5";
+  (void)smasim({"fit", synthetic.string(), "--fit", (out_ / "fit.toml").string(), "-o", fitted.string(),
+                "--params-out", (out_ / "fitted.toml").string(), "--no-plots"},
+               dir_);
+  ASSERT_TRUE(fs::exists(fitted));
+
+  const std::vector<std::pair<fs::path, std::set<std::string>>> cases = {
+      {paper_dir / "paper.h5",
+       {"major_loop.png", "minor_loops.png", "step_responses.png", "phase_plots.png", "limit_cycles.png"}},
+      {compared, {"cmp_overlay.png", "cmp_residuals.png"}},
+      {fitted, {"fit_overlay.png", "fit_residuals.png"}}};
+  for (const auto& [file, figures] : cases) {
+    const fs::path figures_dir = out_ / ("figures_" + file.stem().string());
+    const fs::path report_path = out_ / (file.stem().string() + ".tsv");
+    const Outcome o = smasim({"plot", file.string(), "-o", figures_dir.string(), "--report", report_path.string()}, dir_);
+    ASSERT_EQ(o.status, 0) << file << ": " << o.err;
+    EXPECT_EQ(names(figures_dir), figures) << file;
+    const std::vector<ReportLine> report = read_report(report_path);
+    for (const std::string& figure : figures) {
+      EXPECT_TRUE(is_png(figures_dir / figure)) << figure;
+      std::size_t points = 0;
+      for (const ReportLine& l : report)
+        if (l.figure == figure) points += l.points;
+      EXPECT_GT(points, 10u) << figure << " plots no data";
+    }
+  }
+  // TDC's step response is its run's measured angle at the samples, all of it.
+  const auto tdc = find(read_report(out_ / "paper.tsv"), "step_responses.png", "TDC", "measured angle");
+  ASSERT_EQ(tdc.size(), 1u);
+  expect_line_is(tdc[0], io::read_run(paper_dir / "paper.h5", "tdc"), "t_sample", "measured");
+}
+
 TEST_F(PlotCommand, RunsSelectsByPatternAndPdfAndSvgAreWrittenAtomically) {
   for (const std::string format : {"pdf", "svg"}) {
     const Outcome o = smasim({"plot", (dir_ / "mi.h5").string(), "-o", out_.string(), "--runs", "*/original",

@@ -21,6 +21,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
+#include <set>
+#include <fstream>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -30,6 +33,7 @@
 #include "solver/hybrid_driver.h"
 #include "solver/odeint_integrators.h"
 #include "validation/integrator_choice.h"
+#include "validation/plot_command.h"
 #include "validation/solver_study.h"
 
 using namespace smasim;
@@ -337,6 +341,27 @@ TEST(SolverStudy, StudyWritesOneGroupPerCaseAndSolver) {
   }
   const io::RunRecord ref = io::read_run(file, "minor_isobaric/original/reference");
   EXPECT_FALSE(ref.events.empty());
+  // `smasim plot` re-draws the study's own figures from its file (the study
+  // command draws through the same path); every solver's sweep is a line.
+  if (std::system("/usr/bin/python3 -c 'import matplotlib, h5py' >/dev/null 2>&1") == 0) {
+    std::ostringstream plot_log;
+    const std::filesystem::path figures = dir / "figures";
+    const int drawn = validation::run_plot_command(
+        {.files = {file}, .output_directory = figures, .report = dir / "report.tsv"}, plot_log, plot_log);
+    ASSERT_EQ(drawn, 0) << plot_log.str();
+    for (const char* name : {"work_precision_evaluations.png", "work_precision_wall_time.png"})
+      EXPECT_GT(std::filesystem::file_size(figures / name), 1000u) << name;
+    std::ifstream report(dir / "report.tsv");
+    std::set<std::string> labels;
+    for (std::string row; std::getline(report, row);) {
+      std::vector<std::string> cells;
+      std::istringstream in(row);
+      for (std::string c; std::getline(in, c, '\t');) cells.push_back(c);
+      if (cells.size() == 9 && std::filesystem::path(cells[0]).filename() == "work_precision_evaluations.png")
+        labels.insert(cells[3]);
+    }
+    for (const std::string& solver : study_solvers()) EXPECT_TRUE(labels.count(solver)) << solver;
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -176,6 +177,17 @@ TEST(TuneCommand, RegeneratesTheCommittedGainsByItsDocumentedRule) {
   {
     SCOPED_TRACE("the map against a fresh run");
     expect_the_map_to_hold_fresh_runs(dir);
+  }
+  if (std::system("/usr/bin/python3 -c 'import matplotlib, h5py' >/dev/null 2>&1") == 0) {
+    // `smasim plot` re-draws the study's figure from tune.h5 (`smasim tune`
+    // draws through the same path).
+    const std::string drawn =
+        run_command(std::string(SMASIM_BINARY) + " plot " + (dir / "tune.h5").string() + " -o " +
+                        (dir / "figures").string(),
+                    &status);
+    ASSERT_EQ(status, 0) << drawn;
+    ASSERT_TRUE(fs::exists(dir / "figures" / "tune.png")) << drawn;
+    EXPECT_GT(fs::file_size(dir / "figures" / "tune.png"), 1000u);
   }
   fs::remove_all(dir);
 }
