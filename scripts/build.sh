@@ -6,5 +6,10 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${SMASIM_BUILD_DIR:-$root/build}
 "$root/scripts/setup.sh"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
+# Release at -O2 (RelWithDebInfo's code, without its debug information:
+# the tests' 55 executables then compile and link in about half the time,
+# which CI's 30-minute budget needs); -DCMAKE_BUILD_TYPE=RelWithDebInfo as an
+# extra argument gives a debuggable build of the same code.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" -DCMAKE_C_FLAGS_RELEASE="-O2 -DNDEBUG" "$@"
 cmake --build "$build" -j"$(nproc)"

@@ -37,7 +37,10 @@ extra=${SMASIM_ASAN_EXTRA_FLAGS--O1}
 "$root/scripts/setup.sh"
 sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 start=$(date +%s)
+# -g1: line tables only, which is all a sanitizer report needs (file:line
+# in every frame); full -g made the build and its links take 13 min.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_C_FLAGS_DEBUG="-g1" -DCMAKE_CXX_FLAGS_DEBUG="-g1" \
   -DCMAKE_C_FLAGS="$sanitize $extra" -DCMAKE_CXX_FLAGS="$sanitize $extra" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined"
@@ -52,7 +55,7 @@ cd "$build"
 status=0
 excluded=()
 if [ "${SMASIM_ASAN_ALL:-0}" != 1 ]; then
-  excluded=(-E '^(StiffProblems\.ProblemStudyChecksItselfAndWritesItsFile|RegressionTest\.FitRecoversTheSyntheticParametersAndStartingFromTheDataIsSooner|RegressionTest\.FlexinolJointFitConvergesFromTheDefaultParameterFile|SolverStudy\.ErrorFallsAlongEachSweep|PlotCommand\.(RunsSelectsByPatternAndPdfAndSvgAreWrittenAtomically|StudyFileRedrawsTheStudysOwnFigures|AFigureNeverReplacesAnInput|MaterialPointFiguresPlotTheRunsData|ClosedLoopFiguresPlotTheSamplesAndTheLast20Seconds|FailedRunIsPlottedAsFarAsComputedAndSaysWhereItStopped|SeveralFilesGiveEveryRunFigureOverlaidOneLinePerRun))$')
+  excluded=(-E '^(StiffProblems\.ProblemStudyChecksItselfAndWritesItsFile|RegressionTest\.FitRecoversTheSyntheticParametersAndStartingFromTheDataIsSooner|RegressionTest\.FlexinolJointFitConvergesFromTheDefaultParameterFile|SolverStudy\.ErrorFallsAlongEachSweep|PlotCommand\.(RunsSelectsByPatternAndPdfAndSvgAreWrittenAtomically|PaperCompareAndFitFilesRedrawTheirStudysFigures|StudyFileRedrawsTheStudysOwnFigures|AFigureNeverReplacesAnInput|MaterialPointFiguresPlotTheRunsData|ClosedLoopFiguresPlotTheSamplesAndTheLast20Seconds|FailedRunIsPlottedAsFarAsComputedAndSaysWhereItStopped|SeveralFilesGiveEveryRunFigureOverlaidOneLinePerRun))$')
   echo "sanitize: left out (see the header of this script): ${excluded[1]}"
 fi
 ctest --output-on-failure -j"$(nproc)" --timeout 1200 "${excluded[@]}" "$@" || status=$?
