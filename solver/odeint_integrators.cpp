@@ -1,5 +1,6 @@
 #include "solver/odeint_integrators.h"
 
+#include "solver/dense_output_events.h"
 #include "solver/event_location.h"
 
 #include <Eigen/Core>
@@ -82,40 +83,6 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_;
 };
 
-/// Scratch space for evaluations off the accepted points.
-struct Probe {
-  State x, dxdt;
-  std::vector<double> y, yp, g;
-  explicit Probe(const ReducedOde& ode)
-      : x(State::Zero(static_cast<Eigen::Index>(ode.size()))), dxdt(x),
-        y(ode.full_size(), 0.0), yp(ode.full_size(), 0.0), g(ode.indicator_count(), 0.0) {}
-};
-
-/// dg/dt at a completed point (t, y, y', g) of the solution, by one
-/// difference quotient along the flow, g(t + δ, x + δ x'), with δ pointing
-/// into the step (`into_step` = +span at its start, −span at its end) so
-/// that nothing is evaluated outside it: |δ| = √ε max(1, |t|), at most a
-/// quarter of the step. Returns the first non-zero evaluation code.
-int indicator_slopes(ReducedOde& ode, double t, std::span<const double> y,
-                     std::span<const double> yp, std::span<const double> g, double into_step,
-                     Probe& probe, std::vector<double>& slopes) {
-  const double size = std::min(std::sqrt(kEps) * std::max(1.0, std::abs(t)), 0.25 * std::abs(into_step));
-  const double t_probe = t + std::copysign(size, into_step);
-  const double delta = t_probe - t;  // exactly representable step
-  if (delta == 0.0) {
-    std::fill(slopes.begin(), slopes.end(), 0.0);
-    return 0;
-  }
-  ode.gather(y, view(probe.x));
-  ode.gather(yp, view(probe.dxdt));
-  probe.x += delta * probe.dxdt;
-  std::copy(y.begin(), y.end(), probe.y.begin());  // algebraic starting guess
-  if (const int code = ode.complete(t_probe, view(probe.x), probe.y, probe.yp)) return code;
-  if (const int code = ode.indicators(t_probe, probe.y, probe.yp, probe.g)) return code;
-  for (std::size_t i = 0; i < slopes.size(); ++i) slopes[i] = (probe.g[i] - g[i]) / delta;
-  return 0;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -144,7 +111,7 @@ struct Rk4Integrator::Impl {
   Point trial;   ///< the latest trial step's end
   Point bracket; ///< the bisection's best end (indicators already crossed)
   Point search;  ///< the double-crossing search's trial steps
-  Probe probe;   ///< the slopes' difference quotients
+  SlopeProbe probe;  ///< the slopes' difference quotients
   std::string deferred_failure;  ///< found in reinitialize, returned by the next advance
   long steps = 0;
   long root_stops = 0;
@@ -360,10 +327,7 @@ struct Dopri5Integrator::Impl {
   std::vector<double> y, yp;       ///< completed at t
   std::vector<double> y_end, yp_end, g_end;  ///< at the dense stepper's current time
   std::vector<double> g_ref;       ///< indicators where the current step started
-  std::vector<double> slope_ref, slope_end;  ///< dg/dt there and at the step end
-  bool slope_ref_valid = false;
-  std::vector<double> y_start, yp_start;  ///< the completed state where the step started
-  Probe probe;
+  FlowSlopes slopes;               ///< the double-crossing check's, at the step's ends
   State x_work;
   std::vector<double> y_work, yp_work, g_work;
   struct PendingRoot {
@@ -384,12 +348,10 @@ struct Dopri5Integrator::Impl {
   Impl(const DaeView& s, const Dopri5Options& o)
       : ode(s), options(o),
         dense(odeint::make_dense_output(o.absolute_tolerance, o.relative_tolerance, Dopri5Stepper())),
-        probe(ode) {
+        slopes(ode) {
     const std::size_t n = ode.full_size(), roots = ode.indicator_count();
-    for (auto* v : {&y, &yp, &y_end, &yp_end, &y_work, &yp_work, &pending.y, &pending.yp, &y_start,
-                    &yp_start})
-      v->assign(n, 0.0);
-    for (auto* v : {&g_end, &g_ref, &g_work, &pending.g, &slope_ref, &slope_end}) v->assign(roots, 0.0);
+    for (auto* v : {&y, &yp, &y_end, &yp_end, &y_work, &yp_work, &pending.y, &pending.yp}) v->assign(n, 0.0);
+    for (auto* v : {&g_end, &g_ref, &g_work, &pending.g}) v->assign(roots, 0.0);
     x_work = State::Zero(static_cast<Eigen::Index>(ode.size()));
   }
 
@@ -465,10 +427,7 @@ Dopri5Integrator::Impl::Stepped Dopri5Integrator::Impl::take_step(double t_a, do
     const State x = dense.current_state();
     restart(x, t_a, room);
   }
-  if (options.double_crossings != DoubleCrossingCheck::off && !slope_ref_valid) {
-    y_start = y_end;  // the completed state at t_a
-    yp_start = yp_end;
-  }
+  if (options.double_crossings != DoubleCrossingCheck::off) slopes.step_from(y_end, yp_end);
   const long before = ode.completions();
   const bool derivative_first = derivative_pending;
   try {
@@ -525,72 +484,31 @@ Dopri5Integrator::Impl::Stepped Dopri5Integrator::Impl::take_step(double t_a, do
 }
 
 int Dopri5Integrator::Impl::search_step(double t_a, double t_b, StepResult& result, std::string& what) {
-  auto at_step_end = [&] {
+  PendingRoot& r = pending;
+  bool kept = false;
+  const EventSearch search = search_dense_step(
+      ode,
+      DenseStep{.integrator = Dopri5Integrator::name(), .check = options.double_crossings, .t_a = t_a, .t_b = t_b,
+                .g_ref = g_ref, .y_end = y_end, .yp_end = yp_end, .g_end = g_end,
+                .indicators_at =
+                    [&](double t_at, std::span<double> g) {
+                      const int code = work_at(t_at);
+                      if (code == 0) std::copy(g_work.begin(), g_work.end(), g.begin());
+                      return code;
+                    },
+                .keep =
+                    [&] {
+                      r.x = x_work;
+                      std::swap(r.y, y_work);
+                      std::swap(r.yp, yp_work);
+                      kept = true;
+                    }},
+      slopes, result.warnings);
+  double_crossings += static_cast<long>(search.hidden_pairs.size());
+  if (search.code != 0) {
     t = t_b;
     y = y_end;
     yp = yp_end;
-  };
-  EventLocationOptions location{.refinement = RootRefinement::illinois,
-                                // 4 ulp of the step's times: the bracket as narrow as t resolves
-                                .time_tolerance = 4.0 * kEps * std::max(std::abs(t_a), std::abs(t_b)),
-                                .double_crossings = options.double_crossings};
-  if (location.double_crossings != DoubleCrossingCheck::off && ode.indicator_count() > 0) {
-    // The slopes along the flow at both ends (the start's kept from the
-    // previous step's end).
-    int code = 0;
-    if (!slope_ref_valid)
-      code = indicator_slopes(ode, t_a, y_start, yp_start, g_ref, t_b - t_a, probe, slope_ref);
-    if (code == 0) code = indicator_slopes(ode, t_b, y_end, yp_end, g_end, t_a - t_b, probe, slope_end);
-    if (code < 0) {
-      at_step_end();
-      what = ode.last_problem() + " (while checking for a double crossing)";
-      return code;
-    }
-    if (code > 0) {
-      // The step itself succeeded: a recoverable failure off the solution
-      // skips the check for this step, and says so.
-      result.warnings.push_back(check_skipped_warning(Dopri5Integrator::name(), t_a, t_b, ode.last_problem()));
-      location.double_crossings = DoubleCrossingCheck::off;
-    }
-  }
-  const bool checked = location.double_crossings != DoubleCrossingCheck::off;
-  PendingRoot& r = pending;
-  bool kept = false;
-  const EventSearch search = locate_event(
-      [&](double t_at, std::span<double> g) {
-        const int code = work_at(t_at);
-        if (code == 0) std::copy(g_work.begin(), g_work.end(), g.begin());
-        return code;
-      },
-      StepEnds{.t0 = t_a, .t1 = t_b, .g0 = g_ref, .g1 = g_end,
-               .slope0 = checked ? std::span<const double>(slope_ref) : std::span<const double>(),
-               .slope1 = checked ? std::span<const double>(slope_end) : std::span<const double>()},
-      location,
-      [&] {
-        r.x = x_work;
-        std::swap(r.y, y_work);
-        std::swap(r.yp, yp_work);
-        kept = true;
-      });
-  if (checked) {
-    slope_ref = slope_end;
-    slope_ref_valid = true;
-  } else {
-    slope_ref_valid = false;
-  }
-  for (const HiddenPair& pair : search.hidden_pairs) {
-    ++double_crossings;
-    if (location.double_crossings == DoubleCrossingCheck::warn)
-      result.warnings.push_back(hidden_pair_warning(Dopri5Integrator::name(),
-                                                    ode.system().indicator_name(pair.indicator), t_a, t_b,
-                                                    pair.approach));
-  }
-  if (search.check_skipped_code != 0) {
-    result.warnings.push_back(check_skipped_warning(Dopri5Integrator::name(), t_a, t_b, ode.last_problem()));
-    slope_ref_valid = false;
-  }
-  if (search.code != 0) {
-    at_step_end();
     what = ode.last_problem() + (search.failed_in_check ? " (while checking for a double crossing)"
                                                         : " (while locating an event)");
     return search.code;
@@ -641,7 +559,7 @@ void Dopri5Integrator::reinitialize(double t, std::span<const double> y, std::sp
   m.ode.set_guess(y);
   m.restart(x, t, dt);
   m.pending.active = false;
-  m.slope_ref_valid = false;
+  m.slopes.start_valid = false;
   m.ode.clear_problem();
   m.deferred_failure.clear();
   if (const int code = m.ode.indicators(t, m.y, m.yp, m.g_ref))
@@ -696,7 +614,7 @@ StepResult Dopri5Integrator::advance(double t_out, double t_stop) {
       m.y_end = r.y;
       m.yp_end = r.yp;
       m.g_ref = r.g;
-      m.slope_ref_valid = false;
+      m.slopes.start_valid = false;
       m.restart(r.x, r.t, m.restart_step(r.x, r.yp));
       ++m.root_stops;
       result.outcome = StepOutcome::root;

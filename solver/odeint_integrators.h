@@ -136,7 +136,7 @@ struct Dopri5Options {
 ///   else: limit the step to end at t_stop (re-initialising the dense
 ///         stepper with dt = t_stop − t_b, stretched by ≤ 1 % to avoid a
 ///         sliver); do_step → [t_a, t_b];  g ← indicators at t_b
-///         event search (event_location.h, `locate_event`) on the dense
+///         event search (dense_output_events.h, `locate_event`) on the dense
 ///         output, g(complete(calc_state(t))), no re-integration: the
 ///         earliest sign change of any indicator, refined by the Illinois
 ///         modified secant to a bracket of 4 ulp in t; unless

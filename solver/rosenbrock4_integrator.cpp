@@ -1,16 +1,13 @@
 #include "solver/rosenbrock4_integrator.h"
 
-#include <boost/math/tools/toms748_solve.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
 #include <limits>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "solver/dense_output_events.h"
 #include "solver/reduced_jacobian.h"
 #include "solver/reduced_ode.h"
 #include "solver/rosenbrock4_stepper.h"
@@ -25,14 +22,6 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr int kMaxRecoverableFailures = 10;
 
 double same_time(double t) { return 4.0 * kEps * std::max(1.0, std::abs(t)); }
-
-
-/// SUNDIALS' sign-change rule (as odeint_integrators.cpp).
-int crossing(double g0, double g1) {
-  if (g0 < 0.0) return g1 >= 0.0 ? 1 : 0;
-  if (g0 > 0.0) return g1 <= 0.0 ? -1 : 0;
-  return 0;
-}
 
 struct EvaluationFailure {
   int code;
@@ -61,12 +50,9 @@ struct Rosenbrock4Integrator::Impl {
   std::vector<double> y, yp;                  ///< completed at t
   std::vector<double> y_end, yp_end, g_end;   ///< at the dense stepper's current time
   std::vector<double> g_ref;                  ///< indicators where the current step started
-  std::vector<double> y_start, yp_start;      ///< the completed state there
-  std::vector<double> slope_ref, slope_end;
-  bool slope_ref_valid = false;
+  FlowSlopes slopes;                          ///< the double-crossing check's, at the step's ends
   std::vector<double> y_work, yp_work, g_work, y_jac, yp_jac;
-  std::vector<double> y_probe, yp_probe, g_probe;
-  Vec x_work, x_probe;
+  Vec x_work;
   struct PendingRoot {
     bool active = false;
     double t = 0.0;
@@ -81,17 +67,16 @@ struct Rosenbrock4Integrator::Impl {
 
   Impl(const DaeView& s, const Rosenbrock4Options& o)
       : ode(s), jacobian(ode), options(o), m(ode.size()), n(ode.full_size()), roots(ode.indicator_count()),
-        dense(ode.size(), o.absolute_tolerance, o.relative_tolerance), x_work(m), x_probe(m) {
+        dense(ode.size(), o.absolute_tolerance, o.relative_tolerance), slopes(ode), x_work(m) {
     rhs_function = [this](const double* x, double* dxdt, double t_at) {
       if (const int code = ode.rhs(t_at, {x, this->m}, {dxdt, this->m})) throw EvaluationFailure{code};
     };
     jacobian_function = [this](const double* x, double* jac, double t_at, double* dfdt) {
       jacobian_at(x, jac, t_at, dfdt);
     };
-    for (auto* v : {&y, &yp, &y_end, &yp_end, &y_start, &yp_start, &y_work, &yp_work, &y_jac, &yp_jac,
-                    &y_probe, &yp_probe, &pending.y, &pending.yp})
+    for (auto* v : {&y, &yp, &y_end, &yp_end, &y_work, &yp_work, &y_jac, &yp_jac, &pending.y, &pending.yp})
       v->assign(n, 0.0);
-    for (auto* v : {&g_end, &g_ref, &slope_ref, &slope_end, &g_work, &g_probe, &pending.g}) v->assign(roots, 0.0);
+    for (auto* v : {&g_end, &g_ref, &g_work, &pending.g}) v->assign(roots, 0.0);
     pending.x = Vec(m);
   }
 
@@ -131,113 +116,69 @@ struct Rosenbrock4Integrator::Impl {
     std::copy(y_end.begin(), y_end.end(), y_out.begin());
     if (const int code = ode.complete(t_at, std::span<const double>(x_work), y_out, yp_out)) throw EvaluationFailure{code};
   }
-  double indicator_at(double t_at, std::size_t i) {
-    state_at(t_at, y_work, yp_work);
-    if (const int code = ode.indicators(t_at, y_work, yp_work, g_work)) throw EvaluationFailure{code};
-    return g_work[i];
+
+  /// The completed state and the indicators at t_at inside the last step
+  /// into the work vectors (the event search's interpolant). Returns the
+  /// first non-zero evaluation code.
+  int work_at(double t_at) {
+    try {
+      state_at(t_at, y_work, yp_work);
+    } catch (const EvaluationFailure& f) {
+      return f.code;
+    }
+    return ode.indicators(t_at, y_work, yp_work, g_work);
   }
 
-  /// dg/dt at a completed point by one difference quotient along x' into
-  /// the step (as dopri5's check). Throws EvaluationFailure.
-  void slopes_at(double t_at, std::span<const double> ys, std::span<const double> yps,
-                 std::span<const double> g, double into_step, std::vector<double>& out) {
-    const double size = std::min(std::sqrt(kEps) * std::max(1.0, std::abs(t_at)), 0.25 * std::abs(into_step));
-    const double t_probe = t_at + std::copysign(size, into_step);
-    const double delta = t_probe - t_at;
-    if (delta == 0.0) {
-      std::fill(out.begin(), out.end(), 0.0);
-      return;
-    }
-    ode.gather(ys, std::span<double>(x_probe));
-    const auto index = ode.differential_indices();
-    for (std::size_t k = 0; k < m; ++k) x_probe[k] += delta * yps[index[k]];
-    std::copy(ys.begin(), ys.end(), y_probe.begin());
-    if (const int c = ode.complete(t_probe, std::span<double>(x_probe), y_probe, yp_probe)) throw EvaluationFailure{c};
-    if (const int c = ode.indicators(t_probe, y_probe, yp_probe, g_probe)) throw EvaluationFailure{c};
-    for (std::size_t i = 0; i < out.size(); ++i) out[i] = (g_probe[i] - g[i]) / delta;
-  }
-
-  /// Event location over the accepted step [t_a, t_b] (g_ref at t_a, g_end
-  /// at t_b): sets `pending` to the earliest located root, if any. The one
-  /// place of this integrator's event code. Throws EvaluationFailure.
-  void locate_in_step(double t_a, double t_b, std::vector<std::string>& warnings) {
-    struct Bracket {
-      std::size_t indicator;
-      double t_far, g_far;
-    };
-    std::vector<Bracket> brackets;
-    bool any = false;
-    for (std::size_t i = 0; i < roots; ++i) {
-      if (crossing(g_ref[i], g_end[i]) == 0) continue;
-      any = true;
-      if (g_end[i] != 0.0) brackets.push_back({i, t_b, g_end[i]});
-    }
-    if (options.double_crossings != DoubleCrossingCheck::off && roots > 0) {
-      try {
-        if (!slope_ref_valid) slopes_at(t_a, y_start, yp_start, g_ref, t_b - t_a, slope_ref);
-        slopes_at(t_b, y_end, yp_end, g_end, t_a - t_b, slope_end);
-        for (std::size_t i = 0; i < roots; ++i) {
-          if (!may_hide_crossing(g_ref[i], slope_ref[i], g_end[i], slope_end[i])) continue;
-          const ClosestApproach a = closest_approach([&](double offset) { return indicator_at(t_a + offset, i); },
-                                                     t_b - t_a, g_ref[i] > 0.0 ? 1 : -1);
-          if (!a.crossed) continue;
-          ++double_crossings;
-          if (options.double_crossings == DoubleCrossingCheck::warn) {
-            warnings.push_back(std::string(name()) + ": indicator " + ode.system().indicator_name(i) +
-                               " changed sign and back inside the step [" + format_time(t_a) + ", " +
-                               format_time(t_b) + "] s: a pair of events was not located (double_crossings = warn)");
-          } else {
-            brackets.push_back({i, t_a + a.offset, a.value});
-            any = true;
-          }
-        }
-        slope_ref = slope_end;
-        slope_ref_valid = true;
-      } catch (const EvaluationFailure& f) {
-        if (f.code < 0) throw;
-        warnings.push_back(std::string(name()) + ": double-crossing check skipped for the step [" +
-                           format_time(t_a) + ", " + format_time(t_b) + "] s: " + ode.last_problem());
-        slope_ref_valid = false;
-      }
-    }
-    if (!any) return;
-    double t_root = t_b;
-    for (const Bracket& b : brackets) {
-      if (b.g_far == 0.0) {
-        t_root = std::min(t_root, b.t_far);
-        continue;
-      }
-      std::uintmax_t max_iterations = 200;
-      const auto bracket = boost::math::tools::toms748_solve(
-          [&](double s) { return indicator_at(s, b.indicator); }, t_a, b.t_far, g_ref[b.indicator], b.g_far,
-          [](double lo, double hi) { return std::abs(hi - lo) <= 4.0 * kEps * std::max(std::abs(lo), std::abs(hi)); },
-          max_iterations);
-      t_root = std::min(t_root, bracket.second);
-    }
+  /// The event search on the step [t_a, t_b] just taken (g_ref at t_a,
+  /// g_end at t_b): a located event becomes the pending root, its full
+  /// state the one the search evaluated there. Returns 0, or the code of a
+  /// failure whose message `what` describes.
+  int search_step(double t_a, double t_b, StepResult& result, std::string& what) {
     PendingRoot& r = pending;
-    bool crossed_at_root = false;
-    if (t_root < t_b) {
-      state_at(t_root, r.y, r.yp);
-      r.x = x_work;
-      if (const int c = ode.indicators(t_root, r.y, r.yp, r.g)) throw EvaluationFailure{c};
-      r.directions.assign(roots, 0);
-      for (std::size_t i = 0; i < roots; ++i) {
-        r.directions[i] = crossing(g_ref[i], r.g[i]);
-        crossed_at_root = crossed_at_root || r.directions[i] != 0;
-      }
+    bool kept = false;
+    const EventSearch search = search_dense_step(
+        ode,
+        DenseStep{.integrator = name(), .check = options.double_crossings, .t_a = t_a, .t_b = t_b,
+                  .g_ref = g_ref, .y_end = y_end, .yp_end = yp_end, .g_end = g_end,
+                  .indicators_at =
+                      [&](double t_at, std::span<double> g) {
+                        const int code = work_at(t_at);
+                        if (code == 0) std::copy(g_work.begin(), g_work.end(), g.begin());
+                        return code;
+                      },
+                  .keep =
+                      [&] {
+                        r.x = x_work;
+                        std::swap(r.y, y_work);
+                        std::swap(r.yp, yp_work);
+                        kept = true;
+                      }},
+        slopes, result.warnings);
+    double_crossings += static_cast<long>(search.hidden_pairs.size());
+    if (search.code != 0) {
+      t = t_b;
+      y = y_end;
+      yp = yp_end;
+      what = ode.last_problem() + (search.failed_in_check ? " (while checking for a double crossing)"
+                                                          : " (while locating an event)");
+      return search.code;
     }
-    if (!crossed_at_root) {  // at the step end
+    if (!search.found) {
+      g_ref = g_end;
+      return 0;
+    }
+    if (kept) {
+      r.t = search.t;
+    } else {  // at the step end
       r.t = t_b;
       r.x = current_state();
       r.y = y_end;
       r.yp = yp_end;
-      r.g = g_end;
-      r.directions.assign(roots, 0);
-      for (std::size_t i = 0; i < roots; ++i) r.directions[i] = crossing(g_ref[i], g_end[i]);
-    } else {
-      r.t = t_root;
     }
+    r.g = search.g;
+    r.directions = search.directions;
     r.active = true;
+    return 0;
   }
 };
 
@@ -269,7 +210,7 @@ void Rosenbrock4Integrator::reinitialize(double t, std::span<const double> y, st
   m.ode.set_guess(y);
   m.restart(x, t, dt);
   m.pending.active = false;
-  m.slope_ref_valid = false;
+  m.slopes.start_valid = false;
   m.ode.clear_problem();
   m.deferred_failure.clear();
   if (const int code = m.ode.indicators(t, m.y, m.yp, m.g_ref))
@@ -334,7 +275,7 @@ StepResult Rosenbrock4Integrator::advance(double t_out, double t_stop) {
       m.y_end = r.y;
       m.yp_end = r.yp;
       m.g_ref = r.g;
-      m.slope_ref_valid = false;
+      m.slopes.start_valid = false;
       m.restart(r.x, r.t, m.restart_step(r.x, r.yp));
       ++m.root_stops;
       result.outcome = StepOutcome::root;
@@ -358,10 +299,7 @@ StepResult Rosenbrock4Integrator::advance(double t_out, double t_stop) {
       const Vec x = m.current_state();
       m.restart(x, t_a, room);
     }
-    if (!m.slope_ref_valid) {
-      m.y_start = m.y_end;
-      m.yp_start = m.yp_end;
-    }
+    if (m.options.double_crossings != DoubleCrossingCheck::off) m.slopes.step_from(m.y_end, m.yp_end);
     const long before = m.jacobian_calls;
     try {
       m.dense.do_step(m.rhs_function, m.jacobian_function);
@@ -401,17 +339,8 @@ StepResult Rosenbrock4Integrator::advance(double t_out, double t_stop) {
       m.yp = m.yp_end;
       return fail(code, m.ode.last_problem());
     }
-    try {
-      m.locate_in_step(t_a, t_b, result.warnings);
-    } catch (const EvaluationFailure& f) {
-      m.t = t_b;
-      m.y = m.y_end;
-      m.yp = m.yp_end;
-      return fail(f.code, m.ode.last_problem() + " (while locating an event)");
-    } catch (const std::exception& e) {
-      return fail(-1, std::string("Boost.Math toms748_solve: ") + e.what());
-    }
-    if (!m.pending.active) m.g_ref = m.g_end;
+    std::string what;
+    if (const int c = m.search_step(t_a, t_b, result, what)) return fail(c, what);
   }
 }
 

@@ -8,13 +8,14 @@
 /// theorem, or difference quotients where that is impossible
 /// (reduced_jacobian.h); df/dt by one difference quotient in t into the step.
 ///
-/// Events as dopri5's (odeint_integrators.h), on the step's dense output
-/// (Odeint's third-order Rosenbrock interpolant): the indicators at each
-/// step end; every one that changed sign (SUNDIALS' rule) solved for on
-/// calc_state by TOMS 748 to 4 ulp in t, the earliest returned, the far
-/// end of its bracket reported; the double-crossing check of
-/// hidden_crossing.h on steps without a sign change. All of it sits in one
-/// function (`locate_in_step`) so it can move to the shared event locator.
+/// Events as dopri5's (odeint_integrators.h), by the same search
+/// (dense_output_events.h: `locate_event` of event_location.h) on the
+/// step's dense output, g(complete(calc_state(t))) on Odeint's third-order
+/// Rosenbrock interpolant: the earliest sign change of any indicator,
+/// refined by the Illinois modified secant to 4 ulp in t; unless
+/// double_crossings is `off`, the double-crossing check (hidden_crossing.h)
+/// with the slopes along the flow at both step ends. The located point's
+/// full state is the one the search evaluated there.
 /// Never steps past t_stop (a step that would is cut to end there).
 ///
 /// Statistics: steps (accepted), rejected steps (tries − 1 per step: each

@@ -1,8 +1,8 @@
 // Adversarial event cases (issue 6, item 1): the scenario files in
-// data/scenarios/adversarial/ run on every integrator — ida, cvode and
-// dopri5 at rtol 1e-8, rk4 at the paper's step 0.05 s and at 1 ms — and the
-// process-change log (SimulationResult::changes, MODEL.md §1.7) is checked
-// against the sequence derived by hand in each test's comment.
+// data/scenarios/adversarial/ run on every integrator — ida, cvode, dopri5
+// and rosenbrock4 at rtol 1e-8, rk4 at the paper's step 0.05 s and at 1 ms —
+// and the process-change log (SimulationResult::changes, MODEL.md §1.7) is
+// checked against the sequence derived by hand in each test's comment.
 //
 // Where an integrator cannot meet the derived sequence the test asserts what
 // the run says instead (a failed run with its message, a missing event and
@@ -61,8 +61,9 @@ struct Integrator {
   /// How far an event time may lie from the exact one on a material point,
   /// whose T and σ every integrator reproduces exactly (constant rates):
   /// the root finder's resolution (SUNDIALS ~100 u t; rk4's bisection 1e-10 s;
-  /// dopri5 4 ulp), except rk4 at 1 ms, where 10⁵ steps accumulate round-off
-  /// in T and σ (about 1e-8 s after 200 s, see simultaneous_handover).
+  /// dopri5 and rosenbrock4 4 ulp), except rk4 at 1 ms, where 10⁵ steps
+  /// accumulate round-off in T and σ (about 1e-8 s after 200 s, see
+  /// simultaneous_handover).
   double material_point_time_tol = 1e-9;
 };
 
@@ -71,7 +72,8 @@ const Integrator kCvode{"cvode", "cvode"};
 const Integrator kDopri5{"dopri5", "dopri5"};
 const Integrator kRk4{"rk4", "rk4"};
 const Integrator kRk4Small{"rk4_1ms", "rk4", 1e-8, 1e-10, 1e-3, 1e-7};
-const std::vector<Integrator> kEvery = {kIda, kCvode, kDopri5, kRk4, kRk4Small};
+const Integrator kRosenbrock4{"rosenbrock4", "rosenbrock4"};
+const std::vector<Integrator> kEvery = {kIda, kCvode, kDopri5, kRk4, kRk4Small, kRosenbrock4};
 // "Loose" tolerance, for the double crossing.
 const Integrator kIdaLoose{"ida_rtol1e3", "ida", 1e-3, 1e-6};
 const Integrator kCvodeLoose{"cvode_rtol1e3", "cvode", 1e-3, 1e-6};
@@ -314,9 +316,10 @@ TEST_P(EventNextToReinitialisation, BandEntryHalfANanosecondAfterABreakpoint) {
 //   t = 92.693 s: AM → none, ξ = 1.
 // Original: the same (heating / cooling are the directions here).
 // The cause names both indicators when the root finder reports them in one
-// event; dopri5 locates each root to 4 ulp and may report the one a few ulp
-// earlier alone (it did on heating), which leaves the sequence unchanged —
-// the other indicator (g3 on heating, g1 on cooling) does not affect it.
+// event; dopri5 and rosenbrock4 (one search, dense_output_events.h) locate
+// each root to 4 ulp and may report the one a few ulp earlier alone (dopri5
+// did on heating), which leaves the sequence unchanged — the other
+// indicator (g3 on heating, g1 on cooling) does not affect it.
 class SimultaneousCrossing : public testing::TestWithParam<Integrator> {};
 
 TEST_P(SimultaneousCrossing, BothBandEdgesAtOneInstant) {
@@ -337,7 +340,8 @@ TEST_P(SimultaneousCrossing, BothBandEdgesAtOneInstant) {
                      {t_mf, {"tau_M-M_f"}, P::austenite_to_martensite, P::none, 1.0}},
                     GetParam().material_point_time_tol);
     // The SUNDIALS root finders and rk4's bisection see both at once.
-    if (GetParam().name != "dopri5" && r.changes.size() == 4) {
+    const bool ulp_apart = GetParam().name == "dopri5" || GetParam().name == "rosenbrock4";
+    if (!ulp_apart && r.changes.size() == 4) {
       EXPECT_EQ(r.changes[0].cause, "tau_A-A_s+tau_M-M_s");
       EXPECT_EQ(r.changes[2].cause, "tau_A-A_s+tau_M-M_s");
     }

@@ -3,9 +3,9 @@
 // steps. The system, in closed form:
 //   x' = 1, x(0) = 0 (x = t; every method integrates it exactly, so the
 //   adaptive ones take steps that grow to max_step: IDA and CVODE double
-//   theirs, dopri5 multiplies by up to 5);
+//   theirs, dopri5 multiplies by up to 5, rosenbrock4 by up to 6);
 //   g0 = (x − 1.5123)² − 1e-6: negative only on (1.5113, 1.5133), 2 ms inside a
-//        step of about 0.5 s (IDA, CVODE, dopri5) or 50 ms (rk4);
+//        step of about 0.5 s (IDA, CVODE, dopri5), 2 s (rosenbrock4) or 50 ms (rk4);
 //   g1 = t − 2.25: an ordinary crossing, for reference.
 // With the check `off`, each integrator looks at its step ends only (what
 // IDA's and CVODE's own root finders did before, and what they still would
@@ -24,6 +24,7 @@
 #include "solver/hybrid_system.h"
 #include "solver/ida_integrator.h"
 #include "solver/odeint_integrators.h"
+#include "solver/rosenbrock4_integrator.h"
 
 using namespace smasim::solver;
 
@@ -139,6 +140,14 @@ TEST(EventLocationInIntegrators, Dopri5FindsAPairInsideOneStep) {
   expect_pair_missed(
       roots_of<Dopri5Integrator>(Dopri5Options{.double_crossings = DoubleCrossingCheck::off}, off), off, 1e-9);
   expect_pair_found(roots_of<Dopri5Integrator>(Dopri5Options{}, on), on, 1e-9);
+}
+
+TEST(EventLocationInIntegrators, Rosenbrock4FindsAPairInsideOneStep) {
+  DriverResult off, on;
+  expect_pair_missed(
+      roots_of<Rosenbrock4Integrator>(Rosenbrock4Options{.double_crossings = DoubleCrossingCheck::off}, off), off,
+      1e-9);
+  expect_pair_found(roots_of<Rosenbrock4Integrator>(Rosenbrock4Options{}, on), on, 1e-9);
 }
 
 TEST(EventLocationInIntegrators, Rk4FindsAPairInsideOneStepWhenAskedAndWarnsByDefault) {
