@@ -141,16 +141,8 @@ ArkodeIntegrator::ArkodeIntegrator(const DaeView& system, const ArkodeOptions& o
     : impl_(std::make_unique<Impl>(system, options)) {
   Impl& m = *impl_;
   const std::size_t n = m.ode.full_size();
-  if (!(options.relative_tolerance > 0.0) || !std::isfinite(options.relative_tolerance))
-    throw SolverSetupError("ARKODE set-up: relative tolerance must be positive and finite");
+  check_reduced_ode_tolerances("ARKODE", options.relative_tolerance, options.absolute_tolerances, n, m.m);
   const std::size_t count = options.absolute_tolerances.size();
-  if (count != 1 && count != n && count != m.m)
-    throw SolverSetupError("ARKODE set-up: give 1, " + std::to_string(n) + " (per component of y) or " +
-                           std::to_string(m.m) + " (per differential component) absolute tolerances, got " +
-                           std::to_string(count));
-  for (double a : options.absolute_tolerances)
-    if (!(a > 0.0) || !std::isfinite(a))
-      throw SolverSetupError("ARKODE set-up: absolute tolerances must be positive and finite");
   if (options.max_steps_per_call <= 0)
     throw SolverSetupError("ARKODE set-up: max_steps_per_call must be positive");
   if (!(options.max_step >= 0.0)) throw SolverSetupError("ARKODE set-up: max_step must be ≥ 0 (0: no limit)");

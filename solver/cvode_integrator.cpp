@@ -88,16 +88,8 @@ CvodeIntegrator::CvodeIntegrator(const DaeView& system, const CvodeOptions& opti
     : impl_(std::make_unique<Impl>(system, options)) {
   Impl& m = *impl_;
   const std::size_t n = m.ode.full_size();
-  if (!(options.relative_tolerance > 0.0) || !std::isfinite(options.relative_tolerance))
-    throw SolverSetupError("CVODE set-up: relative tolerance must be positive and finite");
+  check_reduced_ode_tolerances("CVODE", options.relative_tolerance, options.absolute_tolerances, n, m.m);
   const std::size_t count = options.absolute_tolerances.size();
-  if (count != 1 && count != n && count != m.m)
-    throw SolverSetupError("CVODE set-up: give 1, " + std::to_string(n) + " (per component of y) or " +
-                           std::to_string(m.m) + " (per differential component) absolute tolerances, got " +
-                           std::to_string(count));
-  for (double a : options.absolute_tolerances)
-    if (!(a > 0.0) || !std::isfinite(a))
-      throw SolverSetupError("CVODE set-up: absolute tolerances must be positive and finite");
   if (options.max_order < 1 || options.max_order > 5)
     throw SolverSetupError("CVODE set-up: the BDF order limit must be 1…5, got " +
                            std::to_string(options.max_order));

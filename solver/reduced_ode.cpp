@@ -82,4 +82,19 @@ int ReducedOde::indicators(double t, std::span<const double> y, std::span<const 
   return 0;
 }
 
+void check_reduced_ode_tolerances(const char* package, double relative_tolerance,
+                                  std::span<const double> absolute_tolerances, std::size_t full_size,
+                                  std::size_t differential_size) {
+  const std::string what = std::string(package) + " set-up: ";
+  if (!(relative_tolerance > 0.0) || !std::isfinite(relative_tolerance))
+    throw SolverSetupError(what + "relative tolerance must be positive and finite");
+  const std::size_t count = absolute_tolerances.size();
+  if (count != 1 && count != full_size && count != differential_size)
+    throw SolverSetupError(what + "give 1, " + std::to_string(full_size) + " (per component of y) or " +
+                           std::to_string(differential_size) +
+                           " (per differential component) absolute tolerances, got " + std::to_string(count));
+  for (double a : absolute_tolerances)
+    if (!(a > 0.0) || !std::isfinite(a)) throw SolverSetupError(what + "absolute tolerances must be positive and finite");
+}
+
 }  // namespace smasim::solver

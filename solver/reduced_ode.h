@@ -69,4 +69,12 @@ class ReducedOde {
   long indicator_evaluations_ = 0;
 };
 
+/// The tolerance check of the integrators of the reduced ODE (CVODE, ARKODE):
+/// rtol positive and finite; 1, `full_size` (per component of y) or
+/// `differential_size` (per differential component) absolute tolerances,
+/// each positive and finite. Throws SolverSetupError("<package> set-up: …").
+void check_reduced_ode_tolerances(const char* package, double relative_tolerance,
+                                  std::span<const double> absolute_tolerances, std::size_t full_size,
+                                  std::size_t differential_size);
+
 }  // namespace smasim::solver
