@@ -33,6 +33,10 @@ endif()
 # -Wextra's missing-field-initializers fires on every designated initializer
 # that leaves a defaulted member out, which is how options are written here
 # (STYLE.md §9).
+# The static libraries are also linked into the Python module (python/),
+# which is a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 
 # Dependency rule (ARCHITECTURE.md): models <- solver is forbidden; each
@@ -41,6 +45,7 @@ add_subdirectory(models)
 add_subdirectory(solver)
 add_subdirectory(controllers)
 add_subdirectory(io)
+add_subdirectory(simulation)
 add_subdirectory(validation)
 add_subdirectory(app)
 

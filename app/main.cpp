@@ -22,14 +22,14 @@
 #include "validation/hysteresis_study.h"
 #include "validation/paper_study.h"
 #include "validation/plot_command.h"
-#include "validation/provenance.h"
+#include "simulation/provenance.h"
 #include "validation/regression.h"
-#include "validation/rerun.h"
+#include "simulation/rerun.h"
 #include "validation/tuning_study.h"
-#include "validation/scenario.h"
-#include "validation/scenario_run.h"
+#include "simulation/scenario.h"
+#include "simulation/scenario_run.h"
 #include "validation/solver_study.h"
-#include "validation/simulation.h"
+#include "simulation/simulation.h"
 
 namespace {
 
@@ -84,12 +84,12 @@ std::vector<fs::path> regression_inputs(const std::vector<fs::path>& data, const
   return inputs;
 }
 
-int write_run_file(const validation::Scenario& scenario, const std::filesystem::path& out, bool quiet);
+int write_run_file(const simulation::Scenario& scenario, const std::filesystem::path& out, bool quiet);
 
 int run_scenario(const std::filesystem::path& scenario_path, const std::filesystem::path& out,
                  bool quiet) {
-  const validation::Scenario scenario = validation::load_scenario(scenario_path);
-  validation::check_runnable(scenario);
+  const simulation::Scenario scenario = simulation::load_scenario(scenario_path);
+  simulation::check_runnable(scenario);
   std::vector<fs::path> inputs{scenario_path};
   if (scenario.parameters_source != "default") inputs.emplace_back(scenario.parameters_source);
   if (scenario.controller && scenario.controller->gains != "default")
@@ -101,21 +101,21 @@ int run_scenario(const std::filesystem::path& scenario_path, const std::filesyst
 /// `smasim rerun`: the run again, from the stored inputs of `recorded` alone.
 int rerun_scenario(const fs::path& recorded, const fs::path& out, bool quiet) {
   io::check_outputs(hdf5_outputs(out), {recorded});
-  const validation::RecordedRun r = validation::load_recorded_run(recorded);
-  validation::check_runnable(r.scenario);
+  const simulation::RecordedRun r = simulation::load_recorded_run(recorded);
+  simulation::check_runnable(r.scenario);
   for (const std::string& w : r.warnings) std::cerr << "smasim: " << recorded.string() << ": warning: " << w << "\n";
   return write_run_file(r.scenario, out, quiet);
 }
 
-int write_run_file(const validation::Scenario& scenario, const std::filesystem::path& out, bool quiet) {
+int write_run_file(const simulation::Scenario& scenario, const std::filesystem::path& out, bool quiet) {
   // check_outputs refused every bad -o (exit 2); a failure to create the
   // file now is the machine's (a full disk), exit 1.
-  io::Hdf5Writer writer = io::Hdf5Writer::create(out, validation::run_file_header(scenario));
+  io::Hdf5Writer writer = io::Hdf5Writer::create(out, simulation::run_file_header(scenario));
   int status = 0;
   for (const models::KineticsVariant variant : scenario.variants) {
     const std::string path = scenario.name + "/" + std::string(models::to_string(variant));
-    const validation::ScenarioRunResult r =
-        validation::run_scenario(scenario, variant, path, quiet ? null_log() : std::cout);
+    const simulation::ScenarioRunResult r =
+        simulation::run_scenario(scenario, variant, path, quiet ? null_log() : std::cout);
     writer.write_run(r.record);
     for (const std::string& w : r.warnings) std::cerr << "smasim: " << path << ": warning: " << w << "\n";
     if (!r.completed) {
@@ -239,7 +239,7 @@ int main(int argc, char** argv) {
 
   try {
     if (show_version) {
-      std::cout << validation::version_string() << "\n";
+      std::cout << simulation::version_string() << "\n";
       return 0;
     }
     if (*run) return run_scenario(scenario_path, run_output, quiet);

@@ -60,7 +60,7 @@ fi
 mkdir -p "$out/obj" "$out/artifacts" "$out/corpus"
 common=(-std=c++20 -O2 -g -fno-omit-frame-pointer -fno-sanitize-recover=undefined
         -I"$root" -I/usr/include/hdf5/serial -isystem /usr/include/eigen3)
-library=(validation/scenario.cpp validation/gains_file.cpp solver/integrator_catalog.cpp io/parameter_file.cpp io/toml_support.cpp io/toml_prescan.cpp io/utf8.cpp io/measured_data.cpp)
+library=(simulation/scenario.cpp simulation/gains_file.cpp solver/integrator_catalog.cpp io/parameter_file.cpp io/toml_support.cpp io/toml_prescan.cpp io/utf8.cpp io/measured_data.cpp)
 for f in "$root"/models/*.cpp; do library+=("models/$(basename "$f")"); done
 # The HDF5 reader of measured data links against the serial HDF5 library.
 libs=(-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
@@ -69,7 +69,7 @@ libs=(-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
 # sanitizers, compiled in parallel; an object is reused while it is newer
 # than its source and every header of the project.
 start=$(date +%s)
-newest_header=$(find "$root/io" "$root/models" "$root/solver" "$root/validation" -name '*.h' \
+newest_header=$(find "$root/io" "$root/models" "$root/solver" "$root/simulation" "$root/validation" -name '*.h' \
                   -printf '%T@\n' | sort -n | tail -1)
 pids=()
 objects=()

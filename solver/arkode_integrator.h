@@ -11,7 +11,7 @@
 ///          with f_I = f on the components named in `implicit_components`
 ///          (positions in y) and 0 elsewhere, f_E = f − f_I; Newton on f_I
 ///          with the rows of df/dx that belong to it. The split is the
-///          caller's (validation/integrator_choice.h declares the plant's:
+///          caller's (simulation/integrator_choice.h declares the plant's:
 ///          the mechanics implicit, the heat balance explicit).
 ///
 /// Newton's matrix I − γJ is rebuilt at every step (ARKStepSetLSetupFrequency

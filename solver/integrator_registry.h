@@ -1,6 +1,6 @@
 #pragma once
 /// The one registry of smasim's integrators: name → capabilities and a
-/// factory, so that scenarios (validation/integrator_choice.h), the solver
+/// factory, so that scenarios (simulation/integrator_choice.h), the solver
 /// study and the standard-problem study all choose an integrator the same
 /// way, and a name nobody knows is an error that lists the known ones
 /// (STYLE.md §12). Adding an integrator: its own .h/.cpp, one entry in

@@ -35,14 +35,14 @@
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
 #include "models/process_change.h"
-#include "validation/scenario.h"
-#include "validation/simulation.h"
+#include "simulation/scenario.h"
+#include "simulation/simulation.h"
 
 using namespace smasim;
 namespace fs = std::filesystem;
 using models::KineticsVariant;
 using P = models::TransformationProcess;
-using validation::SimulationResult;
+using simulation::SimulationResult;
 
 namespace {
 
@@ -84,8 +84,8 @@ std::string label(const testing::TestParamInfo<Integrator>& info) { return info.
 // gtest prints parameters of failed tests; the label says it all.
 void PrintTo(const Integrator& in, std::ostream* os) { *os << in.label; }
 
-validation::Scenario load(const std::string& file, const Integrator& in) {
-  validation::Scenario s = validation::load_scenario(kDir / file);
+simulation::Scenario load(const std::string& file, const Integrator& in) {
+  simulation::Scenario s = simulation::load_scenario(kDir / file);
   s.solver.name = in.name;
   s.solver.relative_tolerance = in.rtol;
   s.solver.absolute_tolerance = in.atol;
@@ -105,7 +105,7 @@ void dump(const std::string& what, const SimulationResult& r) {
 }
 
 SimulationResult run(const std::string& file, const Integrator& in, KineticsVariant v) {
-  const SimulationResult r = validation::simulate(load(file, in), v);
+  const SimulationResult r = simulation::simulate(load(file, in), v);
   dump(file + " " + in.label + " " + std::string(models::to_string(v)), r);
   return r;
 }
@@ -368,7 +368,7 @@ TEST_P(SimultaneousCrossing, BothBandEdgesAtOneInstant) {
 class SimultaneousHandover : public testing::TestWithParam<Integrator> {};
 
 TEST_P(SimultaneousHandover, MAHandsOverToAMAtOneInstant) {
-  const validation::Scenario s = load("simultaneous_handover.toml", GetParam());
+  const simulation::Scenario s = load("simultaneous_handover.toml", GetParam());
   const double T0 = s.temperature_c.values()[0], S0 = s.sigma_mpa.values()[0];
   const double dT = (s.temperature_c.values()[1] - T0) / 200.0, dS = (s.sigma_mpa.values()[1] - S0) / 200.0;
   const double CA = kM.stress_influence_a_mpa_per_c, CM = kM.stress_influence_m_mpa_per_c;
@@ -498,7 +498,7 @@ void expect_pair_missed(const SimulationResult& r, const std::string& integrator
   EXPECT_NE(w.find(integrator + ": indicator tau_A-A_f changed sign and back"), std::string::npos) << w;
   EXPECT_NE(w.find("double_crossings = warn"), std::string::npos) << w;
   EXPECT_EQ(r.driver.statistics.double_crossings, 1);
-  const io::RunRecord rec = validation::to_record(r, "x/original");
+  const io::RunRecord rec = simulation::to_record(r, "x/original");
   ASSERT_TRUE(rec.attributes.contains("warnings"));
   EXPECT_EQ(rec.attributes.at("warnings"), w);
 }
@@ -576,9 +576,9 @@ TEST_P(DoubleCrossingCheckModes, LocateMeetsWarnSaysOffMissesSilently) {
   using C = solver::DoubleCrossingCheck;
   for (const C mode : {C::locate, C::warn, C::off}) {
     SCOPED_TRACE(std::string(solver::to_string(mode)));
-    validation::Scenario sc = load("double_crossing_in_one_step.toml", in);
+    simulation::Scenario sc = load("double_crossing_in_one_step.toml", in);
     sc.solver.double_crossings = mode;
-    const SimulationResult r = validation::simulate(sc, KineticsVariant::original);
+    const SimulationResult r = simulation::simulate(sc, KineticsVariant::original);
     dump("double_crossing_in_one_step.toml " + in.label + " " + std::string(solver::to_string(mode)), r);
     if (mode == C::locate) {
       expect_pair_found(r, ref.changes[0].t, ref.changes[1].t, tol);

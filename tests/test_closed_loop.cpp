@@ -11,24 +11,24 @@
 
 #include "io/hdf5_file.h"
 #include "io/input_error.h"
-#include "validation/closed_loop.h"
-#include "validation/embedded_data.h"
-#include "validation/gains_file.h"
-#include "validation/scenario_run.h"
+#include "simulation/closed_loop.h"
+#include "simulation/embedded_data.h"
+#include "simulation/gains_file.h"
+#include "simulation/scenario_run.h"
 
 #include <sstream>
 
 using namespace smasim;
-using validation::ClosedLoopResult;
-using validation::ClosedLoopSettings;
-using validation::ControlLaw;
+using simulation::ClosedLoopResult;
+using simulation::ClosedLoopSettings;
+using simulation::ControlLaw;
 namespace fs = std::filesystem;
 
 namespace {
 
 ClosedLoopResult step(ClosedLoopSettings s) {
   ClosedLoopResult r =
-      validation::simulate_closed_loop(models::PlantParameters{}, models::KineticsVariant::modified, s);
+      simulation::simulate_closed_loop(models::PlantParameters{}, models::KineticsVariant::modified, s);
   EXPECT_TRUE(r.trajectory.driver.completed) << r.trajectory.driver.message;
   return r;
 }
@@ -133,18 +133,18 @@ TEST(ClosedLoop, NoiseIsSeededAndReproducible) {
 TEST(GainsFile, DefaultGainsAreTheTunedOnesAndBadFilesAreRejected) {
   // The embedded gains are the committed file's (which tests/test_tuning_study.cpp
   // regenerates with `smasim tune`), ζ = 1 as the tuning fixes it.
-  const validation::ControllerGains g = validation::default_gains();
-  const validation::ControllerGains committed =
-      validation::load_gains(fs::path(SMASIM_SOURCE_DIR) / "data/gains/default.toml");
+  const simulation::ControllerGains g = simulation::default_gains();
+  const simulation::ControllerGains committed =
+      simulation::load_gains(fs::path(SMASIM_SOURCE_DIR) / "data/gains/default.toml");
   EXPECT_EQ(g.b_hat, committed.b_hat);
   EXPECT_EQ(g.zeta, 1.0);
   EXPECT_EQ(g.zeta, committed.zeta);
   EXPECT_EQ(g.omega_n, committed.omega_n);
   EXPECT_EQ(g.phi, committed.phi);
-  EXPECT_THROW(validation::parse_gains("[tdc]\nb_hat = 1\nzeta = 0.5\nomega_n = 2\n[smcte]\nphi = 1\n", "g.toml"),
+  EXPECT_THROW(simulation::parse_gains("[tdc]\nb_hat = 1\nzeta = 0.5\nomega_n = 2\n[smcte]\nphi = 1\n", "g.toml"),
                io::InputError);
   try {
-    validation::parse_gains("[tdc]\nb_hat = -1\nzeta = 1\nomega_n = 2\nkp = 3\n", "g.toml");
+    simulation::parse_gains("[tdc]\nb_hat = -1\nzeta = 1\nomega_n = 2\nkp = 3\n", "g.toml");
     FAIL();
   } catch (const io::InputError& e) {
     const std::string m = e.what();
@@ -153,8 +153,8 @@ TEST(GainsFile, DefaultGainsAreTheTunedOnesAndBadFilesAreRejected) {
     EXPECT_NE(m.find("g.toml: smcte: table is required"), std::string::npos) << m;
   }
   // What gains_to_toml writes reads back.
-  const validation::ControllerGains back =
-      validation::parse_gains(validation::gains_to_toml(g, "round trip"), "rt.toml");
+  const simulation::ControllerGains back =
+      simulation::parse_gains(simulation::gains_to_toml(g, "round trip"), "rt.toml");
   EXPECT_EQ(back.b_hat, g.b_hat);
   EXPECT_EQ(back.omega_n, g.omega_n);
   EXPECT_EQ(back.phi, g.phi);
@@ -214,7 +214,7 @@ TEST(PaperCommand, EveryControllerGroupHoldsItsTrajectoriesAndMetrics) {
   }
   // The tdc group is the default-gain TDC step simulated afresh.
   ClosedLoopSettings tdc_settings;
-  tdc_settings.gains = validation::default_gains();
+  tdc_settings.gains = simulation::default_gains();
   const ClosedLoopResult fresh = step(tdc_settings);
   const io::RunRecord tdc_group = io::read_run(file, "tdc");
   ASSERT_TRUE(fresh.measured_metrics.settled);
@@ -231,11 +231,11 @@ TEST(ClosedLoopScenario, AntiWindupAndPidFormAreScenarioOptions) {
   // Each option reaches the closed loop: a scenario run with it is the
   // settings-level run with it (sample for sample), and switching it
   // changes the response by more than round-off.
-  const validation::Scenario base = validation::embedded_scenario("step_tdc");
+  const simulation::Scenario base = simulation::embedded_scenario("step_tdc");
   std::ostringstream log;
-  const auto tdc_run = validation::run_scenario(base, models::KineticsVariant::modified, "step/tdc", log);
+  const auto tdc_run = simulation::run_scenario(base, models::KineticsVariant::modified, "step/tdc", log);
   ASSERT_TRUE(tdc_run.completed) << tdc_run.message;
-  validation::Scenario s = base;
+  simulation::Scenario s = base;
   s.controller->law = "pid_tdc";
   s.t_end_s = 30.0;
   auto samples = [](const io::RunRecord& r) {
@@ -247,7 +247,7 @@ TEST(ClosedLoopScenario, AntiWindupAndPidFormAreScenarioOptions) {
   auto peak = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   // The base scenario's settings (solver, sensor, gains) with the two
   // options set here, not through the scenario.
-  ClosedLoopSettings settings = validation::closed_loop_settings(base);
+  ClosedLoopSettings settings = simulation::closed_loop_settings(base);
   settings.law = ControlLaw::pid_tdc;
   settings.t_end_s = 30.0;
   struct Case {
@@ -258,7 +258,7 @@ TEST(ClosedLoopScenario, AntiWindupAndPidFormAreScenarioOptions) {
   for (const Case c : {Case{true, "parallel"}, Case{false, "parallel"}, Case{true, "i_pd"}}) {
     s.controller->anti_windup = c.anti_windup;
     s.controller->pid_form = c.pid_form;
-    const auto run = validation::run_scenario(s, models::KineticsVariant::modified, "x", log);
+    const auto run = simulation::run_scenario(s, models::KineticsVariant::modified, "x", log);
     ASSERT_TRUE(run.completed) << run.message;
     EXPECT_EQ(run.record.attributes.at("anti_windup"), c.anti_windup ? "on" : "off");
     settings.anti_windup = c.anti_windup;

@@ -24,8 +24,8 @@
 
 #include "io/input_error.h"
 #include "io/toml_support.h"
-#include "validation/scenario.h"
-#include "validation/scenario_run.h"
+#include "simulation/scenario.h"
+#include "simulation/scenario_run.h"
 
 namespace fs = std::filesystem;
 using namespace smasim;
@@ -136,8 +136,8 @@ std::string format(double v, bool integer) {
 /// Empty when the scenario is accepted, else the error text.
 std::string problems_of(const std::string& text) {
   try {
-    const validation::Scenario s = validation::parse_scenario(text, "ranges.toml", fs::temp_directory_path());
-    validation::check_runnable(s);
+    const simulation::Scenario s = simulation::parse_scenario(text, "ranges.toml", fs::temp_directory_path());
+    simulation::check_runnable(s);
     return "";
   } catch (const io::InputError& e) {
     return e.what();

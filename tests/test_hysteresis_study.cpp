@@ -13,19 +13,19 @@
 
 #include "io/hdf5_file.h"
 #include "models/rotary_actuator.h"
-#include "validation/embedded_data.h"
+#include "simulation/embedded_data.h"
 #include "validation/hysteresis_study.h"
-#include "validation/simulation.h"
+#include "simulation/simulation.h"
 
 using namespace smasim;
-using validation::SimulationResult;
+using simulation::SimulationResult;
 namespace fs = std::filesystem;
 
 namespace {
 
 SimulationResult run(const std::string& scenario, models::KineticsVariant variant) {
-  const validation::Scenario s = validation::embedded_scenario(scenario);
-  SimulationResult r = validation::simulate(s, variant);
+  const simulation::Scenario s = simulation::embedded_scenario(scenario);
+  SimulationResult r = simulation::simulate(s, variant);
   EXPECT_TRUE(r.driver.completed) << r.driver.message;
   return r;
 }
@@ -79,7 +79,7 @@ TEST(HysteresisScenarios, AlgebraicConstraintsHoldAtEveryRow) {
       // (linear in y) to the Newton tolerance in the weighted norm, about
       // rtol·|σ| with |σ| ≤ 250 MPa; F5 (nonlinear) to the interpolation
       // error of the dense output, about rtol.
-      const double rtol = validation::embedded_scenario(name).solver.relative_tolerance;
+      const double rtol = simulation::embedded_scenario(name).solver.relative_tolerance;
       EXPECT_LT(f4, 10.0 * rtol * 250.0) << name;
       EXPECT_LT(f5, 10.0 * rtol) << name;
     }
@@ -183,8 +183,8 @@ TEST(MinorLoops, OriginalModelJumpsAsMODEL6AndEveryJumpIsLogged) {
   for (const Expected e : {Expected{"minor_isobaric", 20.0, isobaric_jump - 1e-9, isobaric_jump + 1e-9},
                            Expected{"minor_actuator", 20.0, 0.012, 0.035}}) {
     const SimulationResult r = run(e.name, models::KineticsVariant::original);
-    const validation::Scenario s = validation::embedded_scenario(e.name);
-    const io::RunRecord rec = validation::to_record(r, "x/original");
+    const simulation::Scenario s = simulation::embedded_scenario(e.name);
+    const io::RunRecord rec = simulation::to_record(r, "x/original");
     bool found_reheat = false;
     int jumps = 0;
     for (const models::ProcessChange& c : r.changes) {
@@ -237,7 +237,7 @@ TEST(HysteresisCommand, WritesACompleteFileReadableWithAndWithoutSmasim) {
   // What the file holds is what a fresh simulation gives.
   const io::RunRecord major = io::read_run(file, "major_loop/modified");
   const SimulationResult r = run("major_loop", models::KineticsVariant::modified);
-  const io::RunRecord expected = validation::to_record(r, "major_loop/modified");
+  const io::RunRecord expected = simulation::to_record(r, "major_loop/modified");
   ASSERT_EQ(major.channels.size(), expected.channels.size());
   for (std::size_t i = 0; i < major.channels.size(); ++i) {
     EXPECT_EQ(major.channels[i].name, expected.channels[i].name);

@@ -22,11 +22,11 @@
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
 #include "models/rotary_actuator.h"
-#include "validation/closed_loop.h"
-#include "validation/gains_file.h"
+#include "simulation/closed_loop.h"
+#include "simulation/gains_file.h"
 #include "validation/regression.h"
-#include "validation/scenario.h"
-#include "validation/simulation.h"
+#include "simulation/scenario.h"
+#include "simulation/simulation.h"
 
 using namespace smasim;
 using models::InitialHistory;
@@ -64,11 +64,11 @@ double cooling_xi(double tau_m, double xi_a) {
 double tau_a(double t_c, double sigma) { return t_c - sigma / kM.stress_influence_a_mpa_per_c; }
 double tau_m(double t_c, double sigma) { return t_c - sigma / kM.stress_influence_m_mpa_per_c; }
 
-validation::Scenario material_point(std::vector<double> times, std::vector<double> temperatures,
+simulation::Scenario material_point(std::vector<double> times, std::vector<double> temperatures,
                                     double sigma, InitialPhase initial = {}) {
-  validation::Scenario s;
+  simulation::Scenario s;
   s.name = "initial";
-  s.kind = validation::ScenarioKind::material_point;
+  s.kind = simulation::ScenarioKind::material_point;
   s.drive = models::ThermalDrive::prescribed_temperature;
   s.t_end_s = times.back();
   s.output_interval_s = 0.25;
@@ -79,10 +79,10 @@ validation::Scenario material_point(std::vector<double> times, std::vector<doubl
   return s;
 }
 
-validation::Scenario actuator(double ambient_c, double voltage, double t_end, InitialPhase initial = {}) {
-  validation::Scenario s;
+simulation::Scenario actuator(double ambient_c, double voltage, double t_end, InitialPhase initial = {}) {
+  simulation::Scenario s;
   s.name = "initial";
-  s.kind = validation::ScenarioKind::actuator;
+  s.kind = simulation::ScenarioKind::actuator;
   s.drive = models::ThermalDrive::voltage;
   s.parameters.rig.ambient_temperature_c = ambient_c;
   s.voltage = models::InputProfile::constant(voltage);
@@ -93,7 +93,7 @@ validation::Scenario actuator(double ambient_c, double voltage, double t_end, In
 }
 
 /// The first logged change, which must be the start's (t = 0, "start").
-const models::ProcessChange& start_change(const validation::SimulationResult& r) {
+const models::ProcessChange& start_change(const simulation::SimulationResult& r) {
   EXPECT_FALSE(r.changes.empty());
   EXPECT_EQ(r.changes.front().t, 0.0);
   EXPECT_EQ(r.changes.front().cause, "start");
@@ -102,7 +102,7 @@ const models::ProcessChange& start_change(const validation::SimulationResult& r)
 
 /// Largest |ξ(row) − expected(T, σ)| over the output rows.
 template <class Expected>
-double max_xi_error(const validation::SimulationResult& r, Expected&& expected) {
+double max_xi_error(const simulation::SimulationResult& r, Expected&& expected) {
   double worst = 0.0;
   for (std::size_t i = 0; i < r.t.size(); ++i)
     worst = std::max(worst, std::abs(r.xi[i] - expected(r.temperature[i], r.sigma[i])));
@@ -115,7 +115,7 @@ std::string initial_table_problem(const std::string& initial_table, double t0 = 
                            std::to_string(t0) + ", " + std::to_string(t0 + 1.0) +
                            "]\n[stress]\ntimes = [0]\nvalues = [138]\n" + initial_table;
   try {
-    validation::parse_scenario(text, "s.toml", ".");
+    simulation::parse_scenario(text, "s.toml", ".");
   } catch (const io::InputError& e) {
     return e.what();
   }
@@ -185,7 +185,7 @@ TEST(InitialKinetics, InsideABandTheHistorySetsTheMemory) {
 TEST(InitialStateMaterialPoint, HeldAbove_A_f_StartsAndStaysAustenitic) {
   // 90 °C at 150 MPa for 10 s: τ_A = 79.1 °C ≥ A_f.
   for (const auto variant : {KineticsVariant::modified, KineticsVariant::original}) {
-    const auto r = validation::simulate(material_point({0.0, 10.0}, {90.0, 90.0}, 150.0), variant);
+    const auto r = simulation::simulate(material_point({0.0, 10.0}, {90.0, 90.0}, 150.0), variant);
     ASSERT_TRUE(r.driver.completed) << r.driver.message;
     EXPECT_TRUE(r.changes.empty());
     // The strain stays on the fixed reference (σ_0, T_amb, ξ = 1):
@@ -201,7 +201,7 @@ TEST(InitialStateMaterialPoint, HeldAbove_A_f_StartsAndStaysAustenitic) {
 TEST(InitialStateMaterialPoint, HeatingFromInsideTheABandContinuesTheColdBranch) {
   // T = 50 → 64.5 °C at 1 °C/s: τ_A = 40 + t, M→A from t = 0 to τ_A = A_f (t = 9 s).
   for (const auto variant : {KineticsVariant::modified, KineticsVariant::original}) {
-    const auto r = validation::simulate(material_point({0.0, 14.5}, {50.0, 64.5}, kSigma), variant);
+    const auto r = simulation::simulate(material_point({0.0, 14.5}, {50.0, 64.5}, kSigma), variant);
     ASSERT_TRUE(r.driver.completed) << r.driver.message;
     ASSERT_EQ(r.changes.size(), 2u) << models::to_string(variant);
     const models::ProcessChange& start = start_change(r);
@@ -218,7 +218,7 @@ TEST(InitialStateMaterialPoint, HeatingFromInsideTheABandContinuesTheColdBranch)
 TEST(InitialStateMaterialPoint, CoolingFromInsideTheABandHoldsTheFraction) {
   // T = 50 → 40 °C: nothing transforms (τ_M stays above M_s), ξ stays where the rule put it.
   for (const auto variant : {KineticsVariant::modified, KineticsVariant::original}) {
-    const auto r = validation::simulate(material_point({0.0, 10.0}, {50.0, 40.0}, kSigma), variant);
+    const auto r = simulation::simulate(material_point({0.0, 10.0}, {50.0, 40.0}, kSigma), variant);
     ASSERT_TRUE(r.driver.completed) << r.driver.message;
     EXPECT_TRUE(r.changes.empty());
     for (std::size_t i = 0; i < r.t.size(); ++i) {
@@ -231,7 +231,7 @@ TEST(InitialStateMaterialPoint, CoolingFromInsideTheABandHoldsTheFraction) {
 TEST(InitialStateMaterialPoint, FromHotInsideTheMBandContinuesTheHotBranch) {
   // T = 30 → 20 °C: τ_M = 12.75 − t, A→M from t = 0 to τ_M = M_f (t = 3.75 s).
   for (const auto variant : {KineticsVariant::modified, KineticsVariant::original}) {
-    const auto r = validation::simulate(
+    const auto r = simulation::simulate(
         material_point({0.0, 10.0}, {30.0, 20.0}, kSigma, {.rule = InitialPhaseRule::from_hot}), variant);
     ASSERT_TRUE(r.driver.completed) << r.driver.message;
     ASSERT_EQ(r.changes.size(), 2u);
@@ -251,7 +251,7 @@ TEST(InitialStateMaterialPoint, ExplicitFractionAndHistory) {
   const double xi_m = 2.0 * 0.3 / phase;                   // the heating branch through ξ = 0.3
   for (const auto variant : {KineticsVariant::modified, KineticsVariant::original}) {
     // history = heating: both variants continue that branch.
-    const auto r = validation::simulate(
+    const auto r = simulation::simulate(
         material_point({0.0, 14.5}, {50.0, 64.5}, kSigma,
                        {.rule = InitialPhaseRule::given, .xi = 0.3, .history = InitialHistory::heating}),
         variant);
@@ -266,10 +266,10 @@ TEST(InitialStateMaterialPoint, ExplicitFractionAndHistory) {
   // continuously; the original one begins a new heating at ξ = 0.3, so
   // ξ_M = 0.3 and ξ jumps to 0.15·(1 + cos) (MODEL.md §1.5).
   const InitialPhase rest{.rule = InitialPhaseRule::given, .xi = 0.3};
-  const auto modified = validation::simulate(material_point({0.0, 14.5}, {50.0, 64.5}, kSigma, rest),
+  const auto modified = simulation::simulate(material_point({0.0, 14.5}, {50.0, 64.5}, kSigma, rest),
                                              KineticsVariant::modified);
   EXPECT_NEAR(start_change(modified).xi_after, 0.3, 1e-15);
-  const auto original = validation::simulate(material_point({0.0, 14.5}, {50.0, 64.5}, kSigma, rest),
+  const auto original = simulation::simulate(material_point({0.0, 14.5}, {50.0, 64.5}, kSigma, rest),
                                              KineticsVariant::original);
   const models::ProcessChange& jump = start_change(original);
   EXPECT_EQ(jump.xi_before, 0.3);
@@ -282,7 +282,7 @@ TEST(InitialStateMaterialPoint, ExplicitFractionAndHistory) {
 TEST(InitialStateActuator, HotAmbientStartsAusteniticAndMovesOnlyElastically) {
   // T_amb = 70 °C, σ_0 = 150 MPa: τ_A = 59.1 °C ≥ A_f.
   for (const auto variant : {KineticsVariant::modified, KineticsVariant::original}) {
-    const auto idle = validation::simulate(actuator(70.0, 0.0, 2.0), variant);
+    const auto idle = simulation::simulate(actuator(70.0, 0.0, 2.0), variant);
     ASSERT_TRUE(idle.driver.completed) << idle.driver.message;
     EXPECT_TRUE(idle.changes.empty());
     for (std::size_t i = 0; i < idle.t.size(); ++i) {
@@ -292,7 +292,7 @@ TEST(InitialStateActuator, HotAmbientStartsAusteniticAndMovesOnlyElastically) {
     }
     // 3 V heats the austenitic wire to ≈ 108.6 °C: no transformation, θ
     // follows the elastic statics K R² θ = R A_w (−E Rθ/L_w + Θ(T − T_0))·10⁶.
-    const auto heated = validation::simulate(actuator(70.0, 3.0, 40.0), variant);
+    const auto heated = simulation::simulate(actuator(70.0, 3.0, 40.0), variant);
     ASSERT_TRUE(heated.driver.completed) << heated.driver.message;
     EXPECT_TRUE(heated.changes.empty());
     for (double xi : heated.xi) EXPECT_EQ(xi, 0.0);
@@ -310,7 +310,7 @@ TEST(InitialStateActuator, StartInsideTheABand) {
   const double xi0 = heating_xi(52.0 - 150.0 / 13.8, 1.0);
   for (const auto variant : {KineticsVariant::modified, KineticsVariant::original}) {
     // At rest (0 V): no process, ξ held, the pulley does not move.
-    const auto idle = validation::simulate(actuator(52.0, 0.0, 2.0), variant);
+    const auto idle = simulation::simulate(actuator(52.0, 0.0, 2.0), variant);
     ASSERT_TRUE(idle.driver.completed) << idle.driver.message;
     EXPECT_TRUE(idle.changes.empty());
     for (std::size_t i = 0; i < idle.t.size(); ++i) {
@@ -318,7 +318,7 @@ TEST(InitialStateActuator, StartInsideTheABand) {
       EXPECT_EQ(idle.theta[i], 0.0);
     }
     // Heating (2 V): M→A on the first step, ξ continuous, then θ grows.
-    const auto heated = validation::simulate(actuator(52.0, 2.0, 2.0), variant);
+    const auto heated = simulation::simulate(actuator(52.0, 2.0, 2.0), variant);
     ASSERT_TRUE(heated.driver.completed) << heated.driver.message;
     const models::ProcessChange& start = start_change(heated);
     EXPECT_EQ(start.to, TransformationProcess::martensite_to_austenite);
@@ -332,12 +332,12 @@ TEST(InitialStateActuator, StartInsideTheABand) {
 
 TEST(InitialStateActuator, PrescribedHotTemperatureStartsAtRestAusteniticAtItsOwnTemperature) {
   // T_p = 70 °C held, T_amb = 20 °C: the start is (θ = 0, σ = σ_0, T_0 = 70 °C, ξ = 0).
-  validation::Scenario s = actuator(20.0, 0.0, 2.0);
+  simulation::Scenario s = actuator(20.0, 0.0, 2.0);
   s.drive = models::ThermalDrive::prescribed_temperature;
   s.temperature_c = models::InputProfile::constant(70.0);
-  EXPECT_EQ(validation::initial_temperature_c(s), 70.0);
+  EXPECT_EQ(simulation::initial_temperature_c(s), 70.0);
   for (const auto variant : {KineticsVariant::modified, KineticsVariant::original}) {
-    const auto r = validation::simulate(s, variant);
+    const auto r = simulation::simulate(s, variant);
     ASSERT_TRUE(r.driver.completed) << r.driver.message;
     EXPECT_TRUE(r.changes.empty());
     for (std::size_t i = 0; i < r.t.size(); ++i) {
@@ -361,35 +361,35 @@ TEST(InitialStateActuator, ClosedLoopStartsFromTheRuleToo) {
   // T_amb = 70 °C: the closed loop's plant starts austenitic (ξ = 0) at
   // θ = 0; with from_hot at T_amb = 40 °C (between the bands at σ_0) too,
   // while the default there is martensite.
-  validation::ClosedLoopSettings s;
+  simulation::ClosedLoopSettings s;
   s.t_end_s = 0.5;
-  s.gains = validation::default_gains();
+  s.gains = simulation::default_gains();
   models::PlantParameters p;
   p.rig.ambient_temperature_c = 70.0;
-  const validation::ClosedLoopResult hot = validation::simulate_closed_loop(p, KineticsVariant::modified, s);
+  const simulation::ClosedLoopResult hot = simulation::simulate_closed_loop(p, KineticsVariant::modified, s);
   ASSERT_TRUE(hot.trajectory.driver.completed) << hot.trajectory.driver.message;
   EXPECT_EQ(hot.trajectory.xi.front(), 0.0);
   EXPECT_EQ(hot.trajectory.theta.front(), 0.0);
-  EXPECT_EQ(validation::to_record(hot, s, "hot").attributes.at("initial_xi"), "0.0");
+  EXPECT_EQ(simulation::to_record(hot, s, "hot").attributes.at("initial_xi"), "0.0");
   p.rig.ambient_temperature_c = 40.0;
-  EXPECT_EQ(validation::simulate_closed_loop(p, KineticsVariant::modified, s).trajectory.xi.front(), 1.0);
+  EXPECT_EQ(simulation::simulate_closed_loop(p, KineticsVariant::modified, s).trajectory.xi.front(), 1.0);
   s.initial_phase.rule = InitialPhaseRule::from_hot;
-  const validation::ClosedLoopResult warm = validation::simulate_closed_loop(p, KineticsVariant::modified, s);
+  const simulation::ClosedLoopResult warm = simulation::simulate_closed_loop(p, KineticsVariant::modified, s);
   EXPECT_EQ(warm.trajectory.xi.front(), 0.0);
-  EXPECT_EQ(validation::to_record(warm, s, "warm").attributes.at("initial_phase_rule"), "from_hot");
+  EXPECT_EQ(simulation::to_record(warm, s, "warm").attributes.at("initial_phase_rule"), "from_hot");
 }
 
 // ----------------------------------------------------- the [initial] table ---
 
 TEST(InitialTable, ReadsPhaseXiAndHistory) {
   const auto parse = [](const std::string& initial) {
-    return validation::parse_scenario(
+    return simulation::parse_scenario(
         "name = \"s\"\nkind = \"material_point\"\nt_end = 1.0\n[temperature]\ntimes = [0]\n"
         "values = [50]\n[stress]\ntimes = [0]\nvalues = [138]\n" + initial, "s.toml", ".");
   };
   EXPECT_EQ(parse("").initial.rule, InitialPhaseRule::from_cold);
   EXPECT_EQ(parse("[initial]\nphase = \"from_hot\"\n").initial.rule, InitialPhaseRule::from_hot);
-  const validation::Scenario g = parse("[initial]\nxi = 0.3\nhistory = \"cooling\"\n");
+  const simulation::Scenario g = parse("[initial]\nxi = 0.3\nhistory = \"cooling\"\n");
   EXPECT_EQ(g.initial.rule, InitialPhaseRule::given);
   EXPECT_EQ(g.initial.xi, 0.3);
   EXPECT_EQ(g.initial.history, InitialHistory::cooling);

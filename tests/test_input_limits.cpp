@@ -25,9 +25,9 @@
 #include "io/parameter_file.h"
 #include "io/toml_prescan.h"
 #include "io/toml_support.h"
-#include "validation/gains_file.h"
+#include "simulation/gains_file.h"
 #include "validation/regression.h"
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
 namespace smasim {
 namespace {
@@ -239,13 +239,13 @@ TEST(TomlNumbers, TheLimitsThemselvesAndSubnormalsAreRead) {
 TEST(TomlNumbersByFile, ScenarioRefusesOverflowAndInfinity) {
   const std::string head = "name = \"n\"\n[voltage]\ntimes = [0]\nvalues = [1.0]\n";
   auto scenario = [&](const std::string& extra) {
-    return refusal([&] { validation::parse_scenario(head + extra, "s.toml", fs::temp_directory_path()); });
+    return refusal([&] { simulation::parse_scenario(head + extra, "s.toml", fs::temp_directory_path()); });
   };
   EXPECT_EQ(scenario("[output]\ninterval = 1e400\n"),
             "s.toml: output.interval: must be a number a double can hold (magnitude at most "
             "1.7976931348623157e+308), got 1e400 (line 6)");
   const std::string t_end = refusal([&] {
-    validation::parse_scenario("t_end = inf\n" + head, "s.toml", fs::temp_directory_path());
+    simulation::parse_scenario("t_end = inf\n" + head, "s.toml", fs::temp_directory_path());
   });
   EXPECT_NE(t_end.find("s.toml: t_end: must be in "), std::string::npos) << t_end;
   EXPECT_NE(t_end.find(", got inf"), std::string::npos) << t_end;
@@ -267,7 +267,7 @@ TEST(TomlNumbersByFile, ParameterFileRefusesOverflowIntegerOverflowAndNonFinite)
 
 TEST(TomlNumbersByFile, GainsFileRefusesOverflowAndInfinity) {
   const std::string good = "[tdc]\nb_hat = 1.0\nzeta = 1.0\nomega_n = 1.0\n[smcte]\nphi = 1.0\n";
-  auto gains = [](const std::string& text) { return refusal([&] { validation::parse_gains(text, "g.toml"); }); };
+  auto gains = [](const std::string& text) { return refusal([&] { simulation::parse_gains(text, "g.toml"); }); };
   ASSERT_EQ(gains(good), "");
   EXPECT_EQ(gains("[tdc]\nb_hat = 1e400\nzeta = 1.0\nomega_n = 1.0\n[smcte]\nphi = 1.0\n"),
             "g.toml: tdc.b_hat: must be a number a double can hold (magnitude at most 1.7976931348623157e+308), "

@@ -7,10 +7,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "validation/metrics.h"
+#include "simulation/metrics.h"
 
-using smasim::validation::step_metrics;
-using smasim::validation::StepMetrics;
+using smasim::simulation::step_metrics;
+using smasim::simulation::StepMetrics;
 
 namespace {
 

@@ -31,8 +31,8 @@
 #include "solver/rosenbrock4_stepper.h"
 #include "solver/setup_error.h"
 #include "tests/bouncing_ball.h"
-#include "validation/scenario.h"
-#include "validation/simulation.h"
+#include "simulation/scenario.h"
+#include "simulation/simulation.h"
 #include "validation/solver_study.h"
 #include "validation/stiff_problems.h"
 
@@ -205,7 +205,7 @@ namespace {
 /// skipped. Returns the worst relative difference per process.
 template <class System>
 std::map<models::TransformationProcess, std::pair<int, double>> jacobian_along_run(System& system,
-                                                                                   const validation::Scenario& s) {
+                                                                                   const simulation::Scenario& s) {
   solver::DaeAdapter<System> view(system);
   solver::ReducedOde ode(view);
   solver::ReducedJacobian jacobian(ode);
@@ -267,14 +267,14 @@ TEST(ReducedJacobian, EqualsDifferenceQuotientsInEveryProcess) {
   for (const validation::StudyCase& c : validation::solver_study_cases()) {
     if (c.scenario.controller || c.label.find("stiff") != std::string::npos) continue;
     std::map<models::TransformationProcess, std::pair<int, double>> worst;
-    const bool point = c.scenario.kind == validation::ScenarioKind::material_point;
+    const bool point = c.scenario.kind == simulation::ScenarioKind::material_point;
     if (point) {
       models::MaterialPointDae system(c.scenario.parameters, c.variant, c.scenario.temperature_c, c.scenario.sigma_mpa,
                                       c.scenario.initial);
       worst = jacobian_along_run(system, c.scenario);
     } else {
       const models::RotaryActuator plant(c.scenario.parameters, c.variant,
-                                         {.temperature_c = validation::initial_temperature_c(c.scenario),
+                                         {.temperature_c = simulation::initial_temperature_c(c.scenario),
                                           .phase = c.scenario.initial});
       const bool voltage = c.scenario.drive == models::ThermalDrive::voltage;
       models::ActuatorDae system(plant, c.scenario.drive, voltage ? c.scenario.voltage : c.scenario.temperature_c);
@@ -387,10 +387,10 @@ TEST(NewIntegrators, ScenarioNamingThemRuns) {
     std::string text = std::string("name = \"s\"\nt_end = 40.0\n[voltage]\ntimes = [0.0, 40.0]\nvalues = [0.0, 3.0]\n") +
                        "[solver]\nname = \"" + c.name + "\"\n";
     if (*c.method) text += std::string("method = \"") + c.method + "\"\n";
-    const validation::Scenario s = validation::parse_scenario(text, "s.toml", SMASIM_SOURCE_DIR "/data/scenarios");
+    const simulation::Scenario s = simulation::parse_scenario(text, "s.toml", SMASIM_SOURCE_DIR "/data/scenarios");
     EXPECT_EQ(s.solver.name, c.name);
     EXPECT_EQ(s.solver.method, c.method);
-    const validation::SimulationResult r = validation::simulate(s, models::KineticsVariant::modified);
+    const simulation::SimulationResult r = simulation::simulate(s, models::KineticsVariant::modified);
     EXPECT_TRUE(r.driver.completed) << c.label() << ": " << r.driver.message;
     EXPECT_FALSE(r.changes.empty()) << c.label() << ": 3 V over 40 s transforms";
   }

@@ -27,10 +27,10 @@
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
 #include "validation/hysteresis_study.h"
-#include "validation/provenance.h"
+#include "simulation/provenance.h"
 #include "validation/regression.h"
-#include "validation/scenario.h"
-#include "validation/simulation.h"
+#include "simulation/scenario.h"
+#include "simulation/simulation.h"
 
 namespace fs = std::filesystem;
 using namespace smasim;
@@ -70,14 +70,14 @@ class ProvenanceTest : public ::testing::Test {
 // ------------------------------------------------- numeric attributes ---
 
 TEST_F(ProvenanceTest, SolverTolerancesAreFloat64AttributesBitForBit) {
-  validation::SolverSettings solver;
+  simulation::SolverSettings solver;
   solver.name = "rk4";
   solver.relative_tolerance = 1e-8;                 // "0.000000" with std::to_string
   solver.absolute_tolerance = 1.2345678901234567e-13;
   solver.fixed_step_s = 3e-7;                       // below 5e-7: "0.000000" too
   const fs::path file = dir / "tol.h5";
   {
-    io::Hdf5Writer w = io::Hdf5Writer::create(file, validation::file_header("# text\n", solver));
+    io::Hdf5Writer w = io::Hdf5Writer::create(file, simulation::file_header("# text\n", solver));
     w.finish();
   }
   const io::FileHeader h = io::read_header(file);
@@ -539,7 +539,7 @@ TEST_F(ProvenanceTest, RerunRefusesFilesNotWrittenByRun) {
   EXPECT_EQ(run_command(rerun + quoted(dir / "missing.h5") + " -o " + quoted(dir / "n2.h5"), log), 2) << log;
   // A study file (not `smasim run`).
   {
-    io::FileHeader h = validation::file_header("# study\n", {});
+    io::FileHeader h = simulation::file_header("# study\n", {});
     h.attributes["command"] = "hysteresis";
     io::Hdf5Writer w = io::Hdf5Writer::create(dir / "study.h5", h);
     w.finish();
@@ -549,7 +549,7 @@ TEST_F(ProvenanceTest, RerunRefusesFilesNotWrittenByRun) {
   EXPECT_NE(log.find("\"hysteresis\""), std::string::npos) << log;
   // A run file without stored inputs (as written before they were stored).
   {
-    io::FileHeader h = validation::file_header("name = \"x\"\n", {});
+    io::FileHeader h = simulation::file_header("name = \"x\"\n", {});
     h.attributes["command"] = "run";
     io::Hdf5Writer w = io::Hdf5Writer::create(dir / "old.h5", h);
     w.finish();
@@ -558,7 +558,7 @@ TEST_F(ProvenanceTest, RerunRefusesFilesNotWrittenByRun) {
   EXPECT_NE(log.find("holds no stored scenario"), std::string::npos) << log;
   // Stored inputs tampered with: the digest does not match.
   {
-    io::FileHeader h = validation::file_header("name = \"x\"\n", {});
+    io::FileHeader h = simulation::file_header("name = \"x\"\n", {});
     h.attributes["command"] = "run";
     io::InputFile s = io::text_input("scenario", "scenario", "x.toml", "name = \"x\"\n");
     s.text = "name = \"y\"\n";

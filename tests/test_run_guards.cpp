@@ -50,8 +50,8 @@
 #include "solver/hybrid_driver.h"
 #include "solver/ida_integrator.h"
 #include "solver/odeint_integrators.h"
-#include "validation/scenario.h"
-#include "validation/simulation.h"
+#include "simulation/scenario.h"
+#include "simulation/simulation.h"
 
 using namespace smasim;
 using solver::DriverResult;
@@ -79,7 +79,7 @@ std::string params_with_inertia(double inertia) {
 }
 
 /// A short voltage ramp 0 → 4 V over 0.5 s on a plant of inertia J.
-validation::Scenario ramp_scenario(double inertia, const std::string& solver_table, double t_end) {
+simulation::Scenario ramp_scenario(double inertia, const std::string& solver_table, double t_end) {
   const fs::path dir = fs::temp_directory_path() / ("smasim_run_guards_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "plant.toml") << params_with_inertia(inertia);
@@ -87,13 +87,13 @@ validation::Scenario ramp_scenario(double inertia, const std::string& solver_tab
   s << "name = \"ramp\"\nt_end = " << t_end << "\nparameters = \"plant.toml\"\n"
     << "[voltage]\ntimes = [0.0, 0.5]\nvalues = [0.0, 4.0]\n[output]\ninterval = 0.1\n"
     << "[solver]\n" << solver_table;
-  return validation::parse_scenario(s.str(), "ramp.toml", dir);
+  return simulation::parse_scenario(s.str(), "ramp.toml", dir);
 }
 
 TEST(PlantDivergence, Rk4OnTheStiffPlantStopsAsDivergedInsteadOfComplete) {
   // Before: "complete" at t = 1 s with sigma = -9.2e157 MPa, theta = 1e155 rad.
   const auto s = ramp_scenario(1e-6, "name = \"rk4\"\nstep = 0.05\n", 1.0);
-  const auto r = validation::simulate(s, models::KineticsVariant::modified);
+  const auto r = simulation::simulate(s, models::KineticsVariant::modified);
   EXPECT_FALSE(r.driver.completed);
   EXPECT_TRUE(contains(r.driver.message, "diverged: theta")) << r.driver.message;
   EXPECT_TRUE(contains(r.driver.message, "state at t = ")) << r.driver.message;
@@ -116,7 +116,7 @@ TEST(PlantDivergence, Rk4OnATinyInertiaStopsAsDivergedInsteadOfHanging) {
     std::ostringstream table;
     table << "name = \"rk4\"\nstep = " << step << "\nmax_evaluations = 1000000\n";
     const auto s = ramp_scenario(1e-12, table.str(), 1.0);
-    const auto r = validation::simulate(s, models::KineticsVariant::modified);
+    const auto r = simulation::simulate(s, models::KineticsVariant::modified);
     EXPECT_FALSE(r.driver.completed) << step;
     EXPECT_TRUE(contains(r.driver.message, "diverged: omega")) << step << ": " << r.driver.message;
     EXPECT_LT(r.driver.statistics.residual_evaluations, 100000) << step;
@@ -151,7 +151,7 @@ TEST(PlantDivergence, EveryIntegratorOnATinyInertiaEndsInsideTheBoundsOrFails) {
   // names a bound.
   for (const char* name : {"ida", "cvode"}) {
     const auto s = ramp_scenario(1e-12, std::string("name = \"") + name + "\"\nmax_evaluations = 200000\n", 0.6);
-    const auto r = validation::simulate(s, models::KineticsVariant::modified);
+    const auto r = simulation::simulate(s, models::KineticsVariant::modified);
     const auto bounds = models::actuator_state_bounds(s.parameters);
     if (r.driver.completed) {
       for (std::size_t i = 0; i < r.theta.size(); ++i) {
@@ -168,7 +168,7 @@ TEST(PlantDivergence, EveryIntegratorOnATinyInertiaEndsInsideTheBoundsOrFails) {
   // dopri5, explicit, cannot follow this plant's 1e-9 s time scale: it
   // stops with "too much work" (its max_steps, before the work bound).
   const auto s = ramp_scenario(1e-12, "name = \"dopri5\"\nmax_evaluations = 200000\n", 0.6);
-  const auto r = validation::simulate(s, models::KineticsVariant::modified);
+  const auto r = simulation::simulate(s, models::KineticsVariant::modified);
   EXPECT_FALSE(r.driver.completed);
   EXPECT_TRUE(contains(r.driver.message, "too much work")) << r.driver.message;
 }
@@ -185,19 +185,19 @@ times = [0.0]
 values = [150.0]
 [solver]
 )";
-  const auto s = validation::parse_scenario(base + "max_evaluations = 100\n", "iso.toml", ".");
+  const auto s = simulation::parse_scenario(base + "max_evaluations = 100\n", "iso.toml", ".");
   EXPECT_EQ(s.solver.max_evaluations, 100);
-  const auto r = validation::simulate(s, models::KineticsVariant::modified);
+  const auto r = simulation::simulate(s, models::KineticsVariant::modified);
   EXPECT_FALSE(r.driver.completed);
   EXPECT_TRUE(contains(r.driver.message, "too much work")) << r.driver.message;
   EXPECT_TRUE(contains(r.driver.message, "exceed the bound of 100")) << r.driver.message;
   // The default leaves the run alone.
-  const auto d = validation::parse_scenario(base, "iso.toml", ".");
+  const auto d = simulation::parse_scenario(base, "iso.toml", ".");
   EXPECT_EQ(d.solver.max_evaluations, solver::kDefaultMaxEvaluations);
-  EXPECT_TRUE(validation::simulate(d, models::KineticsVariant::modified).driver.completed);
+  EXPECT_TRUE(simulation::simulate(d, models::KineticsVariant::modified).driver.completed);
   for (const char* bad : {"max_evaluations = 0\n", "max_evaluations = 1.5e9\n"}) {
     try {
-      validation::parse_scenario(base + bad, "iso.toml", ".");
+      simulation::parse_scenario(base + bad, "iso.toml", ".");
       ADD_FAILURE() << "accepted " << bad;
     } catch (const io::InputError& e) {
       EXPECT_TRUE(contains(e.what(), "iso.toml: solver.max_evaluations")) << e.what();
@@ -504,7 +504,7 @@ values = [150.0]
 
 TEST(Breakpoints, TheScenarioReaderRefusesThemNamingKeyAndIndex) {
   try {
-    validation::parse_scenario(kUlpScenario, "ulp.toml", ".");
+    simulation::parse_scenario(kUlpScenario, "ulp.toml", ".");
     FAIL() << "accepted";
   } catch (const io::InputError& e) {
     EXPECT_TRUE(contains(e.what(), "ulp.toml: temperature.times[2]: must be at least 1e-09 s after times[1]"))
@@ -524,7 +524,7 @@ times = [0.0]
 values = [150.0]
 )";
   try {
-    validation::parse_scenario(long_run, "long.toml", ".");
+    simulation::parse_scenario(long_run, "long.toml", ".");
     FAIL() << "accepted";
   } catch (const io::InputError& e) {
     EXPECT_TRUE(contains(e.what(), "long.toml: temperature.times[2]: must be at least 2e-06 s")) << e.what();
@@ -547,7 +547,7 @@ times = [0.0, 1.0000000000001, 2.0]
 values = [150.0, 160.0, 150.0]
 )";
   try {
-    validation::parse_scenario(text, "two.toml", ".");
+    simulation::parse_scenario(text, "two.toml", ".");
     FAIL() << "accepted";
   } catch (const io::InputError& e) {
     EXPECT_TRUE(contains(e.what(), "two.toml: stress.times[1]: must be equal to temperature.times[1] or at least 1e-09 s from it"))
@@ -590,10 +590,10 @@ TEST(ShippedScenarios, CompleteWithTheirProcessChanges) {
                                           {"minor_isobaric.toml", {8, 8, 8, 8}},
                                           {"minor_actuator.toml", {10, 8, 10, 8}}};
   for (const Expected& e : expected) {
-    const auto s = validation::load_scenario(fs::path(SMASIM_SOURCE_DIR) / "data/scenarios" / e.file);
+    const auto s = simulation::load_scenario(fs::path(SMASIM_SOURCE_DIR) / "data/scenarios" / e.file);
     ASSERT_EQ(s.variants.size(), e.changes.size()) << e.file;
     for (std::size_t v = 0; v < s.variants.size(); ++v) {
-      const auto r = validation::simulate(s, s.variants[v]);
+      const auto r = simulation::simulate(s, s.variants[v]);
       EXPECT_TRUE(r.driver.completed) << e.file << ": " << r.driver.message;
       EXPECT_EQ(r.changes.size(), e.changes[v]) << e.file;
       EXPECT_LT(r.driver.statistics.residual_evaluations + r.driver.statistics.indicator_evaluations,

@@ -3,7 +3,7 @@
 /// of bad input is reported as io::InputError naming the file and the key,
 /// and parameter paths resolve against the scenario's folder.
 
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
 #include <gtest/gtest.h>
 
@@ -25,7 +25,7 @@
 #error "SMASIM_SOURCE_DIR must name the repository root (tests/CMakeLists.txt defines it)"
 #endif
 
-namespace smasim::validation {
+namespace smasim::simulation {
 namespace {
 
 namespace fs = std::filesystem;
@@ -637,9 +637,9 @@ TEST(LoadScenario, ShippedStiffParametersResolveFromTheScenarioFolder) {
 }
 
 }  // namespace
-}  // namespace smasim::validation
+}  // namespace smasim::simulation
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 // --------------------------------------------------------------------------
 // Closed-loop scenarios
@@ -686,7 +686,7 @@ TEST(ClosedLoopScenario, BadControllerTablesNameTheKey) {
 
 TEST(ClosedLoopScenario, AnySolverRunsTheClosedLoop) {
   // simulate_closed_loop builds the scenario's integrator
-  // (validation/integrator_choice.h): the [solver] table is read as for an
+  // (simulation/integrator_choice.h): the [solver] table is read as for an
   // open loop.
   for (const std::string& solver : solver::integrator_names()) {
     const Scenario s = parse_scenario(std::string("name = \"c\"\nt_end = 5\n[controller]\nlaw = \"tdc\"\n"
@@ -698,4 +698,4 @@ TEST(ClosedLoopScenario, AnySolverRunsTheClosedLoop) {
   }
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -32,7 +32,7 @@
 #include "models/rotary_actuator.h"
 #include "solver/hybrid_driver.h"
 #include "solver/odeint_integrators.h"
-#include "validation/integrator_choice.h"
+#include "simulation/integrator_choice.h"
 #include "validation/plot_command.h"
 #include "validation/solver_study.h"
 
@@ -55,7 +55,7 @@ const StudyCase& study_case(const std::string& label) {
 /// The study's default reference (ida at rtol 1e-13) and its uncertainty
 /// (ida vs cvode at that tolerance), computed once per case.
 struct Reference {
-  SimulationResult run;
+  simulation::SimulationResult run;
   double uncertainty_deg;
 };
 const Reference& reference(const std::string& label) {
@@ -64,12 +64,12 @@ const Reference& reference(const std::string& label) {
   if (it != cache.end()) return it->second;
   const StudyCase& c = study_case(label);
   const SolverStudyOptions defaults;
-  const Scenario ref = reference_scenario(c, defaults.reference_rtol, defaults.reference_atol);
-  Reference r{simulate(ref, c.variant), 0.0};
+  const simulation::Scenario ref = reference_scenario(c, defaults.reference_rtol, defaults.reference_atol);
+  Reference r{simulation::simulate(ref, c.variant), 0.0};
   EXPECT_TRUE(r.run.driver.completed) << label << ": " << r.run.driver.message;
-  Scenario check = ref;
+  simulation::Scenario check = ref;
   check.solver.name = "cvode";
-  const RunComparison cc = compare_runs(simulate(check, c.variant), r.run, c.scenario.parameters);
+  const RunComparison cc = compare_runs(simulation::simulate(check, c.variant), r.run, c.scenario.parameters);
   EXPECT_TRUE(cc.same_events) << label;
   r.uncertainty_deg = cc.max_angle_error_deg;
   return cache.emplace(label, std::move(r)).first->second;
@@ -109,7 +109,7 @@ TEST(SolverStudy, ErrorFallsAlongEachSweep) {
   for (const std::string& label : kLoops) {
     const StudyCase& c = study_case(label);
     const Reference& ref = reference(label);
-    const bool material_point = c.scenario.kind == ScenarioKind::material_point;
+    const bool material_point = c.scenario.kind == simulation::ScenarioKind::material_point;
     // Below this nothing can be told apart: the reference's uncertainty, and
     // rk4's round-off after up to 2e6 steps (≈ 1e-9 deg).
     const double floor = std::max(3.0 * ref.uncertainty_deg, 2e-9);
@@ -255,8 +255,8 @@ TEST(SolverStudy, EventSequenceComparisonCountsMissingAndExtra) {
   using models::TransformationProcess;
   const TransformationProcess none = TransformationProcess::none,
                               ma = TransformationProcess::martensite_to_austenite;
-  SimulationResult ref, run;
-  ref.kind = run.kind = ScenarioKind::material_point;
+  simulation::SimulationResult ref, run;
+  ref.kind = run.kind = simulation::ScenarioKind::material_point;
   ref.changes = {{1.0, "a", none, ma, 1, 1, 1}, {2.0, "b", ma, none, 0, 0, 0}, {3.0, "a", none, ma, 0, 0, 0},
                  {4.0, "b", ma, none, 0, 0, 0}};
   run.changes = {ref.changes[0], ref.changes[3], {5.0, "c", none, ma, 0, 0, 0}};
@@ -266,7 +266,7 @@ TEST(SolverStudy, EventSequenceComparisonCountsMissingAndExtra) {
   EXPECT_EQ(c.missing_events, 2);
   EXPECT_EQ(c.extra_events, 1);
   EXPECT_TRUE(std::isnan(c.max_event_time_error_s));
-  SimulationResult same = ref;
+  simulation::SimulationResult same = ref;
   same.changes[1].t += 1e-3;
   const RunComparison s = compare_runs(same, ref, models::PlantParameters{});
   EXPECT_TRUE(s.same_events);
@@ -376,8 +376,8 @@ StudyCase tdc_step_case() {
   return c;
 }
 
-const ClosedLoopResult& tdc_reference() {
-  static const ClosedLoopResult r = [] {
+const simulation::ClosedLoopResult& tdc_reference() {
+  static const simulation::ClosedLoopResult r = [] {
     const SolverStudyOptions defaults;
     return run_case(reference_scenario(tdc_step_case(), defaults.reference_rtol, defaults.reference_atol),
                     models::KineticsVariant::modified);
@@ -389,13 +389,13 @@ const ClosedLoopResult& tdc_reference() {
 
 TEST(SolverStudy, TdcStepAllSolversFollowTheReference) {
   const StudyCase c = tdc_step_case();
-  const ClosedLoopResult& ref = tdc_reference();
+  const simulation::ClosedLoopResult& ref = tdc_reference();
   ASSERT_TRUE(ref.trajectory.driver.completed) << ref.trajectory.driver.message;
   std::printf("  reference (ida rtol 1e-13): %zu samples, %zu changes: %s\n", ref.t_sample.size(),
               ref.trajectory.changes.size(), event_sequence(ref.trajectory).c_str());
   // The reference's own uncertainty: cvode at the same tolerances.
   const SolverStudyOptions defaults;
-  Scenario check = reference_scenario(c, defaults.reference_rtol, defaults.reference_atol);
+  simulation::Scenario check = reference_scenario(c, defaults.reference_rtol, defaults.reference_atol);
   check.solver.name = "cvode";
   const RunComparison cc = compare_runs(run_case(check, c.variant), ref, c.scenario.parameters);
   std::printf("  cvode rtol 1e-13 vs reference: max |dtheta| %.2e deg, events %s, commands %s\n",
@@ -444,7 +444,7 @@ TEST(SolverStudy, Rk4StepAndTheSampleStops) {
   // 0.02 + 0.02 + 0.01 (3 steps, 600, and a non-uniform grid: the nominal
   // h is not the step taken).
   const StudyCase c = tdc_step_case();
-  const ClosedLoopResult& ref = tdc_reference();
+  const simulation::ClosedLoopResult& ref = tdc_reference();
   for (const auto& [h, per_period] : {std::pair{0.01, 5L}, {0.02, 3L}, {0.05, 1L}}) {
     const SweepPoint p = measure_point(c, ref, "rk4", h, 1);
     ASSERT_TRUE(p.comparison.completed) << h;
@@ -461,15 +461,15 @@ TEST(SolverStudy, Rk4StepAndTheSampleStops) {
 TEST(SolverStudy, UnknownSolverNameIsRejectedOpenAndClosedLoop) {
   StudyCase c = tdc_step_case();
   c.scenario.solver.name = "euler";
-  const ClosedLoopResult r = run_case(c.scenario, c.variant);
+  const simulation::ClosedLoopResult r = run_case(c.scenario, c.variant);
   EXPECT_FALSE(r.trajectory.driver.completed);
   EXPECT_NE(r.trajectory.driver.message.find("integrator \"euler\" is not known (known: \"ida\""), std::string::npos)
       << r.trajectory.driver.message;
   const models::RotaryActuator plant(c.scenario.parameters, c.variant);
   models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(0.0));
-  EXPECT_THROW(with_integrator(system, c.scenario.solver, [](auto&) { return 0; }), std::invalid_argument);
+  EXPECT_THROW(simulation::with_integrator(system, c.scenario.solver, [](auto&) { return 0; }), std::invalid_argument);
   c.scenario.solver.name = "rk4";
-  EXPECT_EQ(with_integrator(system, c.scenario.solver,
+  EXPECT_EQ(simulation::with_integrator(system, c.scenario.solver,
                             [](auto& integrator) { return std::string(integrator.name()); }),
             "rk4");
 }

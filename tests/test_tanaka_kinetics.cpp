@@ -12,8 +12,8 @@
 
 #include "models/tanaka_kinetics.h"
 #include "solver/hybrid_driver.h"
-#include "validation/scenario.h"
-#include "validation/simulation.h"
+#include "simulation/scenario.h"
+#include "simulation/simulation.h"
 
 namespace fs = std::filesystem;
 using namespace smasim;
@@ -23,9 +23,9 @@ namespace {
 
 const fs::path kScenarios = fs::path(SMASIM_SOURCE_DIR) / "data/scenarios";
 
-validation::SimulationResult run(const std::string& scenario, KineticsVariant v) {
-  const validation::Scenario s = validation::load_scenario(kScenarios / (scenario + ".toml"));
-  validation::SimulationResult r = validation::simulate(s, v);
+simulation::SimulationResult run(const std::string& scenario, KineticsVariant v) {
+  const simulation::Scenario s = simulation::load_scenario(kScenarios / (scenario + ".toml"));
+  simulation::SimulationResult r = simulation::simulate(s, v);
   EXPECT_TRUE(r.driver.completed) << scenario << " " << to_string(v) << ": " << r.driver.message;
   return r;
 }

@@ -22,8 +22,8 @@
 #include <unistd.h>
 
 #include "io/hdf5_file.h"
-#include "validation/closed_loop.h"
-#include "validation/gains_file.h"
+#include "simulation/closed_loop.h"
+#include "simulation/gains_file.h"
 #include "validation/tuning_study.h"
 
 using namespace smasim;
@@ -60,14 +60,14 @@ double metric(const io::RunRecord& r, const std::string& name) {
 // gains by one grid cell fails here, and data/gains/default.toml must then be
 // regenerated (its header says how).
 void expect_the_committed_gains(const fs::path& dir) {
-  const validation::ControllerGains fresh = validation::load_gains(dir / "gains.toml");
-  const validation::ControllerGains committed = validation::load_gains(kCommittedGains);
+  const simulation::ControllerGains fresh = simulation::load_gains(dir / "gains.toml");
+  const simulation::ControllerGains committed = simulation::load_gains(kCommittedGains);
   EXPECT_EQ(fresh.b_hat, committed.b_hat);
   EXPECT_EQ(fresh.zeta, committed.zeta);
   EXPECT_EQ(fresh.omega_n, committed.omega_n);
   EXPECT_EQ(fresh.phi, committed.phi);
   // The binary's embedded copy is the committed file.
-  const validation::ControllerGains embedded = validation::default_gains();
+  const simulation::ControllerGains embedded = simulation::default_gains();
   EXPECT_EQ(embedded.b_hat, committed.b_hat);
   EXPECT_EQ(embedded.omega_n, committed.omega_n);
   EXPECT_EQ(embedded.phi, committed.phi);
@@ -144,13 +144,13 @@ void expect_the_documented_choice(const fs::path& dir) {
 // for them now (the map is a record of runs, not of a stale computation).
 void expect_the_map_to_hold_fresh_runs(const fs::path& dir) {
   const io::RunRecord map = io::read_run(dir / "tune.h5", "tdc_map");
-  validation::ClosedLoopSettings s;
-  s.law = validation::ControlLaw::tdc;
+  simulation::ClosedLoopSettings s;
+  s.law = simulation::ControlLaw::tdc;
   s.gains.b_hat = metric(map, "chosen_b_hat");
   s.gains.zeta = 1.0;
   s.gains.omega_n = metric(map, "chosen_omega_n");
-  const validation::ClosedLoopResult r =
-      validation::simulate_closed_loop(models::PlantParameters{}, models::KineticsVariant::modified, s);
+  const simulation::ClosedLoopResult r =
+      simulation::simulate_closed_loop(models::PlantParameters{}, models::KineticsVariant::modified, s);
   ASSERT_TRUE(r.trajectory.driver.completed) << r.trajectory.driver.message;
   ASSERT_TRUE(r.measured_metrics.settled);
   EXPECT_EQ(r.measured_metrics.t_settle_s, metric(map, "chosen_t_settle"));

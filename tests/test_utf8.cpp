@@ -18,7 +18,7 @@
 #include "io/input_error.h"
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
 #ifndef SMASIM_SOURCE_DIR
 #error "SMASIM_SOURCE_DIR must name the repository root (tests/CMakeLists.txt defines it)"
@@ -207,7 +207,7 @@ TEST_P(KnownCrash, IsRejectedCleanlyByBothParsers) {
     }
   };
   expect_utf8_error([&] { parse_parameters(text, source); });
-  expect_utf8_error([&] { validation::parse_scenario(text, source, kKnownCrashes); });
+  expect_utf8_error([&] { simulation::parse_scenario(text, source, kKnownCrashes); });
 }
 
 INSTANTIATE_TEST_SUITE_P(Files, KnownCrash,

@@ -1,4 +1,4 @@
-// The Ziegler–Nichols ultimate-gain search (validation/ziegler_nichols.h,
+// The Ziegler–Nichols ultimate-gain search (simulation/ziegler_nichols.h,
 // MODEL.md §3 `pid_zn`) on the default plant.
 //
 // Tested: the search follows its documented rule (doubling, geometric
@@ -20,8 +20,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "validation/closed_loop.h"
-#include "validation/ziegler_nichols.h"
+#include "simulation/closed_loop.h"
+#include "simulation/ziegler_nichols.h"
 
 using namespace smasim;
 
@@ -34,13 +34,13 @@ struct Swings {
 };
 
 /// The proportional loop u = K e for `record_s` seconds, as the search runs it.
-Swings proportional_loop(double gain, double record_s, const validation::ClosedLoopSettings& base = {}) {
-  validation::ClosedLoopSettings s = base;
-  s.law = validation::ControlLaw::proportional;
+Swings proportional_loop(double gain, double record_s, const simulation::ClosedLoopSettings& base = {}) {
+  simulation::ClosedLoopSettings s = base;
+  s.law = simulation::ControlLaw::proportional;
   s.gains.proportional_gain = gain;
   s.t_end_s = record_s;
-  const validation::ClosedLoopResult r =
-      validation::simulate_closed_loop(models::PlantParameters{}, models::KineticsVariant::modified, s);
+  const simulation::ClosedLoopResult r =
+      simulation::simulate_closed_loop(models::PlantParameters{}, models::KineticsVariant::modified, s);
   EXPECT_TRUE(r.trajectory.driver.completed) << r.trajectory.driver.message;
   // The tail after the step's transient: the last 60 % of the record, split in two.
   const std::vector<double>& theta = r.theta_true_deg;
@@ -71,15 +71,15 @@ Swings proportional_loop(double gain, double record_s, const validation::ClosedL
 }
 
 
-const validation::UltimateGainResult& search_result() {
-  static const validation::UltimateGainResult r = validation::find_ultimate_gain(
-      models::PlantParameters{}, models::KineticsVariant::modified, validation::ClosedLoopSettings{},
-      validation::UltimateGainSearch{});
+const simulation::UltimateGainResult& search_result() {
+  static const simulation::UltimateGainResult r = simulation::find_ultimate_gain(
+      models::PlantParameters{}, models::KineticsVariant::modified, simulation::ClosedLoopSettings{},
+      simulation::UltimateGainSearch{});
   return r;
 }
 
-validation::ClosedLoopSettings ideal_sensor() {
-  validation::ClosedLoopSettings s;
+simulation::ClosedLoopSettings ideal_sensor() {
+  simulation::ClosedLoopSettings s;
   s.sensor.resolution_deg = 0.0;
   return s;
 }
@@ -87,9 +87,9 @@ validation::ClosedLoopSettings ideal_sensor() {
 }  // namespace
 
 TEST(UltimateGain, SearchFollowsItsRuleAndTheUltimateGainTable) {
-  const validation::ClosedLoopSettings base;
-  const validation::UltimateGainSearch search;
-  const validation::UltimateGainResult& r = search_result();
+  const simulation::ClosedLoopSettings base;
+  const simulation::UltimateGainSearch search;
+  const simulation::UltimateGainResult& r = search_result();
   ASSERT_TRUE(r.found);
   const double ku = r.ultimate_gain;
   std::printf("K_u = %.6g degC/deg, P_u = %.4g s after %zu trials\n", ku, r.ultimate_period_s, r.trials.size());
@@ -112,7 +112,7 @@ TEST(UltimateGain, SearchFollowsItsRuleAndTheUltimateGainTable) {
   EXPECT_LE(upper / lower, std::pow(2.0, std::pow(0.5, search.bisection_steps)) * (1 + 1e-12));
   // The K_u trial oscillated beyond the dither band, and P_u is its period.
   const auto at_ku = std::find_if(trials.begin(), trials.end(),
-                                  [&](const validation::GainTrial& t) { return t.gain == ku; });
+                                  [&](const simulation::GainTrial& t) { return t.gain == ku; });
   ASSERT_NE(at_ku, trials.end());
   EXPECT_TRUE(at_ku->oscillating);
   EXPECT_DOUBLE_EQ(r.min_swing_deg, search.min_swing_quanta * base.sensor.resolution_deg);
@@ -120,7 +120,7 @@ TEST(UltimateGain, SearchFollowsItsRuleAndTheUltimateGainTable) {
   EXPECT_GE(at_ku->late_swing_deg, search.sustained_ratio * at_ku->early_swing_deg);
   EXPECT_EQ(at_ku->amplitude_deg, at_ku->late_swing_deg / 2);
   // Every trial below the bracket's lower end is judged not oscillating by the same rule.
-  for (const validation::GainTrial& t : trials)
+  for (const simulation::GainTrial& t : trials)
     EXPECT_EQ(t.oscillating, t.late_swing_deg >= r.min_swing_deg &&
                                  t.late_swing_deg >= search.sustained_ratio * t.early_swing_deg && t.period_s > 0)
         << "K = " << t.gain;
@@ -138,9 +138,9 @@ TEST(UltimateGain, SearchFollowsItsRuleAndTheUltimateGainTable) {
 // angle toggles across one or two quanta: ≤ 3 q peak to peak); at K_u and
 // above it persists beyond the dither band (≥ 4 q), not decaying, at P_u.
 TEST(UltimateGain, KuIsTheOnsetOfSustainedOscillation) {
-  const validation::ClosedLoopSettings base;
-  const validation::UltimateGainSearch search;
-  const validation::UltimateGainResult& r = search_result();
+  const simulation::ClosedLoopSettings base;
+  const simulation::UltimateGainSearch search;
+  const simulation::UltimateGainResult& r = search_result();
   ASSERT_TRUE(r.found);
   const double ku = r.ultimate_gain, q = base.sensor.resolution_deg;
   const Swings lower = proportional_loop(0.9 * ku, search.record_s);
@@ -164,9 +164,9 @@ TEST(UltimateGain, KuIsTheOnsetOfSustainedOscillation) {
 // quantized loop's onset, at a much shorter period, with the floor
 // min_swing_of_step · r as the only threshold.
 TEST(UltimateGain, AnIdealSensorFindsTheLoopsSmallLimitCycle) {
-  const validation::ClosedLoopSettings base = ideal_sensor();
-  const validation::UltimateGainSearch search;
-  const validation::UltimateGainResult ideal = validation::find_ultimate_gain(
+  const simulation::ClosedLoopSettings base = ideal_sensor();
+  const simulation::UltimateGainSearch search;
+  const simulation::UltimateGainResult ideal = simulation::find_ultimate_gain(
       models::PlantParameters{}, models::KineticsVariant::modified, base, search);
   ASSERT_TRUE(ideal.found);
   const double ku = ideal.ultimate_gain;
@@ -186,15 +186,15 @@ TEST(UltimateGain, AnIdealSensorFindsTheLoopsSmallLimitCycle) {
 // A plant (or a gain range) on which no gain oscillates is a result with
 // a message that says what was tried and what was looked for.
 TEST(UltimateGain, NoOscillatingGainIsReportedWithTheRangeAndTheThreshold) {
-  validation::UltimateGainSearch search;
+  simulation::UltimateGainSearch search;
   search.max_gain = 64.0;  // below the default plant's onset (≈ 325)
   search.record_s = 10.0;
-  const validation::ClosedLoopSettings base;
-  const validation::UltimateGainResult r = validation::find_ultimate_gain(
+  const simulation::ClosedLoopSettings base;
+  const simulation::UltimateGainResult r = simulation::find_ultimate_gain(
       models::PlantParameters{}, models::KineticsVariant::modified, base, search);
   EXPECT_FALSE(r.found);
   EXPECT_EQ(r.trials.size(), 8u);  // 0.5, 1, …, 64
-  for (const validation::GainTrial& t : r.trials) EXPECT_FALSE(t.oscillating) << t.gain;
+  for (const simulation::GainTrial& t : r.trials) EXPECT_FALSE(t.oscillating) << t.gain;
   EXPECT_NE(r.message.find("8 proportional gains tried from 0.5 to 64 degC/deg"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("beyond 0.351562 deg"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("use pid_tdc or tdc"), std::string::npos) << r.message;

@@ -10,8 +10,8 @@
 
 #include "io/hdf5_file.h"
 #include "io/toml_support.h"
-#include "validation/embedded_data.h"
-#include "validation/provenance.h"
+#include "simulation/embedded_data.h"
+#include "simulation/provenance.h"
 
 namespace smasim::validation {
 
@@ -29,7 +29,7 @@ std::string shell_quote(const std::string& s) {
 }
 }  // namespace
 
-double temperature_at_change(const SimulationResult& r, double t) {
+double temperature_at_change(const simulation::SimulationResult& r, double t) {
   for (std::size_t i = 0; i < r.t.size(); ++i)
     if (r.t[i] == t && r.row_kind[i] == static_cast<int>(solver::RowKind::after_event))
       return r.temperature[i];
@@ -39,7 +39,7 @@ double temperature_at_change(const SimulationResult& r, double t) {
 namespace {
 /// The temperature at which ξ of a run first passes `level` while `mode`
 /// runs, after t_from, linearly interpolated between rows; NaN if never.
-double temperature_at_fraction(const SimulationResult& r, TransformationProcess mode, double t_from,
+double temperature_at_fraction(const simulation::SimulationResult& r, TransformationProcess mode, double t_from,
                                double level) {
   const bool falling = mode == TransformationProcess::martensite_to_austenite;
   for (std::size_t i = 1; i < r.t.size(); ++i) {
@@ -54,7 +54,7 @@ double temperature_at_fraction(const SimulationResult& r, TransformationProcess 
 }
 }  // namespace
 
-MajorLoopSummary summarize_major_loop(const SimulationResult& r) {
+MajorLoopSummary summarize_major_loop(const simulation::SimulationResult& r) {
   MajorLoopSummary s;
   int found = 0;
   double ma_start_t = 0.0, am_start_t = 0.0;
@@ -99,7 +99,7 @@ MajorLoopSummary summarize_major_loop(const SimulationResult& r) {
   return s;
 }
 
-std::vector<double> xi_jumps(const SimulationResult& r) {
+std::vector<double> xi_jumps(const simulation::SimulationResult& r) {
   std::vector<double> jumps;
   for (const models::ProcessChange& c : r.changes) jumps.push_back(std::abs(c.xi_after - c.xi_before));
   return jumps;
@@ -125,28 +125,28 @@ bool draw_plots(const std::string& script, const std::vector<std::string>& args,
   return true;
 }
 
-std::vector<Scenario> hysteresis_scenarios() {
-  std::vector<Scenario> scenarios;
+std::vector<simulation::Scenario> hysteresis_scenarios() {
+  std::vector<simulation::Scenario> scenarios;
   for (const char* name : {"major_loop", "minor_isobaric", "minor_actuator"})
-    scenarios.push_back(embedded_scenario(name));
+    scenarios.push_back(simulation::embedded_scenario(name));
   return scenarios;
 }
 
-std::string scenario_texts(const std::vector<Scenario>& scenarios) {
+std::string scenario_texts(const std::vector<simulation::Scenario>& scenarios) {
   std::string all;
-  for (const Scenario& s : scenarios) all += "# ---- " + s.source + "\n" + s.text + "\n";
+  for (const simulation::Scenario& s : scenarios) all += "# ---- " + s.source + "\n" + s.text + "\n";
   return all;
 }
 
-int append_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<Scenario>& scenarios,
+int append_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<simulation::Scenario>& scenarios,
                            const std::string& prefix, std::ostream& log) {
   int status = 0;
-  for (const Scenario& scenario : scenarios) {
+  for (const simulation::Scenario& scenario : scenarios) {
     for (const models::KineticsVariant variant : scenario.variants) {
       const std::string path =
           prefix + scenario.name + "/" + std::string(models::to_string(variant));
-      const SimulationResult r = simulate(scenario, variant);
-      io::RunRecord record = to_record(r, path);
+      const simulation::SimulationResult r = simulation::simulate(scenario, variant);
+      io::RunRecord record = simulation::to_record(r, path);
       log << path << ": " << (r.driver.completed ? "completed" : "FAILED: " + r.driver.message)
           << ", " << r.changes.size() << " process changes\n";
       if (!r.driver.completed) status = 1;
@@ -180,13 +180,13 @@ int append_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<Scenario>& 
 }
 
 int run_hysteresis_study(const HysteresisStudyOptions& options, std::ostream& log) {
-  const std::vector<Scenario> scenarios = hysteresis_scenarios();
+  const std::vector<simulation::Scenario> scenarios = hysteresis_scenarios();
   std::filesystem::create_directories(options.output_directory);
   const auto file = options.output_directory / "hysteresis.h5";
-  io::FileHeader header = file_header(scenario_texts(scenarios), scenarios.front().solver);
+  io::FileHeader header = simulation::file_header(scenario_texts(scenarios), scenarios.front().solver);
   header.attributes["study"] = "hysteresis (paper Figs. 3 and 4)";
   header.attributes["command"] = "hysteresis";
-  InputList inputs;
+  simulation::InputList inputs;
   add_study_scenarios(inputs, scenarios);
   header.inputs = inputs.files();
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);

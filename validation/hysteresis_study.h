@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "io/hdf5_file.h"
-#include "validation/simulation.h"
+#include "simulation/simulation.h"
 
 namespace smasim::validation {
 
@@ -28,22 +28,22 @@ struct MajorLoopSummary {
 
 /// Reads the summary from a run; throws std::runtime_error if the run does
 /// not hold the four process changes of a complete major loop.
-MajorLoopSummary summarize_major_loop(const SimulationResult& r);
+MajorLoopSummary summarize_major_loop(const simulation::SimulationResult& r);
 
 /// |ξ_after − ξ_before| at every process change.
-std::vector<double> xi_jumps(const SimulationResult& r);
+std::vector<double> xi_jumps(const simulation::SimulationResult& r);
 
 /// The temperature at the row recorded right after the change at t
 /// (every change has one, solver::RowKind::after_event).
-double temperature_at_change(const SimulationResult& r, double t);
+double temperature_at_change(const simulation::SimulationResult& r, double t);
 
 /// The three embedded scenarios of the study and their texts, for a file header.
-std::vector<Scenario> hysteresis_scenarios();
-std::string scenario_texts(const std::vector<Scenario>& scenarios);
+std::vector<simulation::Scenario> hysteresis_scenarios();
+std::string scenario_texts(const std::vector<simulation::Scenario>& scenarios);
 
 /// Simulates each scenario with each of its variants and writes the runs as
 /// `<prefix><name>/<variant>`, printing a summary; returns 1 if any failed.
-int append_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<Scenario>& scenarios,
+int append_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<simulation::Scenario>& scenarios,
                            const std::string& prefix, std::ostream& log);
 
 struct HysteresisStudyOptions {

@@ -10,24 +10,24 @@
 #include "io/hdf5_file.h"
 #include "io/output_file.h"
 #include "io/toml_support.h"
-#include "validation/closed_loop.h"
-#include "validation/embedded_data.h"
-#include "validation/gains_file.h"
+#include "simulation/closed_loop.h"
+#include "simulation/embedded_data.h"
+#include "simulation/gains_file.h"
 #include "validation/hysteresis_study.h"
-#include "validation/provenance.h"
-#include "validation/ziegler_nichols.h"
+#include "simulation/provenance.h"
+#include "simulation/ziegler_nichols.h"
 
 namespace smasim::validation {
 
 namespace {
 
-const std::vector<ControlLaw> kTable1Order{ControlLaw::pid_zn, ControlLaw::tdc, ControlLaw::pid_tdc,
-                                           ControlLaw::smcte,  ControlLaw::smcte_bl, ControlLaw::relay};
+const std::vector<simulation::ControlLaw> kTable1Order{simulation::ControlLaw::pid_zn, simulation::ControlLaw::tdc, simulation::ControlLaw::pid_tdc,
+                                           simulation::ControlLaw::smcte,  simulation::ControlLaw::smcte_bl, simulation::ControlLaw::relay};
 
 /// Paper Table 1: controller → metric → value (inf = "> 100 s").
 std::map<std::string, std::map<std::string, double>> paper_table1() {
   const std::string source = "embedded:data/paper/table1.toml";
-  const io::TomlValue root = io::parse_toml(embedded_text("paper/table1"), source);
+  const io::TomlValue root = io::parse_toml(simulation::embedded_text("paper/table1"), source);
   std::map<std::string, std::map<std::string, double>> table;
   for (const auto& [controller, row] : root.as_table())
     for (const auto& [metric, value] : row.as_table())
@@ -44,31 +44,31 @@ std::string cell(double v, int precision) {
 }
 
 /// Table 1 as text: our measured-angle value, [true-angle value] (paper).
-std::string format_table1(const std::map<ControlLaw, ClosedLoopResult>& results) {
+std::string format_table1(const std::map<simulation::ControlLaw, simulation::ClosedLoopResult>& results) {
   const auto paper = paper_table1();
   std::ostringstream out;
   out << "Table 1 (80 deg step, t_end = 100 s, last 20 s): ours on the measured angle "
          "[true angle] (paper)\n";
   out << std::left << std::setw(20) << "";
-  for (ControlLaw law : kTable1Order) out << std::setw(24) << to_string(law);
+  for (simulation::ControlLaw law : kTable1Order) out << std::setw(24) << to_string(law);
   out << "\n";
   struct Row {
     const char* label;
     const char* key;
     int precision;
-    double (*get)(const StepMetrics&);
+    double (*get)(const simulation::StepMetrics&);
   };
   const Row rows[] = {
-      {"T_settle (s)", "t_settle", 2, [](const StepMetrics& m) { return m.settled ? m.t_settle_s : INFINITY; }},
-      {"mean error", "mean_error", 3, [](const StepMetrics& m) { return m.mean_error_deg; }},
-      {"delta_error (deg)", "delta_error", 3, [](const StepMetrics& m) { return m.delta_error_deg; }},
-      {"delta_e_dot (deg/s)", "delta_error_dot", 2, [](const StepMetrics& m) { return m.delta_error_dot_deg_per_s; }},
-      {"chattering", "", 0, [](const StepMetrics& m) { return static_cast<double>(m.chattering); }},
+      {"T_settle (s)", "t_settle", 2, [](const simulation::StepMetrics& m) { return m.settled ? m.t_settle_s : INFINITY; }},
+      {"mean error", "mean_error", 3, [](const simulation::StepMetrics& m) { return m.mean_error_deg; }},
+      {"delta_error (deg)", "delta_error", 3, [](const simulation::StepMetrics& m) { return m.delta_error_deg; }},
+      {"delta_e_dot (deg/s)", "delta_error_dot", 2, [](const simulation::StepMetrics& m) { return m.delta_error_dot_deg_per_s; }},
+      {"chattering", "", 0, [](const simulation::StepMetrics& m) { return static_cast<double>(m.chattering); }},
   };
   for (const Row& row : rows) {
     out << std::left << std::setw(20) << row.label;
-    for (ControlLaw law : kTable1Order) {
-      const ClosedLoopResult& r = results.at(law);
+    for (simulation::ControlLaw law : kTable1Order) {
+      const simulation::ClosedLoopResult& r = results.at(law);
       std::string text = cell(row.get(r.measured_metrics), row.precision) + " [" +
                          cell(row.get(r.true_metrics), row.precision) + "]";
       const auto p = paper.find(std::string(to_string(law)));
@@ -81,11 +81,11 @@ std::string format_table1(const std::map<ControlLaw, ClosedLoopResult>& results)
   return out.str();
 }
 
-io::RunRecord search_record(const UltimateGainResult& zn) {
+io::RunRecord search_record(const simulation::UltimateGainResult& zn) {
   io::RunRecord rec;
   rec.path = "pid_zn_search";
   std::vector<double> gain, oscillating, period, amplitude, early_swing, late_swing;
-  for (const GainTrial& t : zn.trials) {
+  for (const simulation::GainTrial& t : zn.trials) {
     gain.push_back(t.gain);
     oscillating.push_back(t.oscillating ? 1.0 : 0.0);
     period.push_back(t.period_s);
@@ -93,7 +93,7 @@ io::RunRecord search_record(const UltimateGainResult& zn) {
     early_swing.push_back(t.early_swing_deg);
     late_swing.push_back(t.late_swing_deg);
   }
-  // The rule is validation/ziegler_nichols.h's; the units say it in short.
+  // The rule is simulation/ziegler_nichols.h's; the units say it in short.
   rec.channels = {{"gain", "degC/deg", gain},
                   {"oscillating", "1 (1: late swing >= min_swing and not decaying)", oscillating},
                   {"period", "s", period},
@@ -118,20 +118,20 @@ int run_paper_study(const PaperStudyOptions& options, std::ostream& log) {
   std::filesystem::create_directories(options.output_directory);
   const auto file = options.output_directory / "paper.h5";
 
-  const std::vector<Scenario> scenarios = hysteresis_scenarios();
-  const ControllerGains gains = default_gains();
+  const std::vector<simulation::Scenario> scenarios = hysteresis_scenarios();
+  const simulation::ControllerGains gains = simulation::default_gains();
   const std::string inputs = scenario_texts(scenarios) + "# ---- embedded:data/gains/default.toml\n" +
-                             embedded_text("gains/default") + "\n# ---- embedded:data/paper/table1.toml\n" +
-                             embedded_text("paper/table1");
-  ClosedLoopSettings base;
+                             simulation::embedded_text("gains/default") + "\n# ---- embedded:data/paper/table1.toml\n" +
+                             simulation::embedded_text("paper/table1");
+  simulation::ClosedLoopSettings base;
   base.gains = gains;
-  io::FileHeader header = file_header(inputs, base.solver);
+  io::FileHeader header = simulation::file_header(inputs, base.solver);
   header.attributes["study"] = "paper: Figs. 3-4, 6-10 and Table 1";
   header.attributes["command"] = "paper";
-  InputList recorded;
+  simulation::InputList recorded;
   add_study_scenarios(recorded, scenarios);
-  recorded.add_text("gains", "gains", kEmbeddedDefaultGains, embedded_text("gains/default"));
-  recorded.add_text("paper_table1", "reference", "embedded:data/paper/table1.toml", embedded_text("paper/table1"));
+  recorded.add_text("gains", "gains", simulation::kEmbeddedDefaultGains, simulation::embedded_text("gains/default"));
+  recorded.add_text("paper_table1", "reference", "embedded:data/paper/table1.toml", simulation::embedded_text("paper/table1"));
   recorded.add_resolved_parameters(models::PlantParameters{}, "the closed loops and the ultimate-gain search");
   header.inputs = recorded.files();
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);
@@ -140,7 +140,7 @@ int run_paper_study(const PaperStudyOptions& options, std::ostream& log) {
 
   const models::PlantParameters plant{};
   const auto variant = models::KineticsVariant::modified;
-  const UltimateGainResult zn = find_ultimate_gain(plant, variant, base);
+  const simulation::UltimateGainResult zn = simulation::find_ultimate_gain(plant, variant, base);
   writer.write_run(search_record(zn));
   log << "pid_zn: ultimate-gain search, " << zn.trials.size() << " trials: K_u = " << zn.ultimate_gain
       << " degC/deg, P_u = " << zn.ultimate_period_s << " s -> K_p = " << zn.pid.kp
@@ -148,17 +148,17 @@ int run_paper_study(const PaperStudyOptions& options, std::ostream& log) {
   if (!zn.found) status = 1;
   base.gains.ziegler_nichols = zn.pid;
 
-  std::map<ControlLaw, ClosedLoopResult> results;
-  for (ControlLaw law : kTable1Order) {
-    ClosedLoopSettings s = base;
+  std::map<simulation::ControlLaw, simulation::ClosedLoopResult> results;
+  for (simulation::ControlLaw law : kTable1Order) {
+    simulation::ClosedLoopSettings s = base;
     s.law = law;
-    ClosedLoopResult r = simulate_closed_loop(plant, variant, s);
+    simulation::ClosedLoopResult r = simulation::simulate_closed_loop(plant, variant, s);
     const std::string name(to_string(law));
     log << name << ": " << (r.trajectory.driver.completed ? "completed" : "FAILED: " + r.trajectory.driver.message)
         << ", " << r.trajectory.changes.size() << " process changes, "
         << r.trajectory.driver.statistics.steps << " IDA steps\n";
     if (!r.trajectory.driver.completed) status = 1;
-    writer.write_run(to_record(r, s, name));
+    writer.write_run(simulation::to_record(r, s, name));
     results.emplace(law, std::move(r));
   }
   const std::string table = format_table1(results);

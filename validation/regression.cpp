@@ -31,8 +31,8 @@
 #include "models/input_profile.h"
 #include "models/kinetics.h"
 #include "validation/hysteresis_study.h"
-#include "validation/provenance.h"
-#include "validation/simulation.h"
+#include "simulation/provenance.h"
+#include "simulation/simulation.h"
 
 namespace smasim::validation {
 
@@ -100,9 +100,9 @@ IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models:
   s.pseudo_time_s.resize(n);
   std::iota(s.pseudo_time_s.begin(), s.pseudo_time_s.end(), 0.0);
 
-  Scenario scenario;
+  simulation::Scenario scenario;
   scenario.name = test.name;
-  scenario.kind = ScenarioKind::material_point;
+  scenario.kind = simulation::ScenarioKind::material_point;
   scenario.parameters = p;
   scenario.variants = {options.variant};
   scenario.temperature_c = models::InputProfile(s.pseudo_time_s, temperature, models::Interpolation::linear);
@@ -128,7 +128,7 @@ IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models:
   scenario.output_interval_s = 1.0;
   scenario.solver = options.solver;
 
-  const SimulationResult r = simulate(scenario, options.variant);
+  const simulation::SimulationResult r = simulation::simulate(scenario, options.variant);
   s.temperature_c.assign(n, kNaN);
   s.sigma_mpa.assign(n, kNaN);
   s.xi.assign(n, kNaN);
@@ -150,7 +150,7 @@ IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models:
     s.driver.completed = false;
     s.driver.message = "internal: a data row got no output row from the driver";
   }
-  s.initial_state_attributes = initial_state_attributes(r);
+  s.initial_state_attributes = simulation::initial_state_attributes(r);
   s.initial_xi = r.initial.xi;
   if (r.initial.xi < 1.0) {
     const auto kinetics = models::make_kinetics(p.material, options.variant);
@@ -445,7 +445,7 @@ std::string input_texts(const io::MeasuredData& data, const StartParameters& par
 /// the parameters used.
 std::vector<io::InputFile> regression_inputs(const io::MeasuredData& data, const StartParameters& params,
                                              const fs::path& fit_spec = {}, const std::string& fit_text = {}) {
-  InputList inputs;
+  simulation::InputList inputs;
   if (!params.path.empty()) inputs.add_text("parameters", "parameters", params.path.string(), params.text);
   if (!fit_spec.empty()) inputs.add_text("fit_specification", "fit_specification", fit_spec.string(), fit_text);
   for (const io::DatasetDescription& d : data.descriptions)
@@ -458,7 +458,7 @@ std::vector<io::InputFile> regression_inputs(const io::MeasuredData& data, const
 
 io::FileHeader regression_header(const std::string& study, const std::string& texts,
                                  const RegressionOptions& o) {
-  io::FileHeader h = file_header(texts, o.solver);
+  io::FileHeader h = simulation::file_header(texts, o.solver);
   h.attributes["study"] = study;
   h.attributes["command"] = study;
   h.attributes["stress_input"] = std::string(to_string(o.stress));
@@ -1291,7 +1291,7 @@ int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const f
 
   std::string names;
   for (const TestComparison& c : r.comparisons) names += (names.empty() ? "" : ", ") + c.name;
-  const std::string description = "fitted by smasim fit (" + version_string() + ") to " + names +
+  const std::string description = "fitted by smasim fit (" + simulation::version_string() + ") to " + names +
                                   " with " + fit_spec.string() + "; final cost " +
                                   general(r.final_cost) + ", " + r.termination.substr(0, r.termination.find(':'));
   const std::string text = io::to_toml(r.parameters, "fit", description);

@@ -17,7 +17,7 @@
 ///    nominal_stress_mpa, else the mean of its stress column), or piecewise
 ///    linear through the measured stress row by row (StressInput::measured).
 ///  - Integration: models::MaterialPointDae through solver::run_hybrid with
-///    IDA, i.e. validation::simulate on a material-point Scenario, exactly
+///    IDA, i.e. simulation::simulate on a material-point Scenario, exactly
 ///    as `smasim run` does; the strain at row k is the output row at t = k.
 ///  - Initial state: the default initial-phase rule `from_cold` at the first
 ///    row's temperature and stress (models::LiangKinetics::initial_kinetics,
@@ -72,7 +72,7 @@
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
 #include "solver/hybrid_driver.h"
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
 namespace smasim::validation {
 
@@ -91,7 +91,7 @@ struct RegressionOptions {
   /// every segment, so the tolerance only sets how precisely band edges
   /// are located; measured on the synthetic dataset the strain at the rows
   /// differs from rtol 1e-8 by < 3e-10 (noise: 1e-4) at 60 % of the cost.
-  SolverSettings solver{.name = "ida", .relative_tolerance = 1e-6, .absolute_tolerance = 1e-8};
+  simulation::SolverSettings solver{.name = "ida", .relative_tolerance = 1e-6, .absolute_tolerance = 1e-8};
 };
 
 /// The model along one measured test, one entry per data row.
@@ -105,7 +105,7 @@ struct IsobaricSimulation {
   std::string stress_note;            ///< where the stress came from, in words
   std::string start_note;             ///< empty, or why the start is not on the M plateau
   double initial_xi = 1.0;            ///< ξ at the first row, from the initial-phase rule
-  std::map<std::string, std::string> initial_state_attributes;  ///< validation::initial_state_attributes
+  std::map<std::string, std::string> initial_state_attributes;  ///< simulation::initial_state_attributes
   std::size_t process_changes = 0;
   solver::DriverResult driver;
   bool completed() const { return driver.completed; }

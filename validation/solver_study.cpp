@@ -13,10 +13,10 @@
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
 #include "solver/integrator_registry.h"
-#include "validation/embedded_data.h"
+#include "simulation/embedded_data.h"
 #include "validation/hysteresis_study.h"
-#include "validation/provenance.h"
-#include "validation/scenario_run.h"
+#include "simulation/provenance.h"
+#include "simulation/scenario_run.h"
 
 namespace smasim::validation {
 
@@ -60,7 +60,7 @@ struct EventKey {
   bool operator==(const EventKey&) const = default;
 };
 
-std::vector<EventKey> event_keys(const SimulationResult& r) {
+std::vector<EventKey> event_keys(const simulation::SimulationResult& r) {
   std::vector<EventKey> keys;
   for (const models::ProcessChange& c : r.changes) keys.push_back({c.from, c.to, c.cause});
   return keys;
@@ -77,16 +77,16 @@ std::size_t lcs(const std::vector<EventKey>& a, const std::vector<EventKey>& b) 
   return prev[b.size()];
 }
 
-std::vector<std::size_t> output_rows(const SimulationResult& r) {
+std::vector<std::size_t> output_rows(const simulation::SimulationResult& r) {
   std::vector<std::size_t> rows;
   for (std::size_t i = 0; i < r.t.size(); ++i)
     if (r.row_kind[i] == static_cast<int>(solver::RowKind::output)) rows.push_back(i);
   return rows;
 }
 
-ClosedLoopResult failed_run(const Scenario& s, models::KineticsVariant variant,
+simulation::ClosedLoopResult failed_run(const simulation::Scenario& s, models::KineticsVariant variant,
                             const std::string& message) {
-  ClosedLoopResult r;
+  simulation::ClosedLoopResult r;
   r.trajectory.variant = variant;
   r.trajectory.kind = s.kind;
   r.trajectory.driver.completed = false;
@@ -109,9 +109,9 @@ std::string short_message(const std::string& m, std::size_t n = 110) {
 std::vector<StudyCase> solver_study_cases() {
   using models::KineticsVariant;
   std::vector<StudyCase> cases;
-  const Scenario major = embedded_scenario("major_loop");
-  const Scenario isobaric = embedded_scenario("minor_isobaric");
-  const Scenario actuator = embedded_scenario("minor_actuator");
+  const simulation::Scenario major = simulation::embedded_scenario("major_loop");
+  const simulation::Scenario isobaric = simulation::embedded_scenario("minor_isobaric");
+  const simulation::Scenario actuator = simulation::embedded_scenario("minor_actuator");
   cases.push_back({"major_loop/modified", major, KineticsVariant::modified});
   for (const KineticsVariant v : {KineticsVariant::modified, KineticsVariant::original}) {
     cases.push_back({"minor_isobaric/" + std::string(models::to_string(v)), isobaric, v});
@@ -119,7 +119,7 @@ std::vector<StudyCase> solver_study_cases() {
   for (const KineticsVariant v : {KineticsVariant::modified, KineticsVariant::original}) {
     cases.push_back({"minor_actuator/" + std::string(models::to_string(v)), actuator, v});
   }
-  Scenario stiff = major;
+  simulation::Scenario stiff = major;
   const std::filesystem::path stiff_file =
       std::filesystem::path(SMASIM_SOURCE_DIR) / "data" / "params" / "stiff.toml";
   stiff.parameters_text = io::read_input_file(stiff_file);
@@ -133,7 +133,7 @@ std::vector<StudyCase> solver_study_cases() {
   // The closed loop: the 80° TDC step at 20 Hz with the default gains,
   // shortened from 100 s to keep the study's run time reasonable (by 20 s
   // the step has long settled: t_settle of the true angle is 3.55 s).
-  Scenario step = embedded_scenario("step_tdc");
+  simulation::Scenario step = simulation::embedded_scenario("step_tdc");
   step.t_end_s = kClosedLoopStudyEnd_s;
   step.description += format(", t_end shortened to %g s for the solver study", kClosedLoopStudyEnd_s);
   step.text += format("\n# solver study: t_end = %g s\n", kClosedLoopStudyEnd_s);
@@ -141,17 +141,17 @@ std::vector<StudyCase> solver_study_cases() {
   return cases;
 }
 
-ClosedLoopResult run_case(const Scenario& s, models::KineticsVariant variant) {
+simulation::ClosedLoopResult run_case(const simulation::Scenario& s, models::KineticsVariant variant) {
   try {
     if (!s.controller) {
-      ClosedLoopResult r;
-      r.trajectory = simulate(s, variant);
+      simulation::ClosedLoopResult r;
+      r.trajectory = simulation::simulate(s, variant);
       return r;
     }
-    const ClosedLoopSettings settings = closed_loop_settings(s);
-    if (settings.law == ControlLaw::pid_zn)
+    const simulation::ClosedLoopSettings settings = simulation::closed_loop_settings(s);
+    if (settings.law == simulation::ControlLaw::pid_zn)
       throw std::invalid_argument("pid_zn needs its ultimate-gain search, not run by the solver study");
-    return simulate_closed_loop(s.parameters, variant, settings);
+    return simulation::simulate_closed_loop(s.parameters, variant, settings);
   } catch (const std::exception& e) {
     return failed_run(s, variant, std::string("exception: ") + e.what());
   }
@@ -165,8 +165,8 @@ std::vector<double> sweep_values(const std::string& solver) {
   return {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
 }
 
-SolverSettings sweep_settings(const Scenario& scenario, const std::string& solver, double value) {
-  SolverSettings s = scenario.solver;
+simulation::SolverSettings sweep_settings(const simulation::Scenario& scenario, const std::string& solver, double value) {
+  simulation::SolverSettings s = scenario.solver;
   const solver::IntegratorChoice choice = solver::parse_integrator_label(solver);
   s.name = choice.name;
   s.method = choice.method;
@@ -183,7 +183,7 @@ SolverSettings sweep_settings(const Scenario& scenario, const std::string& solve
   return s;
 }
 
-std::string event_sequence(const SimulationResult& r) {
+std::string event_sequence(const simulation::SimulationResult& r) {
   std::string s;
   for (const models::ProcessChange& c : r.changes)
     s += (s.empty() ? "" : " ") + std::string(models::to_string(c.from)) + ">" +
@@ -191,7 +191,7 @@ std::string event_sequence(const SimulationResult& r) {
   return s;
 }
 
-RunComparison compare_runs(const SimulationResult& run, const SimulationResult& reference,
+RunComparison compare_runs(const simulation::SimulationResult& run, const simulation::SimulationResult& reference,
                            const models::PlantParameters& parameters) {
   RunComparison c;
   c.completed = run.driver.completed;
@@ -211,7 +211,7 @@ RunComparison compare_runs(const SimulationResult& run, const SimulationResult& 
 
   const std::vector<std::size_t> ra = output_rows(run), rb = output_rows(reference);
   const std::size_t n = std::min(ra.size(), rb.size());
-  const bool actuator = reference.kind == ScenarioKind::actuator;
+  const bool actuator = reference.kind == simulation::ScenarioKind::actuator;
   // Material point: strain as the angle it makes on the rig (ε = ε_0 − Rθ/L_w).
   const double strain_to_deg =
       parameters.wire.length / parameters.rig.pulley_radius * kRadToDeg;
@@ -248,7 +248,7 @@ RunComparison compare_runs(const SimulationResult& run, const SimulationResult& 
   return c;
 }
 
-RunComparison compare_runs(const ClosedLoopResult& run, const ClosedLoopResult& reference,
+RunComparison compare_runs(const simulation::ClosedLoopResult& run, const simulation::ClosedLoopResult& reference,
                            const models::PlantParameters& parameters) {
   RunComparison c = compare_runs(run.trajectory, reference.trajectory, parameters);
   if (reference.t_sample.empty()) return c;
@@ -276,26 +276,26 @@ RunComparison compare_runs(const ClosedLoopResult& run, const ClosedLoopResult& 
   return c;
 }
 
-SweepPoint measure_point(const StudyCase& c, const SimulationResult& reference,
+SweepPoint measure_point(const StudyCase& c, const simulation::SimulationResult& reference,
                          const std::string& solver, double value, int repeats,
                          double repeat_budget_s) {
-  ClosedLoopResult r;
+  simulation::ClosedLoopResult r;
   r.trajectory = reference;
   return measure_point(c, r, solver, value, repeats, repeat_budget_s);
 }
 
-SweepPoint measure_point(const StudyCase& c, const ClosedLoopResult& reference,
+SweepPoint measure_point(const StudyCase& c, const simulation::ClosedLoopResult& reference,
                          const std::string& solver, double value, int repeats,
                          double repeat_budget_s) {
   SweepPoint p;
   p.solver = solver;
   p.rtol_or_h = value;
-  Scenario s = c.scenario;
+  simulation::Scenario s = c.scenario;
   s.solver = sweep_settings(c.scenario, solver, value);
   std::vector<double> times;
   for (int k = 0; k < std::max(1, repeats); ++k) {
     const auto start = std::chrono::steady_clock::now();
-    const ClosedLoopResult r = run_case(s, c.variant);
+    const simulation::ClosedLoopResult r = run_case(s, c.variant);
     times.push_back(seconds_since(start));
     if (k == 0) {
       p.comparison = compare_runs(r, reference, s.parameters);
@@ -310,8 +310,8 @@ SweepPoint measure_point(const StudyCase& c, const ClosedLoopResult& reference,
   return p;
 }
 
-Scenario reference_scenario(const StudyCase& c, double rtol, double atol) {
-  Scenario s = c.scenario;
+simulation::Scenario reference_scenario(const StudyCase& c, double rtol, double atol) {
+  simulation::Scenario s = c.scenario;
   s.solver.name = kReferenceSolver;
   s.solver.method.clear();
   s.solver.relative_tolerance = rtol;
@@ -354,7 +354,7 @@ double reference_uncertainty(const CaseResult& cr);
 
 struct CaseResult {
   StudyCase study_case;
-  ClosedLoopResult reference;  ///< open loop: only `trajectory`
+  simulation::ClosedLoopResult reference;  ///< open loop: only `trajectory`
   RunComparison cvode_check;
   double reference_wall_s = 0.0;
   std::vector<std::vector<SweepPoint>> sweeps;  ///< per study_solvers()
@@ -381,7 +381,7 @@ io::RunRecord sweep_record(const CaseResult& cr, const std::string& solver,
   channel("rtol_or_h", rk4 ? "s (fixed step h)" : "1 (relative tolerance; atol = rtol/100)",
           [](const SweepPoint& p) { return p.rtol_or_h; });
   channel("max_angle_error",
-          cr.reference.trajectory.kind == ScenarioKind::actuator
+          cr.reference.trajectory.kind == simulation::ScenarioKind::actuator
               ? "deg (max |theta - theta_ref| on the output grid; inf: failed)"
               : "deg (material point: max |strain - strain_ref| * L_w/R, as pulley angle; inf: failed)",
           [](const SweepPoint& p) { return p.comparison.max_angle_error_deg; });
@@ -517,7 +517,7 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
   const std::vector<std::string> solvers = study_solvers();
   for (const StudyCase& c : cases) {
     CaseResult cr{.study_case = c};
-    const Scenario ref = reference_scenario(c, options.reference_rtol, options.reference_atol);
+    const simulation::Scenario ref = reference_scenario(c, options.reference_rtol, options.reference_atol);
     auto start = std::chrono::steady_clock::now();
     cr.reference = run_case(ref, c.variant);
     cr.reference_wall_s = seconds_since(start);
@@ -528,7 +528,7 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
       results.push_back(std::move(cr));
       continue;
     }
-    Scenario check = ref;
+    simulation::Scenario check = ref;
     check.solver.name = kCheckSolver;
     cr.cvode_check = compare_runs(run_case(check, c.variant), cr.reference, c.scenario.parameters);
     log << "  reference: ida rtol " << format("%.0e", options.reference_rtol) << " atol "
@@ -625,19 +625,19 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
   // HDF5
   std::filesystem::create_directories(options.output_directory);
   const auto file = options.output_directory / "solvers.h5";
-  std::vector<Scenario> scenarios;
+  std::vector<simulation::Scenario> scenarios;
   for (const StudyCase& c : cases)
     if (std::none_of(scenarios.begin(), scenarios.end(),
-                     [&](const Scenario& s) { return s.name == c.scenario.name; }))
+                     [&](const simulation::Scenario& s) { return s.name == c.scenario.name; }))
       scenarios.push_back(c.scenario);
-  SolverSettings ref_settings;
+  simulation::SolverSettings ref_settings;
   ref_settings.name = kReferenceSolver;
   ref_settings.relative_tolerance = options.reference_rtol;
   ref_settings.absolute_tolerance = options.reference_atol;
-  io::FileHeader header = file_header(scenario_texts(scenarios), ref_settings);
+  io::FileHeader header = simulation::file_header(scenario_texts(scenarios), ref_settings);
   header.attributes["study"] = "solver work-precision (issue 3)";
   header.attributes["command"] = "solvers";
-  InputList recorded;
+  simulation::InputList recorded;
   add_study_scenarios(recorded, scenarios);
   header.inputs = recorded.files();
   header.attributes["repeats"] = std::to_string(options.repeats);
@@ -647,9 +647,9 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
     const std::string ref_path = cr.study_case.label + "/reference";
     io::RunRecord ref =
         cr.reference.t_sample.empty()
-            ? to_record(cr.reference.trajectory, ref_path)
-            : to_record(cr.reference,
-                        closed_loop_settings(reference_scenario(cr.study_case, options.reference_rtol,
+            ? simulation::to_record(cr.reference.trajectory, ref_path)
+            : simulation::to_record(cr.reference,
+                        simulation::closed_loop_settings(reference_scenario(cr.study_case, options.reference_rtol,
                                                                 options.reference_atol)),
                         ref_path);
     if (cr.cvode_check.closed_loop)
@@ -821,7 +821,7 @@ int run_problem_study(const SolverStudyOptions& options, std::ostream& log) {
       "(SUNDIALS idaRoberts_dns)";
   header.attributes["study"] = "solver study on standard stiff problems (issue 3, --problems)";
   header.attributes["command"] = "solvers --problems";
-  header.attributes["build"] = build_description();
+  header.attributes["build"] = simulation::build_description();
   header.attributes["scd"] = "-log10(max_i |y_i - ref_i| / (eta + |ref_i|)), atol = eta * rtol";
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);
   for (const ProblemSweep& sw : sweeps) {

@@ -95,9 +95,9 @@
 
 #include "io/run_record.h"
 #include "models/liang_kinetics.h"
-#include "validation/closed_loop.h"
-#include "validation/scenario.h"
-#include "validation/simulation.h"
+#include "simulation/closed_loop.h"
+#include "simulation/scenario.h"
+#include "simulation/simulation.h"
 #include "validation/stiff_problems.h"
 
 namespace smasim::validation {
@@ -134,7 +134,7 @@ int run_problem_study(const SolverStudyOptions& options, std::ostream& log);
 /// One scenario with one kinetics variant.
 struct StudyCase {
   std::string label;  ///< "<scenario>/<variant>", the HDF5 group path
-  Scenario scenario;
+  simulation::Scenario scenario;
   models::KineticsVariant variant = models::KineticsVariant::modified;
 };
 
@@ -153,7 +153,7 @@ inline constexpr double kClosedLoopStudyEnd_s = 20.0;
 /// "default": default_gains()). Never throws: a throwing set-up comes back
 /// as a failed run with the exception's message. pid_zn (which needs its
 /// ultimate-gain search) is not supported here.
-ClosedLoopResult run_case(const Scenario& s, models::KineticsVariant variant);
+simulation::ClosedLoopResult run_case(const simulation::Scenario& s, models::KineticsVariant variant);
 
 /// The solvers in study order (solver::integrator_labels: "arkode-dirk" is
 /// arkode with method dirk), and the sweep of each: rtol 1e-3 … 1e-10 (one
@@ -166,7 +166,7 @@ std::vector<double> sweep_values(const std::string& solver);
 /// the label, rtol = value and atol = value/100, or a fixed-step method's
 /// h = value with double_crossings = off (rk4: the paper's method and cost;
 /// dopri5 and rosenbrock4 keep their default, locate).
-SolverSettings sweep_settings(const Scenario& scenario, const std::string& solver, double value);
+simulation::SolverSettings sweep_settings(const simulation::Scenario& scenario, const std::string& solver, double value);
 
 /// How a run compares with the reference.
 struct RunComparison {
@@ -202,15 +202,15 @@ struct RunComparison {
 
 /// Compares on the output rows both runs hold (a failed run holds fewer;
 /// its errors are then +∞). Material point: strain as pulley angle (above).
-RunComparison compare_runs(const SimulationResult& run, const SimulationResult& reference,
+RunComparison compare_runs(const simulation::SimulationResult& run, const simulation::SimulationResult& reference,
                            const models::PlantParameters& parameters);
 /// As above on the trajectories, plus (when the reference has a sample
 /// record) the sampled loop's comparison: closed_loop … max_voltage_difference_v.
-RunComparison compare_runs(const ClosedLoopResult& run, const ClosedLoopResult& reference,
+RunComparison compare_runs(const simulation::ClosedLoopResult& run, const simulation::ClosedLoopResult& reference,
                            const models::PlantParameters& parameters);
 
 /// "none>MA (tau_A-A_s) MA>none (tau_A-A_f) …"
-std::string event_sequence(const SimulationResult& r);
+std::string event_sequence(const simulation::SimulationResult& r);
 
 /// One point of a sweep.
 struct SweepPoint {
@@ -229,16 +229,16 @@ struct SweepPoint {
 /// Runs one sweep point `repeats` times. The repeats after the first are
 /// skipped when the first took longer than `repeat_budget_s` (their count
 /// is in `repeats`).
-SweepPoint measure_point(const StudyCase& c, const ClosedLoopResult& reference,
+SweepPoint measure_point(const StudyCase& c, const simulation::ClosedLoopResult& reference,
                          const std::string& solver, double value, int repeats,
                          double repeat_budget_s = 1.5);
 /// With an open-loop reference (no sample record: no command comparison).
-SweepPoint measure_point(const StudyCase& c, const SimulationResult& reference,
+SweepPoint measure_point(const StudyCase& c, const simulation::SimulationResult& reference,
                          const std::string& solver, double value, int repeats,
                          double repeat_budget_s = 1.5);
 
 /// The reference's scenario: the case's, with ida at the given tolerances.
-Scenario reference_scenario(const StudyCase& c, double rtol, double atol);
+simulation::Scenario reference_scenario(const StudyCase& c, double rtol, double atol);
 
 /// The thresholds of the work table [deg].
 inline constexpr double kAngleThresholdsDeg[] = {1e-3, 1e-6, 1e-9};

@@ -8,22 +8,22 @@
 
 #include "io/hdf5_file.h"
 #include "io/output_file.h"
-#include "validation/gains_file.h"
+#include "simulation/gains_file.h"
 #include "validation/hysteresis_study.h"
-#include "validation/provenance.h"
+#include "simulation/provenance.h"
 
 namespace smasim::validation {
 
 namespace {
 
-ClosedLoopResult step(const models::PlantParameters& p, ControlLaw law, const ControllerGains& g) {
-  ClosedLoopSettings s;
+simulation::ClosedLoopResult step(const models::PlantParameters& p, simulation::ControlLaw law, const simulation::ControllerGains& g) {
+  simulation::ClosedLoopSettings s;
   s.law = law;
   s.gains = g;
-  return simulate_closed_loop(p, models::KineticsVariant::modified, s);
+  return simulation::simulate_closed_loop(p, models::KineticsVariant::modified, s);
 }
 
-double settle_time(const ClosedLoopResult& r) {
+double settle_time(const simulation::ClosedLoopResult& r) {
   return r.trajectory.driver.completed && r.measured_metrics.settled ? r.measured_metrics.t_settle_s
                                                                     : INFINITY;
 }
@@ -33,14 +33,14 @@ double settle_time(const ClosedLoopResult& r) {
 TuningResult tune_gains(const models::PlantParameters& p, const TuningGrid& grid,
                         std::ostream& log) {
   TuningResult result;
-  const double reference = ClosedLoopSettings{}.reference_deg;
+  const double reference = simulation::ClosedLoopSettings{}.reference_deg;
   for (double b_hat : grid.b_hat) {
     for (double omega_n : grid.omega_n) {
-      ControllerGains g;
+      simulation::ControllerGains g;
       g.b_hat = b_hat;
       g.zeta = 1.0;
       g.omega_n = omega_n;
-      const ClosedLoopResult r = step(p, ControlLaw::tdc, g);
+      const simulation::ClosedLoopResult r = step(p, simulation::ControlLaw::tdc, g);
       const double peak = *std::max_element(r.theta_true_deg.begin(), r.theta_true_deg.end());
       result.map.push_back({b_hat, omega_n, r.trajectory.driver.completed,
                             r.trajectory.driver.completed && r.measured_metrics.settled,
@@ -84,9 +84,9 @@ TuningResult tune_gains(const models::PlantParameters& p, const TuningGrid& grid
 
   bool phi_found = false;
   for (double phi : grid.phi) {
-    ControllerGains g = result.chosen;
+    simulation::ControllerGains g = result.chosen;
     g.phi = phi;
-    const double t = settle_time(step(p, ControlLaw::smcte_bl, g));
+    const double t = settle_time(step(p, simulation::ControlLaw::smcte_bl, g));
     result.phi_t_settle_s.push_back(t);
     if (!phi_found && t <= (1.0 + grid.phi_match_fraction) * result.chosen_t_settle_s) {
       result.chosen.phi = phi;
@@ -108,12 +108,12 @@ int run_tuning_study(const TuningStudyOptions& options, std::ostream& log) {
   const TuningResult r = tune_gains(models::PlantParameters{}, grid, log);
 
   const auto file = options.output_directory / "tune.h5";
-  io::FileHeader header = file_header("# tuning study: TDC (b_hat, omega_n) grid at zeta = 1, "
+  io::FileHeader header = simulation::file_header("# tuning study: TDC (b_hat, omega_n) grid at zeta = 1, "
                                       "80 deg step, default parameters (MODEL.md 5)\n",
-                                      ClosedLoopSettings{}.solver);
+                                      simulation::ClosedLoopSettings{}.solver);
   header.attributes["study"] = "gain tuning (paper 4.2)";
   header.attributes["command"] = "tune";
-  InputList recorded;
+  simulation::InputList recorded;
   recorded.add_resolved_parameters(models::PlantParameters{}, "the tuning grid");
   header.inputs = recorded.files();
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);
@@ -147,13 +147,13 @@ int run_tuning_study(const TuningStudyOptions& options, std::ostream& log) {
   const std::string provenance =
       "Controller gains for the 80 deg step of paper Table 1 on the default plant (MODEL.md 5).\n"
       "Produced by: smasim tune -o " + options.output_directory.string() + "\n" +
-      "(" + version_string() + "): TDC with zeta = 1, the (b_hat, omega_n) of the grid whose\n"
+      "(" + simulation::version_string() + "): TDC with zeta = 1, the (b_hat, omega_n) of the grid whose\n"
       "worst settling time over itself and its grid neighbours is shortest, among those that\n"
       "settle with at most 5 % overshoot; phi the\n"
       "thinnest boundary layer whose SMCTE-BL settling time is within 10 % of TDC's.\n"
       "SMCTE, SMCTE-BL and relay gains follow from TDC's by paper Eq. 17 with phi; pid_tdc\n"
       "from TDC's by MODEL.md 3; pid_zn from the ultimate-gain search at run time.";
-  io::write_text_file(options.output_directory / "gains.toml", gains_to_toml(r.chosen, provenance));
+  io::write_text_file(options.output_directory / "gains.toml", simulation::gains_to_toml(r.chosen, provenance));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   log << "wrote " << file.string() << " and gains.toml (" << r.map.size() + grid.phi.size()
       << " closed-loop runs, " << std::setprecision(3) << wall << " s)\n";

@@ -15,7 +15,7 @@
 #include <ostream>
 #include <vector>
 
-#include "validation/closed_loop.h"
+#include "simulation/closed_loop.h"
 
 namespace smasim::validation {
 
@@ -37,7 +37,7 @@ struct TuningPoint {
 struct TuningResult {
   std::vector<TuningPoint> map;
   bool found = false;
-  ControllerGains chosen;  ///< b_hat, zeta = 1, omega_n, phi
+  simulation::ControllerGains chosen;  ///< b_hat, zeta = 1, omega_n, phi
   double chosen_t_settle_s = 0;
   std::vector<double> phi_t_settle_s;  ///< per grid Φ, SMCTE-BL settling time
 };

@@ -1,6 +1,6 @@
 // libFuzzer target: the scenario parser on arbitrary bytes.
 //
-// Contract (validation/scenario.h): parse_scenario either returns a
+// Contract (simulation/scenario.h): parse_scenario either returns a
 // Scenario or throws io::InputError listing the problems. Anything else —
 // another exception, a crash, an AddressSanitizer or UndefinedBehavior-
 // Sanitizer report, a hang, running out of memory — is a bug.
@@ -16,7 +16,7 @@
 
 #include "io/input_error.h"
 #include "tests/fuzz/fuzz_support.h"
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
 namespace {
 
@@ -38,8 +38,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   smasim::fuzz::Tally& tally = smasim::fuzz::tally("fuzz_scenario");
   try {
-    const smasim::validation::Scenario s =
-        smasim::validation::parse_scenario(text, "fuzz.toml", base_directory());
+    const smasim::simulation::Scenario s =
+        smasim::simulation::parse_scenario(text, "fuzz.toml", base_directory());
     // A scenario that parsed must be usable: touch what a run reads first.
     (void)s.voltage.value(0.0);
     (void)s.temperature_c.value(0.0);

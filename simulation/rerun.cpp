@@ -1,4 +1,4 @@
-#include "validation/rerun.h"
+#include "simulation/rerun.h"
 
 #include <algorithm>
 
@@ -6,9 +6,9 @@
 #include "io/input_error.h"
 #include "io/input_record.h"
 #include "io/parameter_file.h"
-#include "validation/provenance.h"
+#include "simulation/provenance.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 namespace {
 
@@ -89,4 +89,4 @@ RecordedRun load_recorded_run(const std::filesystem::path& path) {
   return out;
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <string>
 
-#include "validation/closed_loop.h"
+#include "simulation/closed_loop.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 /// The source name of the embedded data/gains/default.toml.
 inline constexpr const char* kEmbeddedDefaultGains = "embedded:data/gains/default.toml";
@@ -20,4 +20,4 @@ ControllerGains default_gains();
 /// A gain file; `provenance` becomes its header comment (one line per '\n').
 std::string gains_to_toml(const ControllerGains& g, const std::string& provenance);
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -35,9 +35,9 @@
 #include <vector>
 
 #include "controllers/pid.h"
-#include "validation/closed_loop.h"
+#include "simulation/closed_loop.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 struct UltimateGainSearch {
   double initial_gain = 0.5;        ///< K to start from [°C/deg]
@@ -77,4 +77,4 @@ UltimateGainResult find_ultimate_gain(const models::PlantParameters& p,
                                       const ClosedLoopSettings& base,
                                       const UltimateGainSearch& search = {});
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -1,12 +1,12 @@
-#include "validation/scenario_run.h"
+#include "simulation/scenario_run.h"
 
 #include <stdexcept>
 
 #include "io/input_error.h"
-#include "validation/gains_file.h"
-#include "validation/ziegler_nichols.h"
+#include "simulation/gains_file.h"
+#include "simulation/ziegler_nichols.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 ClosedLoopSettings closed_loop_settings(const Scenario& s) {
   const ControllerSpec& c = *s.controller;
@@ -76,4 +76,4 @@ ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant varian
   return out;
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

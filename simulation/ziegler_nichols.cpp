@@ -1,4 +1,4 @@
-#include "validation/ziegler_nichols.h"
+#include "simulation/ziegler_nichols.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "controllers/oscillation.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 namespace {
 
@@ -88,4 +88,4 @@ UltimateGainResult find_ultimate_gain(const models::PlantParameters& p,
   return result;
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

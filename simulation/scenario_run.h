@@ -7,10 +7,10 @@
 
 #include "io/run_record.h"
 #include "solver/integrator_statistics.h"
-#include "validation/closed_loop.h"
-#include "validation/scenario.h"
+#include "simulation/closed_loop.h"
+#include "simulation/scenario.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 struct ScenarioRunResult {
   io::RunRecord record;
@@ -37,4 +37,4 @@ void check_runnable(const Scenario& s);
 ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant variant,
                                const std::string& group_path, std::ostream& log);
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

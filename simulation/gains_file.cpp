@@ -1,11 +1,11 @@
-#include "validation/gains_file.h"
+#include "simulation/gains_file.h"
 
 #include <sstream>
 
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 ControllerGains parse_gains(const std::string& text, const std::string& source_name) {
   const io::TomlValue root = io::parse_toml(text, source_name);
@@ -56,4 +56,4 @@ std::string gains_to_toml(const ControllerGains& g, const std::string& provenanc
   return out.str();
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -12,9 +12,9 @@
 #include "models/liang_kinetics.h"
 #include "models/process_change.h"
 #include "solver/hybrid_driver.h"
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 /// Rows at the output grid and, at every process change, two rows at the
 /// same t (before and after). Channels that do not apply to the scenario's
@@ -66,4 +66,4 @@ io::FileHeader file_header(const std::string& scenario_text, const SolverSetting
 
 std::string version_string();  ///< "smasim 0.1.0 (git abc123)"
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -1,4 +1,4 @@
-#include "validation/metrics.h"
+#include "simulation/metrics.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 StepMetrics step_metrics(std::span<const double> t, std::span<const double> error_deg,
                          std::span<const double> u, double reference_deg, double window_s) {
@@ -62,4 +62,4 @@ StepMetrics step_metrics(std::span<const double> t, std::span<const double> erro
   return m;
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

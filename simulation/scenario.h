@@ -17,7 +17,7 @@
 #include "solver/hidden_crossing.h"
 #include "solver/hybrid_driver.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 enum class ScenarioKind {
   actuator,        ///< the rotary actuator of MODEL.md §1, voltage or prescribed temperature
@@ -124,4 +124,4 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
                         const std::filesystem::path& base_directory,
                         const ScenarioFileReader& read_file = {});
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

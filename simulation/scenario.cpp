@@ -1,4 +1,4 @@
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
 #include <algorithm>
 #include <cctype>
@@ -13,9 +13,9 @@
 #include "models/kinetics.h"
 #include "models/liang_kinetics.h"
 #include "solver/integrator_registry.h"
-#include "validation/gains_file.h"
+#include "simulation/gains_file.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 namespace {
 
@@ -452,4 +452,4 @@ Scenario load_scenario(const std::filesystem::path& path) {
   return parse_scenario(io::read_input_file(path), path.string(), path.parent_path());
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -15,11 +15,11 @@
 #include "controllers/sampled_controller.h"
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
-#include "validation/metrics.h"
-#include "validation/scenario.h"
-#include "validation/simulation.h"
+#include "simulation/metrics.h"
+#include "simulation/scenario.h"
+#include "simulation/simulation.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 /// The six laws of MODEL.md §3, and the proportional law of the
 /// Ziegler–Nichols ultimate-gain search.
@@ -98,4 +98,4 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
 io::RunRecord to_record(const ClosedLoopResult& r, const ClosedLoopSettings& s,
                         const std::string& group_path);
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

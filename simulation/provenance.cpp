@@ -1,4 +1,4 @@
-#include "validation/provenance.h"
+#include "simulation/provenance.h"
 
 #include <boost/version.hpp>
 #include <hdf5.h>
@@ -11,11 +11,11 @@
 #include "io/input_record.h"
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
-#include "validation/embedded_data.h"
-#include "validation/gains_file.h"
-#include "validation/simulation.h"
+#include "simulation/embedded_data.h"
+#include "simulation/gains_file.h"
+#include "simulation/simulation.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 void InputList::add(io::InputFile f) {
   const auto same = [&](const io::InputFile& g) {
@@ -96,4 +96,4 @@ std::string build_description() {
          std::to_string(EIGEN_MINOR_VERSION);
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -1,8 +1,8 @@
 #pragma once
 /// Where a scenario's [solver] table becomes an integrator: through the one
 /// registry (solver/integrator_registry.h), which knows every name, its
-/// capabilities and its factory. Open-loop scenarios (validation/simulation.cpp)
-/// and the sampled closed loop (validation/closed_loop.cpp) both build their
+/// capabilities and its factory. Open-loop scenarios (simulation/simulation.cpp)
+/// and the sampled closed loop (simulation/closed_loop.cpp) both build their
 /// integrator here, so a scenario's [solver] table means the same thing in
 /// either.
 ///
@@ -26,9 +26,9 @@
 #include "models/rotary_actuator.h"
 #include "solver/hybrid_system.h"
 #include "solver/integrator_registry.h"
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 inline solver::IntegratorSettings integrator_settings(const SolverSettings& s) {
   return {.relative_tolerance = s.relative_tolerance,
@@ -80,4 +80,4 @@ auto with_integrator(System& system, const SolverSettings& s, Fn&& fn) {
   return std::forward<Fn>(fn)(*integrator);
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

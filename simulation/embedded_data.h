@@ -1,14 +1,14 @@
 #pragma once
 /// The scenario and gain files of data/scenarios/ and data/gains/, compiled
-/// into the binary (see validation/CMakeLists.txt), keyed by
+/// into the binary (see simulation/CMakeLists.txt), keyed by
 /// "scenarios/<name>" and "gains/<name>" (file names without .toml).
 
 #include <map>
 #include <string>
 
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 const std::map<std::string, std::string>& embedded_data_texts();
 
@@ -19,4 +19,4 @@ const std::string& embedded_text(const std::string& key);
 /// parameter paths resolve against the source tree's data/scenarios/.
 Scenario embedded_scenario(const std::string& name);
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -1,10 +1,10 @@
-#include "validation/embedded_data.h"
+#include "simulation/embedded_data.h"
 
 #include <stdexcept>
 
-#include "validation/gains_file.h"
+#include "simulation/gains_file.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 const std::string& embedded_text(const std::string& key) {
   const auto& texts = embedded_data_texts();
@@ -23,4 +23,4 @@ Scenario embedded_scenario(const std::string& name) {
                         std::filesystem::path(SMASIM_SOURCE_DIR) / "data" / "scenarios");
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -1,4 +1,4 @@
-#include "validation/closed_loop.h"
+#include "simulation/closed_loop.h"
 
 #include <cmath>
 #include <numbers>
@@ -10,9 +10,9 @@
 #include "controllers/smcte.h"
 #include "controllers/tdc.h"
 #include "models/rotary_actuator.h"
-#include "validation/integrator_choice.h"
+#include "simulation/integrator_choice.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 namespace {
 constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
@@ -132,7 +132,7 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
     r.voltage.push_back(system.input_value(t));
   };
 
-  // The scenario's integrator (validation/integrator_choice.h). Every sample
+  // The scenario's integrator (simulation/integrator_choice.h). Every sample
   // is a stop and a re-initialisation (the held voltage changes there).
   r.driver = with_integrator(system, s.solver, [&](auto& integrator) {
     return solver::run_hybrid(system, integrator,
@@ -178,4 +178,4 @@ io::RunRecord to_record(const ClosedLoopResult& r, const ClosedLoopSettings& s,
   return rec;
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -1,6 +1,6 @@
 #pragma once
 /// `smasim rerun OUT.h5 -o NEW.h5`: rebuilds the scenario of a `smasim run`
-/// output from what the file stores (validation/provenance.h) and nothing
+/// output from what the file stores (simulation/provenance.h) and nothing
 /// else: the scenario text, the parameter and gain files it names (the
 /// stored copies, never the files on disk) and the resolved parameter set.
 /// Run again by the same binary, every dataset and run attribute of NEW.h5
@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 struct RecordedRun {
   Scenario scenario;                  ///< as the original run used it
@@ -29,4 +29,4 @@ struct RecordedRun {
 /// resolved_parameters (which are then used).
 RecordedRun load_recorded_run(const std::filesystem::path& path);
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -20,7 +20,7 @@
 #include <cstddef>
 #include <span>
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 struct StepMetrics {
   double t_settle_s = 0.0;        ///< T_settle [s]; +∞ when not settled
@@ -38,4 +38,4 @@ struct StepMetrics {
 StepMetrics step_metrics(std::span<const double> t, std::span<const double> error_deg,
                          std::span<const double> u, double reference_deg, double window_s = 20.0);
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -1,4 +1,4 @@
-#include "validation/simulation.h"
+#include "simulation/simulation.h"
 
 #include <cmath>
 #include <numbers>
@@ -7,10 +7,10 @@
 #include "io/toml_support.h"
 #include "models/material_point.h"
 #include "models/rotary_actuator.h"
-#include "validation/integrator_choice.h"
-#include "validation/provenance.h"
+#include "simulation/integrator_choice.h"
+#include "simulation/provenance.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 namespace {
 
@@ -23,7 +23,7 @@ solver::DriverOptions driver_options(const Scenario& s) {
           .max_evaluations = s.solver.max_evaluations};
 }
 
-/// The scenario's integrator (validation/integrator_choice.h) on the DAE
+/// The scenario's integrator (simulation/integrator_choice.h) on the DAE
 /// (ida) or on the reduced ODE (cvode, rk4, dopri5), all through the same
 /// hybrid driver.
 template <class System, class Record>
@@ -174,4 +174,4 @@ io::FileHeader file_header(const std::string& scenario_text, const SolverSetting
   return h;
 }
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

@@ -3,7 +3,7 @@
 /// layout"): the full text of every input of the command, the parameter set
 /// it resolved (every value used, defaults included, as a parameter file
 /// io::parse_parameters accepts), the solver settings as full-precision
-/// numbers, and the build. `smasim rerun` (validation/rerun.h) rebuilds a
+/// numbers, and the build. `smasim rerun` (simulation/rerun.h) rebuilds a
 /// run from these alone.
 
 #include <filesystem>
@@ -12,9 +12,9 @@
 
 #include "io/run_record.h"
 #include "models/parameters.h"
-#include "validation/scenario.h"
+#include "simulation/scenario.h"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 
 /// The `command` file attribute of a `smasim run` output (what rerun accepts).
 inline constexpr const char* kRunCommand = "run";
@@ -58,4 +58,4 @@ void add_study_scenarios(InputList& inputs, const std::vector<Scenario>& scenari
 /// Eigen): what besides the source could change the numbers.
 std::string build_description();
 
-}  // namespace smasim::validation
+}  // namespace smasim::simulation

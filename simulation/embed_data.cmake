@@ -1,4 +1,4 @@
-# Writes OUTPUT, a C++ file defining smasim::validation::embedded_data_texts(),
+# Writes OUTPUT, a C++ file defining smasim::simulation::embedded_data_texts(),
 # from DATA_DIR/scenarios/*.toml and DATA_DIR/gains/*.toml, keyed by
 # "<folder>/<name without .toml>".
 set(body "")
@@ -13,15 +13,15 @@ foreach(folder scenarios gains paper)
 endforeach()
 file(WRITE ${OUTPUT}.tmp
 "// Generated from data/scenarios/*.toml and data/gains/*.toml by
-// validation/embed_data.cmake; do not edit.
-#include \"validation/embedded_data.h\"
+// simulation/embed_data.cmake; do not edit.
+#include \"simulation/embedded_data.h\"
 
-namespace smasim::validation {
+namespace smasim::simulation {
 const std::map<std::string, std::string>& embedded_data_texts() {
   static const std::map<std::string, std::string> texts{
 ${body}  };
   return texts;
 }
-}  // namespace smasim::validation
+}  // namespace smasim::simulation
 ")
 file(COPY_FILE ${OUTPUT}.tmp ${OUTPUT} ONLY_IF_DIFFERENT)
