@@ -54,11 +54,11 @@ std::vector<fs::path> hdf5_outputs(const fs::path& out) {
 /// when `plots`, `dir/<each of pngs>` (the names the plot scripts save).
 std::vector<fs::path> study_outputs(const fs::path& dir, const char* hdf5,
                                     std::initializer_list<const char*> files, bool plots,
-                                    std::initializer_list<const char*> pngs) {
+                                    const std::vector<std::string>& pngs) {
   std::vector<fs::path> out = hdf5_outputs(dir / hdf5);
   for (const char* f : files) out.push_back(dir / f);
   if (plots)
-    for (const char* f : pngs) out.push_back(dir / f);
+    for (const std::string& f : pngs) out.push_back(dir / f);
   return out;
 }
 
@@ -250,15 +250,14 @@ int main(int argc, char** argv) {
     if (*rerun) return rerun_scenario(rerun_input, rerun_output, quiet);
     if (*hysteresis) {
       io::check_outputs(study_outputs(hysteresis_dir, "hysteresis.h5", {}, !no_plots,
-                                      {"major_loop.png", "minor_loops.png"}),
+                                      validation::hysteresis_figure_files()),
                         {}, true);
       return validation::run_hysteresis_study({.output_directory = hysteresis_dir, .plots = !no_plots},
                                               std::cout);
     }
     if (*paper) {
       io::check_outputs(study_outputs(paper_dir, "paper.h5", {"table1.txt"}, !paper_no_plots,
-                                      {"major_loop.png", "minor_loops.png", "step_responses.png",
-                                       "phase_plots.png", "limit_cycles.png"}),
+                                      validation::paper_figure_files()),
                         {}, true);
       return validation::run_paper_study({.output_directory = paper_dir, .plots = !paper_no_plots},
                                          std::cout);

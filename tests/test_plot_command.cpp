@@ -285,7 +285,8 @@ TEST_F(PlotCommand, StudyFileRedrawsTheStudysOwnFigures) {
   const fs::path file = dir_ / "hyst" / "hysteresis.h5";
   const Outcome o = smasim({"plot", file.string(), "-o", out_.string(), "--report", (out_ / "r.tsv").string()}, dir_);
   ASSERT_EQ(o.status, 0) << o.err;
-  EXPECT_EQ(names(out_), (std::set<std::string>{"major_loop.png", "minor_loops.png", "r.tsv"}));
+  EXPECT_EQ(names(out_),
+            (std::set<std::string>{"major_loop.png", "minor_loops.png", "kinetics_comparison.png", "r.tsv"}));
   EXPECT_TRUE(is_png(out_ / "major_loop.png"));
   EXPECT_TRUE(is_png(out_ / "minor_loops.png"));
   const std::vector<ReportLine> report = read_report(out_ / "r.tsv");
@@ -296,6 +297,16 @@ TEST_F(PlotCommand, StudyFileRedrawsTheStudysOwnFigures) {
   ASSERT_EQ(minor.size(), 2u);  // the material point and the actuator
   expect_line_is(minor[0], io::read_run(file, "minor_isobaric/original"), "T", "xi");
   expect_line_is(minor[1], io::read_run(file, "minor_actuator/original"), "T", "xi");
+  // The comparison page draws every law the file holds, each from its own
+  // group: Tanaka's continuous law on the major loop and both minor loops.
+  EXPECT_TRUE(is_png(out_ / "kinetics_comparison.png"));
+  const auto tanaka_major = find(report, "kinetics_comparison.png", "Tanaka continuous", "angle");
+  ASSERT_EQ(tanaka_major.size(), 1u);
+  expect_line_is(tanaka_major[0], io::read_run(file, "major_loop/tanaka"), "T", "theta_deg");
+  const auto tanaka_minor = find(report, "kinetics_comparison.png", "Tanaka original", "martensite");
+  ASSERT_EQ(tanaka_minor.size(), 2u);
+  expect_line_is(tanaka_minor[0], io::read_run(file, "minor_isobaric/tanaka_original"), "T", "xi");
+  expect_line_is(tanaka_minor[1], io::read_run(file, "minor_actuator/tanaka_original"), "T", "xi");
 }
 
 TEST_F(PlotCommand, PaperCompareAndFitFilesRedrawTheirStudysFigures) {
@@ -322,7 +333,8 @@ TEST_F(PlotCommand, PaperCompareAndFitFilesRedrawTheirStudysFigures) {
 
   const std::vector<std::pair<fs::path, std::set<std::string>>> cases = {
       {paper_dir / "paper.h5",
-       {"major_loop.png", "minor_loops.png", "step_responses.png", "phase_plots.png", "limit_cycles.png"}},
+       {"major_loop.png", "minor_loops.png", "kinetics_comparison.png", "step_responses.png", "phase_plots.png",
+        "limit_cycles.png"}},
       {compared, {"cmp_overlay.png", "cmp_residuals.png"}},
       {fitted, {"fit_overlay.png", "fit_residuals.png"}}};
   for (const auto& [file, figures] : cases) {

@@ -125,6 +125,16 @@ bool draw_plots(const std::string& script, const std::vector<std::string>& args,
   return true;
 }
 
+std::vector<std::string> hysteresis_figure_files() {
+  return {"major_loop.png", "minor_loops.png", "kinetics_comparison.png"};
+}
+
+std::string join_file_names(const std::vector<std::string>& names) {
+  std::string all;
+  for (std::size_t i = 0; i < names.size(); ++i) all += (i == 0 ? "" : ", ") + names[i];
+  return all;
+}
+
 std::vector<simulation::Scenario> hysteresis_scenarios() {
   std::vector<simulation::Scenario> scenarios;
   for (const char* name : {"major_loop", "minor_isobaric", "minor_actuator"})
@@ -195,7 +205,8 @@ int run_hysteresis_study(const HysteresisStudyOptions& options, std::ostream& lo
   log << "wrote " << file.string() << "\n";
   if (options.plots &&
       draw_plots("plot_file.py", {file.string(), "-o", options.output_directory.string()}, log))
-    log << "plots: major_loop.png, minor_loops.png in " << options.output_directory.string() << "\n";
+    log << "plots: " << join_file_names(hysteresis_figure_files()) << " in "
+        << options.output_directory.string() << "\n";
   return status;
 }
 

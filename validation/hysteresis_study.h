@@ -46,6 +46,14 @@ std::string scenario_texts(const std::vector<simulation::Scenario>& scenarios);
 int append_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<simulation::Scenario>& scenarios,
                            const std::string& prefix, std::ostream& log);
 
+/// The figures the study draws (validation/plots/hysteresis.py; the same
+/// names in plot_file.py's list): Figs. 3 and 4 and the page comparing
+/// every kinetics law on the three scenarios.
+std::vector<std::string> hysteresis_figure_files();
+
+/// "a, b and c": the files named in one line of a study's log.
+std::string join_file_names(const std::vector<std::string>& names);
+
 struct HysteresisStudyOptions {
   std::filesystem::path output_directory;
   bool plots = true;

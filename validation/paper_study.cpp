@@ -13,9 +13,9 @@
 #include "simulation/closed_loop.h"
 #include "simulation/embedded_data.h"
 #include "simulation/gains_file.h"
-#include "validation/hysteresis_study.h"
 #include "simulation/provenance.h"
 #include "simulation/ziegler_nichols.h"
+#include "validation/hysteresis_study.h"
 
 namespace smasim::validation {
 
@@ -113,6 +113,12 @@ io::RunRecord search_record(const simulation::UltimateGainResult& zn) {
 
 }  // namespace
 
+std::vector<std::string> paper_figure_files() {
+  std::vector<std::string> files = hysteresis_figure_files();
+  for (const char* f : {"step_responses.png", "phase_plots.png", "limit_cycles.png"}) files.emplace_back(f);
+  return files;
+}
+
 int run_paper_study(const PaperStudyOptions& options, std::ostream& log) {
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(options.output_directory);
@@ -169,8 +175,9 @@ int run_paper_study(const PaperStudyOptions& options, std::ostream& log) {
   log << "wrote " << file.string() << " and table1.txt (" << std::setprecision(3) << wall << " s)\n";
   if (options.plots) {
     const bool ok = draw_plots("plot_file.py", {file.string(), "-o", options.output_directory.string()}, log);
-    if (ok) log << "plots: major_loop.png, minor_loops.png, step_responses.png, phase_plots.png, "
-                   "limit_cycles.png in " << options.output_directory.string() << "\n";
+    if (ok)
+      log << "plots: " << join_file_names(paper_figure_files()) << " in " << options.output_directory.string()
+          << "\n";
   }
   return status;
 }

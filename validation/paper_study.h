@@ -7,8 +7,14 @@
 
 #include <filesystem>
 #include <ostream>
+#include <string>
+#include <vector>
 
 namespace smasim::validation {
+
+/// The figures `smasim paper` draws: the hysteresis study's, then the
+/// closed-loop ones (validation/plots/paper.py).
+std::vector<std::string> paper_figure_files();
 
 struct PaperStudyOptions {
   std::filesystem::path output_directory;

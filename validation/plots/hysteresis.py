@@ -10,7 +10,7 @@ import numpy as np
 
 from figure_output import COLUMN_IN, PAGE_IN
 
-FIGURES = ["major_loop", "minor_loops"]
+FIGURES = ["major_loop", "minor_loops", "kinetics_comparison"]
 
 JUMP = 1e-9  # |Δξ| above this at a process change is a jump
 
@@ -73,6 +73,41 @@ def minor_loops(f, out, prefix):
     out.save(fig, "minor_loops")
 
 
+# Line styles of the kinetics laws (models/README.md), in the order drawn.
+KINETICS_STYLES = (
+    ("modified", "-", "Liang modified"),
+    ("original", "--", "Liang original"),
+    ("tanaka", "-.", "Tanaka continuous"),
+    ("tanaka_original", ":", "Tanaka original"),
+)
+
+
+def kinetics_comparison(f, out, prefix):
+    """The major loop and both minor-loop sequences of every kinetics law the
+    file holds, on one page: where the laws' transformation bands, strokes
+    and reversal treatments differ."""
+    panels = (
+        ("major_loop", "theta_deg", "angle θ [deg]", "(a) major loop, actuator"),
+        ("minor_isobaric", "xi", "martensite fraction ξ [-]", "(b) minor loops, 150 MPa point"),
+        ("minor_actuator", "xi", "martensite fraction ξ [-]", "(c) minor loops, actuator"),
+    )
+    fig, axes = plt.subplots(1, 3, figsize=(PAGE_IN, 2.8))
+    for ax, (name, y, ylabel, title) in zip(axes, panels):
+        for variant, style, label in KINETICS_STYLES:
+            path = f"{prefix}{name}/{variant}"
+            if path in f:
+                g = f[path]
+                ax.plot(channel(g, "T"), channel(g, y), style, lw=1.1, label=label)
+        ax.set_xlabel("wire temperature T [°C]")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.legend()
+    fig.suptitle("Kinetics laws compared on the paper's scenarios")
+    fig.tight_layout()
+    out.save(fig, "kinetics_comparison")
+
+
 def draw(f, out, prefix=""):
     major_loop(f, out, prefix)
     minor_loops(f, out, prefix)
+    kinetics_comparison(f, out, prefix)

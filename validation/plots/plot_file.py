@@ -98,9 +98,9 @@ def runs_of(f):
 def study_figures(command, stem):
     """The figure names (no extension) of a study's file, or None for a run file."""
     if command == "hysteresis":
-        return ["major_loop", "minor_loops"]
+        return ["major_loop", "minor_loops", "kinetics_comparison"]
     if command == "paper":
-        return ["major_loop", "minor_loops", "step_responses", "phase_plots", "limit_cycles"]
+        return ["major_loop", "minor_loops", "kinetics_comparison", "step_responses", "phase_plots", "limit_cycles"]
     if command == "tune":
         return ["tune"]
     if command == "solvers":
