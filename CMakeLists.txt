@@ -19,6 +19,10 @@ find_package(toml11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of inputs (io/input_record.h)
+# MATLAB .mat import (io/mat_file.h). Debian's libmatio is built with HDF5,
+# so it reads v7.3 files as well as v5; it ships a pkg-config file only.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio>=1.5.17)
 
 # The git revision is baked into the binary for `smasim --version` and the
 # HDF5 file attributes.

@@ -8,7 +8,7 @@ packages=(
   build-essential cmake pkg-config
   libsundials-dev libeigen3-dev libboost-dev libhdf5-dev hdf5-tools
   libtoml11-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libceres-dev libssl-dev
+  libceres-dev libssl-dev libmatio-dev
   python3-matplotlib python3-h5py python3-numpy
 )
 
