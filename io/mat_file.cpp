@@ -152,30 +152,38 @@ std::uint32_t read_u32(const unsigned char* p, bool swap) {
 
 /// libmatio reads a level-5 file whose data end early without a word (the
 /// missing values come back as zeros), so the top-level elements are
-/// walked here first: each tag's byte count must fit in the file. nullopt
-/// if they do, else what is wrong. (Compressed elements, MATLAB's default,
-/// are checked the same way: a complete element inflates completely.)
-std::optional<std::string> check_v5_elements(const std::string& bytes) {
-  constexpr std::size_t kHeader = 128;
-  if (bytes.size() < kHeader) return "a level-5 header is 128 bytes, the file has " + std::to_string(bytes.size());
+/// walked here first, tag by tag (8 bytes each, seeking past the data):
+/// each tag's byte count must fit in the file. nullopt if they do, else
+/// what is wrong. (Compressed elements, MATLAB's default, are checked the
+/// same way: a complete element inflates completely.)
+std::optional<std::string> check_v5_elements(const std::filesystem::path& path, std::uint64_t size) {
+  constexpr std::uint64_t kHeader = 128;
+  if (size < kHeader) return "a level-5 header is 128 bytes, the file has " + std::to_string(size);
+  std::ifstream in(path, std::ios::binary);
+  char endian[2] = {};
+  in.seekg(126);
+  in.read(endian, 2);
   // Bytes 126-127 are "IM" when written in this machine's byte order.
-  const bool swap = !(bytes[126] == 'I' && bytes[127] == 'M');
-  std::size_t offset = kHeader;
+  const bool swap = !(endian[0] == 'I' && endian[1] == 'M');
+  std::uint64_t offset = kHeader;
   std::size_t element = 0;
-  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
-  while (bytes.size() - offset >= 8) {
+  while (size - offset >= 8) {
     ++element;
-    const std::uint32_t type = read_u32(data + offset, swap);
-    const std::uint64_t nbytes = read_u32(data + offset + 4, swap);
+    unsigned char tag[8];
+    in.seekg(static_cast<std::streamoff>(offset));
+    in.read(reinterpret_cast<char*>(tag), 8);
+    if (!in) return "element " + std::to_string(element) + " at byte " + std::to_string(offset) + " cannot be read";
+    const std::uint32_t type = read_u32(tag, swap);
+    const std::uint64_t nbytes = read_u32(tag + 4, swap);
     if ((type >> 16) != 0)  // a "small data element" cannot be a top-level variable
       return "element " + std::to_string(element) + " at byte " + std::to_string(offset) +
              " has a malformed tag";
     const std::uint64_t end = offset + 8 + nbytes;
-    if (end > bytes.size())
+    if (end > size)
       return "element " + std::to_string(element) + " at byte " + std::to_string(offset) + " declares " +
-             std::to_string(nbytes) + " bytes, but the file ends at byte " + std::to_string(bytes.size()) +
+             std::to_string(nbytes) + " bytes, but the file ends at byte " + std::to_string(size) +
              " (truncated?)";
-    offset = static_cast<std::size_t>(end);
+    offset = end;
   }
   return std::nullopt;
 }
@@ -324,21 +332,15 @@ MatFile::MatFile(const std::filesystem::path& path) : path_(path), handle_(std::
       break;
     }
     case MatVersion::v5:
+      damage = check_v5_elements(path, ec ? 0 : size);
+      break;
     case MatVersion::v4: {
-      std::string bytes;
-      {
-        std::ifstream in(path, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-      }
-      if (version() == MatVersion::v4) {
-        // A v4 file has no header: libmatio takes anything it cannot place
-        // elsewhere for one, even an empty file.
-        if (bytes.empty()) throw not_a_mat_file();
-        damage = check_v4_elements(bytes);
-        if (damage) throw not_a_mat_file();
-      } else {
-        damage = check_v5_elements(bytes);
-      }
+      // A v4 file has no header: libmatio takes anything it cannot place
+      // elsewhere for one, even an empty file. v4 files are small (MATLAB 4
+      // limits), so they are checked in memory.
+      std::ifstream in(path, std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (bytes.empty() || check_v4_elements(bytes)) throw not_a_mat_file();
       break;
     }
   }

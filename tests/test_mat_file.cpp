@@ -314,6 +314,30 @@ TEST_P(MatFileTest, TruncatedFileIsRefusedNotReadAsZeros) {
   }
 }
 
+TEST_F(MatFileOpenTest, Version4PlainArraysAndTheirTruncation) {
+  // MATLAB 4 files hold plain matrices only (no structs).
+  const fs::path p = dir_ / "v4.mat";
+  std::vector<test::MatValue> values;
+  values.push_back(test::mat_column("t", {0.0, 0.25, 0.5}));
+  values.push_back(test::mat_column("x", awkward_values(3)));
+  test::write_mat_file(p, {MAT_FT_MAT4, MAT_COMPRESSION_NONE, "v4"}, std::move(values));
+  {
+    const MatFile f(p);
+    EXPECT_EQ(f.version(), MatVersion::v4);
+    EXPECT_EQ(f.variables(), (std::vector<std::string>{"t", "x"}));
+    const MatSignal s = f.signal("t", "", "x", "");
+    expect_bitwise_equal(s.time, {0.0, 0.25, 0.5});
+    expect_bitwise_equal(s.values, awkward_values(3));
+  }
+  // Cut in the last value: a v4 file has no header to tell it from other
+  // bytes, so a damaged one is "not a MAT file".
+  const auto size = fs::file_size(p);
+  fs::resize_file(p, size - 4);
+  EXPECT_NE(error_of([&] { MatFile f(p); }).find(p.string() + ": not a MATLAB .mat file (v4, v5 or v7.3), got a file of " +
+                                                   std::to_string(size - 4) + " bytes"),
+            std::string::npos);
+}
+
 TEST(MatFieldPath, Syntax) {
   EXPECT_EQ(check_field_path(""), std::nullopt);
   EXPECT_EQ(check_field_path("signals.values"), std::nullopt);
