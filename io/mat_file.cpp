@@ -255,7 +255,7 @@ std::string MatEntry::describe() const {
 std::string mat_path(std::string_view variable, std::string_view field_path) {
   std::string p(variable);
   if (!field_path.empty()) {
-    p += '.';
+    if (field_path.front() != '(') p += '.';
     p += field_path;
   }
   return p;
@@ -265,7 +265,10 @@ std::optional<std::string> check_field_path(std::string_view path) {
   if (path.empty()) return std::nullopt;
   std::size_t i = 0;
   while (true) {
-    if (i >= path.size() || !std::isalpha(static_cast<unsigned char>(path[i])))
+    // Only the path's start may be an index alone: "(2).values" is element
+    // 2 of a struct-array variable.
+    const bool index_of_variable = i == 0 && path[0] == '(';
+    if (!index_of_variable && (i >= path.size() || !std::isalpha(static_cast<unsigned char>(path[i]))))
       return "a field name must start with a letter at character " + std::to_string(i + 1);
     while (i < path.size() &&
            (std::isalnum(static_cast<unsigned char>(path[i])) || path[i] == '_'))
@@ -423,6 +426,22 @@ matvar_t& resolve(const std::string& source, const std::vector<std::string>& var
   std::string where(variable);          // MATLAB path of cur
   std::optional<std::size_t> element;   // 1-based element of cur picked by the path
   for (const PathStep& step : parse_field_path(field_path)) {
+    if (step.name.empty()) {  // "(k)" at the start: element k of the variable
+      element = step.index_1based;
+      const auto m = element_count(*cur).value_or(0);
+      if (cur->class_type != MAT_C_STRUCT)
+        throw InputError(input_problem(
+            source, full,
+            "index (" + std::to_string(*element) + ") asked of " + where + ", which is not a struct array, got " +
+                make_entry(*cur, where).describe()));
+      if (*element > m)
+        throw InputError(input_problem(
+            source, full,
+            "index " + std::to_string(*element) + " out of range: " + where + " is a " +
+                make_entry(*cur, where).describe() + " array with " + std::to_string(m) + " element" +
+                (m == 1 ? "" : "s")));
+      continue;
+    }
     if (cur->class_type != MAT_C_STRUCT)
       throw InputError(input_problem(
           source, full,

@@ -12,6 +12,7 @@
 ///     variable "logsout", field path "signals(2).values"
 ///         → logsout.signals(2).values          (a multi-signal log)
 ///     variable "t", field path ""              → t (a plain array)
+///     variable "runs", field path "(3).force"  → runs(3).force (a struct-array variable)
 ///
 /// Numeric classes (double, single, integers, logical) are converted to
 /// double. Everything else is refused with an InputError whose line reads
@@ -104,11 +105,13 @@ class MatFile {
   std::unique_ptr<Handle> handle_;
 };
 
-/// "var" or "var.field.path" (empty path → the variable alone).
+/// "var", "var.field.path" or "var(2).field" (empty path → the variable alone).
 std::string mat_path(std::string_view variable, std::string_view field_path);
 
 /// Checks a field path's syntax: names ([A-Za-z][A-Za-z0-9_]*) separated by
-/// '.', each optionally followed by a 1-based index "(k)". Empty is valid.
+/// '.', each optionally followed by a 1-based index "(k)"; the path may
+/// start with an index alone, "(k).name", for an element of a struct-array
+/// variable. Empty is valid.
 /// nullopt if valid, else what is wrong.
 std::optional<std::string> check_field_path(std::string_view field_path);
 

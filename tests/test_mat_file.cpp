@@ -173,6 +173,23 @@ TEST_P(MatFileTest, PlainArraysOfEveryNumericClass) {
   EXPECT_EQ(f.entry("counts", "").describe(), "int16 4×1");
 }
 
+TEST_P(MatFileTest, StructArrayVariableElementsByLeadingIndex) {
+  test::MatStruct runs("runs", {"force"}, 2);
+  runs.set("force", test::mat_column("force", {1.5, 2.5}), 0).set("force", test::mat_column("force", {-3.0}), 1);
+  std::vector<test::MatValue> values;
+  values.push_back(runs.value());
+  const MatFile f(write("runs.mat", std::move(values)));
+  expect_bitwise_equal(f.vector("runs", "(1).force"), {1.5, 2.5});
+  expect_bitwise_equal(f.vector("runs", "(2).force"), {-3.0});
+  EXPECT_EQ(error_of([&] { (void)f.vector("runs", "force"); }),
+            f.path().string() + ": runs.force: runs is a struct 1×2 array; name one element, e.g. runs(1).force");
+  EXPECT_EQ(error_of([&] { (void)f.vector("runs", "(3).force"); }),
+            f.path().string() + ": runs(3).force: index 3 out of range: runs is a struct 1×2 array with 2 elements");
+  std::vector<std::string> listed;
+  for (const MatEntry& e : f.list_contents()) listed.push_back(e.path);
+  EXPECT_EQ(listed, (std::vector<std::string>{"runs", "runs(1).force", "runs(2).force"}));
+}
+
 TEST_P(MatFileTest, ListsEveryVariableAndField) {
   std::vector<test::MatValue> values;
   values.push_back(test::simulink_multi_signal("logsout", {0.0, 1.0}, {{1.0, 2.0}, {3.0, 4.0}}, labels()));
@@ -343,6 +360,9 @@ TEST(MatFieldPath, Syntax) {
   EXPECT_EQ(check_field_path("signals.values"), std::nullopt);
   EXPECT_EQ(check_field_path("signals(12).values"), std::nullopt);
   EXPECT_EQ(check_field_path("a_1.b2(3)"), std::nullopt);
+  EXPECT_EQ(check_field_path("(2).values"), std::nullopt);
+  EXPECT_EQ(check_field_path("(2)"), std::nullopt);
+  EXPECT_NE(check_field_path("a.(2)"), std::nullopt);
   EXPECT_NE(check_field_path(".values"), std::nullopt);
   EXPECT_NE(check_field_path("signals."), std::nullopt);
   EXPECT_NE(check_field_path("signals()"), std::nullopt);
