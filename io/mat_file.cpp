@@ -24,6 +24,10 @@ void silent_matio_log(int /*log_level*/, char* /*message*/) {}
 /// Simulink log is 2 deep; the limit only bounds recursion on odd files).
 constexpr int kMaxListDepth = 32;
 
+/// One variable's data above this are refused before libmatio allocates
+/// them (a 1 kHz log of one signal over an hour is 29 MB).
+constexpr std::uint64_t kMaxMatVariableBytes = std::uint64_t{1} << 30;
+
 struct VarFree {
   void operator()(matvar_t* v) const { Mat_VarFree(v); }
 };
@@ -228,6 +232,38 @@ void append_converted(const void* data, std::size_t n, std::vector<double>& out)
 
 }  // namespace
 
+namespace {
+
+/// Bytes of data a variable's header declares (structs and cells summed
+/// over their members), saturating.
+std::uint64_t declared_bytes(matvar_t& v, int depth) {
+  constexpr std::uint64_t kSaturated = std::numeric_limits<std::uint64_t>::max() / 4;
+  const auto n = element_count(v);
+  if (!n || *n > kSaturated) return kSaturated;
+  if (depth > kMaxListDepth) return 0;
+  std::uint64_t total = 0;
+  auto add = [&](std::uint64_t b) { total = std::min(kSaturated, total + b); };
+  if (v.class_type == MAT_C_STRUCT) {
+    const unsigned fields = Mat_VarGetNumberOfFields(&v);
+    if (v.data == nullptr) return 0;
+    for (std::size_t k = 0; k < *n && total < kSaturated; ++k)
+      for (unsigned f = 0; f < fields; ++f)
+        if (matvar_t* m = Mat_VarGetStructFieldByIndex(&v, f, k)) add(declared_bytes(*m, depth + 1));
+  } else if (v.class_type == MAT_C_CELL) {
+    if (v.data == nullptr) return 0;
+    for (std::size_t k = 0; k < *n && total < kSaturated; ++k)
+      if (matvar_t* m = Mat_VarGetCell(&v, static_cast<int>(std::min<std::size_t>(k, INT32_MAX))))
+        add(declared_bytes(*m, depth + 1));
+  } else if (v.class_type != MAT_C_SPARSE) {
+    const std::uint64_t size = Mat_SizeOfClass(v.class_type) * (v.isComplex ? 2u : 1u);
+    if (size != 0 && *n > kSaturated / size) return kSaturated;
+    add(*n * size);
+  }
+  return total;
+}
+
+}  // namespace
+
 std::string_view to_string(MatVersion v) {
   switch (v) {
     case MatVersion::v4: return "v4";
@@ -298,10 +334,31 @@ struct MatFile::Handle {
     if (mat != nullptr) Mat_Close(mat);
   }
 
+  std::string source;
+  std::uint64_t file_bytes = 0;
+
   /// Reads a whole variable (its data included); nullptr if absent.
+  /// libmatio allocates what a variable's header declares before reading
+  /// it, so a few hundred damaged bytes can ask for gigabytes (found by
+  /// tests/fuzz/fuzz_mat_file.cpp); the header is read first and refused
+  /// when it declares more than the file could hold.
   OwnedVar read(std::string_view variable) const {
     const detail::QuietHdf5 quiet;  // v7.3 reads go through HDF5
-    return OwnedVar(Mat_VarRead(mat, std::string(variable).c_str()));
+    const std::string name(variable);
+    OwnedVar info(Mat_VarReadInfo(mat, name.c_str()));
+    if (!info) return nullptr;
+    const std::uint64_t declared = declared_bytes(*info, 0);
+    // zlib's deflate compresses at most about 1032:1.
+    const std::uint64_t holdable = std::min<std::uint64_t>(kMaxMatVariableBytes, 1100 * std::max<std::uint64_t>(file_bytes, 1));
+    if (declared > holdable)
+      throw InputError(input_problem(
+          source, name,
+          "declares " + make_entry(*info, name).describe() + " with " + std::to_string(declared) +
+              " bytes of data, more than " +
+              (holdable == kMaxMatVariableBytes ? std::string("the 1 GiB read from one variable")
+                                                : "a file of " + std::to_string(file_bytes) + " bytes can hold") +
+              " (damaged file?)"));
+    return OwnedVar(Mat_VarRead(mat, name.c_str()));
   }
 };
 
@@ -315,9 +372,11 @@ MatFile::MatFile(const std::filesystem::path& path) : path_(path), handle_(std::
   if (!std::ifstream(path, std::ios::binary))
     throw InputError(input_problem(source, "", "cannot open MAT file: not readable"));
   Mat_LogInitFunc("smasim", silent_matio_log);
+  handle_->source = source;
   const detail::QuietHdf5 quiet;
   handle_->mat = Mat_Open(source.c_str(), MAT_ACC_RDONLY);
   const auto size = std::filesystem::file_size(path, ec);
+  handle_->file_bytes = ec ? 0 : size;
   const auto not_a_mat_file = [&] {
     return InputError(input_problem(
         source, "",

@@ -355,6 +355,32 @@ TEST_F(MatFileOpenTest, Version4PlainArraysAndTheirTruncation) {
             std::string::npos);
 }
 
+TEST_F(MatFileOpenTest, HugeDeclaredSizeIsRefusedBeforeAllocation) {
+  // A valid uncompressed v5 file with one 1×1 double, its dimensions then
+  // overwritten with 100000×100000: libmatio would allocate 80 GB first.
+  const fs::path p = dir_ / "huge.mat";
+  std::vector<test::MatValue> values;
+  values.push_back(test::mat_column("v", {1.0}));
+  test::write_mat_file(p, test::mat_formats()[0], std::move(values));
+  std::fstream f(p, std::ios::binary | std::ios::in | std::ios::out);
+  // Header 128 bytes, miMATRIX tag 8, array flags 16, dimensions tag 8.
+  f.seekg(152);
+  std::int32_t dims_tag[2] = {};
+  f.read(reinterpret_cast<char*>(dims_tag), 8);
+  ASSERT_EQ(dims_tag[0], 5);  // miINT32
+  ASSERT_EQ(dims_tag[1], 8);  // two dimensions
+  const std::int32_t huge[2] = {100000, 100000};
+  f.seekp(160);
+  f.write(reinterpret_cast<const char*>(huge), 8);
+  f.close();
+  const std::string msg = error_of([&] {
+    const MatFile m(p);
+    (void)m.vector("v", "");
+  });
+  EXPECT_EQ(msg, p.string() + ": v: declares double 100000×100000 with 80000000000 bytes of data, more than a "
+                              "file of " + std::to_string(fs::file_size(p)) + " bytes can hold (damaged file?)");
+}
+
 TEST(MatFieldPath, Syntax) {
   EXPECT_EQ(check_field_path(""), std::nullopt);
   EXPECT_EQ(check_field_path("signals.values"), std::nullopt);
