@@ -27,7 +27,11 @@ out=${SMASIM_FUZZ_DIR:-$root/build-fuzz}
 seconds=${FUZZ_SECONDS:-60}
 jobs=${FUZZ_JOBS:-$(nproc)}
 shared_data=${SMASIM_SHARED_DATA_DIR:-$root/../shared/data}
-targets=(scenario parameters measured_data)
+# FUZZ_TARGETS picks targets by name; mat_file (the .mat reader) is not in
+# the default set: libmatio 1.5.23 spends unbounded time and memory on some
+# damaged compressed struct headers before smasim can check them
+# (tests/fuzz/README.md), a finding in the library that CI cannot fix.
+read -r -a targets <<< "${FUZZ_TARGETS:-scenario parameters measured_data}"
 # The stack the targets run on, in KiB (`ulimit -s`). toml11 parses nested
 # values by recursion: in this sanitizer build 8 MiB overflow only at some
 # 1200 nested arrays (700 inline tables), which libFuzzer's mutations (runs
@@ -60,10 +64,10 @@ fi
 mkdir -p "$out/obj" "$out/artifacts" "$out/corpus"
 common=(-std=c++20 -O2 -g -fno-omit-frame-pointer -fno-sanitize-recover=undefined
         -I"$root" -I/usr/include/hdf5/serial -isystem /usr/include/eigen3)
-library=(simulation/scenario.cpp simulation/gains_file.cpp solver/integrator_catalog.cpp io/parameter_file.cpp io/toml_support.cpp io/toml_prescan.cpp io/utf8.cpp io/measured_data.cpp)
+library=(simulation/scenario.cpp simulation/gains_file.cpp solver/integrator_catalog.cpp io/parameter_file.cpp io/toml_support.cpp io/toml_prescan.cpp io/utf8.cpp io/measured_data.cpp io/mat_file.cpp)
 for f in "$root"/models/*.cpp; do library+=("models/$(basename "$f")"); done
 # The HDF5 reader of measured data links against the serial HDF5 library.
-libs=(-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
+libs=(-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5 -lmatio)
 
 # The parsers' sources, instrumented for coverage (fuzzer-no-link) and the
 # sanitizers, compiled in parallel; an object is reused while it is newer
@@ -136,6 +140,12 @@ for data in "$root"/data/measured/*/*.txt "$shared_data"/flexinol-isobaric/*.txt
   n=$((n + 1))
   head -n 60 "$data" > "$seeds/measured_data/text_$n.txt"
 done
+# The .mat reader: the smallest shared MATLAB files (Simulink logs, 16-28 kB).
+if [ -d "$seeds/mat_file" ]; then
+  for data in "$shared_data"/actuator-linear-pwm/SensorVoltage_*.mat; do
+    if [ -f "$data" ]; then cp "$data" "$seeds/mat_file/"; fi
+  done
+fi
 for description in "$root"/data/measured/*.toml "$root"/data/measured/*/dataset.toml; do
   [ -f "$description" ] || continue
   n=$((n + 1))
