@@ -22,6 +22,11 @@
 /// (it lists the fields, or the struct array's size), a path through a value
 /// that is not a struct, a char/cell/sparse/object value, a complex value,
 /// an empty array, and a matrix where a vector was expected (with its shape).
+/// Damaged files, which libmatio alone would read as zeros or answer with
+/// gigabyte allocations, are refused too: a level-5 file whose top-level
+/// elements run past its end, a v7.3 file HDF5 cannot open, a variable
+/// whose header declares more data than the file could hold (1100 bytes
+/// per byte of file, above deflate's ratio) or 1 GiB.
 ///
 /// A MatFile holds the file open for its lifetime (RAII); every read opens
 /// nothing else. Values are read when asked for, not cached.
