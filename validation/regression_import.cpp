@@ -1,0 +1,96 @@
+/// Regression, stage import (regression_import.h).
+
+#include "validation/regression_import.h"
+
+#include "io/parameter_file.h"
+#include "io/toml_support.h"
+#include "simulation/provenance.h"
+#include "validation/hysteresis_study.h"
+#include "validation/regression_support.h"
+
+namespace smasim::validation {
+
+namespace fs = std::filesystem;
+using io::Quantity;
+using namespace detail;
+
+namespace {
+
+std::string read_text_or_empty(const fs::path& p) {
+  return p.empty() ? std::string{} : io::read_input_file(p);
+}
+
+}  // namespace
+
+std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
+  std::vector<fs::path> files;
+  for (const fs::path& p : data) {
+    files.push_back(p);
+    if (!io::is_dataset_description(p)) continue;
+    for (const io::TestDescription& t : io::load_dataset_description(p).tests) files.push_back(t.file);
+  }
+  return files;
+}
+
+namespace detail {
+
+StartParameters read_start_parameters(const fs::path& params) {
+  StartParameters s{params, read_text_or_empty(params), {}};
+  if (!params.empty()) s.values = io::parse_parameters(s.text, params.string());
+  return s;
+}
+
+void require_isobaric(const std::vector<io::MeasuredTest>& tests, const RegressionOptions& o) {
+  std::vector<std::string> problems;
+  for (const io::MeasuredTest& t : tests) {
+    if (t.kind != io::TestKind::isobaric)
+      problems.push_back(io::input_problem(t.source, "", "compare and fit support isobaric tests only"));
+    else if (o.stress == StressInput::measured && !t.has(Quantity::stress))
+      problems.push_back(io::input_problem(t.source, "", "stress input \"measured\" needs a stress column"));
+  }
+  if (!problems.empty()) throw io::InputError(io::join(problems));
+}
+
+std::string input_texts(const io::MeasuredData& data, const StartParameters& params,
+                        const std::string& extra) {
+  std::string text = "# ---- parameters " + (params.path.empty() ? std::string("(embedded defaults, MODEL.md 5)") : params.path.string()) + "\n";
+  text += params.text + "\n";
+  if (!extra.empty()) text += extra + "\n";
+  text += io::describe_sources(data.descriptions);
+  return text;
+}
+
+std::vector<io::InputFile> regression_inputs(const io::MeasuredData& data, const StartParameters& params,
+                                             const fs::path& fit_spec, const std::string& fit_text) {
+  simulation::InputList inputs;
+  if (!params.path.empty()) inputs.add_text("parameters", "parameters", params.path.string(), params.text);
+  if (!fit_spec.empty()) inputs.add_text("fit_specification", "fit_specification", fit_spec.string(), fit_text);
+  for (const io::DatasetDescription& d : data.descriptions)
+    if (io::is_dataset_description(d.source))
+      inputs.add_text("dataset_description", "dataset_description", d.source, d.text);
+  for (const io::MeasuredTest& t : data.tests) inputs.add_digest("measured_data", "measured_data", t.source);
+  inputs.add_resolved_parameters(params.values, fit_spec.empty() ? "every test" : "the start of the fit");
+  return inputs.files();
+}
+
+io::FileHeader regression_header(const std::string& study, const std::string& texts,
+                                 const RegressionOptions& o) {
+  io::FileHeader h = simulation::file_header(texts, o.solver);
+  h.attributes["study"] = study;
+  h.attributes["command"] = study;
+  h.attributes["stress_input"] = std::string(to_string(o.stress));
+  h.attributes["variant"] = std::string(models::to_string(o.variant));
+  return h;
+}
+
+void plot(const fs::path& out, std::ostream& log) {
+  const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  const std::string stem = out.stem().string();
+  if (draw_plots("plot_file.py", {out.string(), "-o", dir.string()}, log))
+    log << "plots: " << (dir / (stem + "_overlay.png")).string() << ", "
+        << (dir / (stem + "_residuals.png")).string() << "\n";
+}
+
+}  // namespace detail
+
+}  // namespace smasim::validation

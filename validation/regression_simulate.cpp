@@ -1,0 +1,101 @@
+/// Regression, stage simulate (regression_simulate.h; design in regression.h).
+
+#include "validation/regression_simulate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "models/input_profile.h"
+#include "models/kinetics.h"
+#include "simulation/simulation.h"
+#include "validation/regression_support.h"
+
+namespace smasim::validation {
+
+namespace fs = std::filesystem;
+using io::Quantity;
+using namespace detail;
+
+// ============================================================ simulate ===
+
+std::string_view to_string(StressInput s) {
+  return s == StressInput::measured ? "measured" : "nominal";
+}
+
+IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models::PlantParameters& p,
+                                     const RegressionOptions& options) {
+  const std::size_t n = test.rows();
+  const std::vector<double>& temperature = test.column(Quantity::temperature);
+  IsobaricSimulation s;
+  s.pseudo_time_s.resize(n);
+  std::iota(s.pseudo_time_s.begin(), s.pseudo_time_s.end(), 0.0);
+
+  simulation::Scenario scenario;
+  scenario.name = test.name;
+  scenario.kind = simulation::ScenarioKind::material_point;
+  scenario.parameters = p;
+  scenario.variants = {options.variant};
+  scenario.temperature_c = models::InputProfile(s.pseudo_time_s, temperature, models::Interpolation::linear);
+  if (options.stress == StressInput::measured) {
+    if (!test.has(Quantity::stress))
+      throw io::InputError(io::input_problem(test.source, "",
+                                             "stress input \"measured\" needs a stress column"));
+    const std::vector<double>& stress = test.column(Quantity::stress);
+    scenario.sigma_mpa = models::InputProfile(s.pseudo_time_s, stress, models::Interpolation::linear);
+    s.stress_used_mpa = mean(stress);
+    s.stress_note = "measured, row by row (mean " + fixed(s.stress_used_mpa, 2) + " MPa)";
+  } else if (test.nominal_stress_mpa) {
+    s.stress_used_mpa = *test.nominal_stress_mpa;
+    scenario.sigma_mpa = models::InputProfile::constant(s.stress_used_mpa);
+    s.stress_note = "nominal " + general(s.stress_used_mpa) + " MPa (nominal_stress_mpa)";
+  } else {
+    s.stress_used_mpa = mean(test.column(Quantity::stress));
+    scenario.sigma_mpa = models::InputProfile::constant(s.stress_used_mpa);
+    s.stress_note = "nominal = mean of the stress column, " + fixed(s.stress_used_mpa, 2) +
+                    " MPa (no nominal_stress_mpa given)";
+  }
+  scenario.t_end_s = static_cast<double>(n - 1);
+  scenario.output_interval_s = 1.0;
+  scenario.solver = options.solver;
+
+  const simulation::SimulationResult r = simulation::simulate(scenario, options.variant);
+  s.temperature_c.assign(n, kNaN);
+  s.sigma_mpa.assign(n, kNaN);
+  s.xi.assign(n, kNaN);
+  s.strain_model.assign(n, kNaN);
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    if (r.row_kind[i] != static_cast<int>(solver::RowKind::output)) continue;
+    const double k = std::round(r.t[i]);
+    if (std::abs(r.t[i] - k) > 1e-6 || k < 0 || k >= static_cast<double>(n)) continue;  // failure row
+    const auto row = static_cast<std::size_t>(k);
+    s.temperature_c[row] = r.temperature[i];
+    s.sigma_mpa[row] = r.sigma[i];
+    s.xi[row] = r.xi[i];
+    s.strain_model[row] = r.strain[i];
+  }
+  s.driver = r.driver;
+  s.process_changes = r.changes.size();
+  if (s.driver.completed &&
+      std::any_of(s.strain_model.begin(), s.strain_model.end(), [](double v) { return !std::isfinite(v); })) {
+    s.driver.completed = false;
+    s.driver.message = "internal: a data row got no output row from the driver";
+  }
+  s.initial_state_attributes = simulation::initial_state_attributes(r);
+  s.initial_xi = r.initial.xi;
+  if (r.initial.xi < 1.0) {
+    const auto kinetics = models::make_kinetics(p.material, options.variant);
+    const double tau_a = kinetics->tau_austenite(temperature.front(), scenario.sigma_mpa.value(0.0));
+    s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_A = " +
+                   fixed(tau_a, 2) + " degC " +
+                   (tau_a >= p.material.austenite_finish_c ? ">= A_f = " + fixed(p.material.austenite_finish_c, 2) +
+                                                                 " degC: the test starts austenitic"
+                                                           : "inside the A band: the test starts at the " +
+                                                                 std::string(models::to_string(scenario.initial.rule)) +
+                                                                 " fraction") +
+                   ", xi = " + general(r.initial.xi);
+  }
+  return s;
+}
+
+}  // namespace smasim::validation

@@ -1,0 +1,58 @@
+#pragma once
+/// Regression, stage simulate: one measured isobaric test as a material
+/// point (MODEL.md §2). How, in detail: validation/regression.h.
+#include <cstddef>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/measured_data.h"
+#include "models/kinetics.h"
+#include "models/parameters.h"
+#include "simulation/scenario.h"
+#include "solver/hybrid_driver.h"
+
+namespace smasim::validation {
+
+enum class StressInput {
+  nominal,   ///< constant: nominal_stress_mpa, else the mean of the stress column
+  measured,  ///< the stress column, piecewise linear row by row
+};
+std::string_view to_string(StressInput s);
+
+struct RegressionOptions {
+  StressInput stress = StressInput::nominal;
+  models::KineticsVariant variant = models::KineticsVariant::modified;
+  /// IDA at rtol 1e-6, atol 1e-8: ξ is algebraic and T, σ are linear on
+  /// every segment, so the tolerance only sets how precisely band edges
+  /// are located; measured on the synthetic dataset the strain at the rows
+  /// differs from rtol 1e-8 by < 3e-10 (noise: 1e-4) at 60 % of the cost.
+  simulation::SolverSettings solver{.name = "ida", .relative_tolerance = 1e-6, .absolute_tolerance = 1e-8};
+};
+
+/// The model along one measured test, one entry per data row.
+struct IsobaricSimulation {
+  std::vector<double> pseudo_time_s;  ///< t_k = k [s]
+  std::vector<double> temperature_c;  ///< the driving temperature [°C]
+  std::vector<double> sigma_mpa;      ///< the driving stress [MPa]
+  std::vector<double> xi;             ///< martensite fraction [-]
+  std::vector<double> strain_model;   ///< relative to (σ_0, T_amb, ξ = 1) [-]; NaN after a failure
+  double stress_used_mpa = 0.0;       ///< the constant stress (nominal input), else the mean
+  std::string stress_note;            ///< where the stress came from, in words
+  std::string start_note;             ///< empty, or why the start is not on the M plateau
+  double initial_xi = 1.0;            ///< ξ at the first row, from the initial-phase rule
+  std::map<std::string, std::string> initial_state_attributes;  ///< simulation::initial_state_attributes
+  std::size_t process_changes = 0;
+  solver::DriverResult driver;
+  bool completed() const { return driver.completed; }
+};
+
+/// Simulates one isobaric test (see the header comment). Never throws for
+/// a solver failure: `driver.completed` is false and the rows not reached
+/// hold NaN. Precondition: models::validate(p) is empty; the test is
+/// isobaric (temperature, strain, stress column or nominal stress).
+IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models::PlantParameters& p,
+                                     const RegressionOptions& options);
+
+}  // namespace smasim::validation
