@@ -271,6 +271,7 @@ MeasuredTest empty_test(const TestDescription& d, const std::string& source, Tes
   t.description = d.description;
   t.kind = kind;
   t.nominal_stress_mpa = d.nominal_stress_mpa;
+  t.initial_phase = d.initial_phase;
   t.source_columns = d.columns;
   return t;
 }
@@ -572,12 +573,34 @@ const std::vector<double>& MeasuredTest::column(Quantity q) const {
   return it->second;
 }
 
+namespace {
+
+std::optional<InitialPhaseChoice> read_initial_phase(TableReader& r) {
+  const auto v = r.choice("initial_phase", {"from_data", "from_cold", "from_hot"}, false);
+  if (!v) return std::nullopt;
+  return *v == "from_cold" ? InitialPhaseChoice::from_cold
+         : *v == "from_hot" ? InitialPhaseChoice::from_hot
+                            : InitialPhaseChoice::from_data;
+}
+
+}  // namespace
+
+std::string_view to_string(InitialPhaseChoice c) {
+  switch (c) {
+    case InitialPhaseChoice::from_cold: return "from_cold";
+    case InitialPhaseChoice::from_hot: return "from_hot";
+    case InitialPhaseChoice::from_data: break;
+  }
+  return "from_data";
+}
+
 DatasetDescription parse_dataset_description(const std::string& text, const std::string& source_name,
                                              const fs::path& base_directory) {
   const TomlValue root = parse_toml(text, source_name);
   std::vector<std::string> problems;
   TableReader top(root, "", source_name, problems);
-  top.reject_unknown({"name", "description", "kind", "format", "delimiter", "header", "columns", "tests"});
+  top.reject_unknown({"name", "description", "kind", "format", "delimiter", "header", "initial_phase",
+                      "columns", "tests"});
   DatasetDescription d;
   d.source = source_name;
   d.text = text;
@@ -588,6 +611,7 @@ DatasetDescription parse_dataset_description(const std::string& text, const std:
   const auto format = read_format(top);
   const Delimiter delimiter = read_delimiter(top).value_or(Delimiter::automatic);
   const bool header = top.boolean("header", false).value_or(true);
+  const InitialPhaseChoice initial_phase = read_initial_phase(top).value_or(InitialPhaseChoice::from_data);
 
   std::map<Quantity, ColumnSpec> columns;
   const auto& table = root.as_table();
@@ -609,7 +633,7 @@ DatasetDescription parse_dataset_description(const std::string& text, const std:
       }
       TableReader r(entry, prefix, source_name, problems);
       r.reject_unknown({"name", "file", "nominal_stress_mpa", "description", "group", "columns",
-                        "format", "delimiter", "header"});
+                        "format", "delimiter", "header", "initial_phase"});
       TestDescription t;
       const auto file = r.text("file", true);
       t.name = r.text("name", false).value_or(file ? sanitize_name(fs::path(*file).stem().string()) : "");
@@ -626,6 +650,7 @@ DatasetDescription parse_dataset_description(const std::string& text, const std:
                                              : DataFormat::text;
       t.delimiter = read_delimiter(r).value_or(delimiter);
       t.header = r.boolean("header", false).value_or(header);
+      t.initial_phase = read_initial_phase(r).value_or(initial_phase);
       t.columns = columns;
       if (const auto c = entry.as_table().find("columns"); c != entry.as_table().end())
         read_columns(c->second, prefix + ".columns", source_name, t.columns, problems);

@@ -19,6 +19,9 @@
 ///     header = true                 # text: false when the first line is data
 ///                                   #   (MATLAB dlmwrite, save -ascii); columns
 ///                                   #   are then given by number
+///     initial_phase = "from_data"   # isobaric: "from_data" (default) | "from_cold"
+///                                   #   | "from_hot": how compare and fit start
+///                                   #   each test (validation/regression.h)
 ///     [columns]                     # default for every test
 ///     temperature = { column = "Temperature", unit = "degC" }
 ///     strain      = { column = "Strain", unit = "1" }
@@ -31,6 +34,7 @@
 ///     group = "/run1"               # HDF5 only: prefix of the dataset paths
 ///     columns = { ... }             # optional, replaces the listed quantities
 ///     header = false                # optional, as above, for this test
+///     initial_phase = "from_hot"    # optional, as above, for this test
 ///
 /// `column` is a header name (text; exact, else case-insensitive), a 1-based
 /// column number (text), or a dataset path (HDF5). Units accepted:
@@ -88,6 +92,14 @@ std::optional<double> to_smasim_unit(Quantity q, std::string_view unit, double v
 std::string accepted_units(Quantity q);
 
 enum class DataFormat { text, hdf5 };
+
+/// How an isobaric test's initial phase is chosen (`initial_phase`):
+/// from its first rows (the direction of the first temperature change,
+/// validation::initial_phase_of), or one of the simulator's rules
+/// (models::InitialPhaseRule) for every start of that test.
+enum class InitialPhaseChoice { from_data, from_cold, from_hot };
+/// "from_data", "from_cold", "from_hot".
+std::string_view to_string(InitialPhaseChoice c);
 enum class TestKind { isobaric, time_series };
 enum class Delimiter { automatic, comma, whitespace };
 
@@ -108,6 +120,7 @@ struct TestDescription {
   std::map<Quantity, ColumnSpec> columns;
   std::optional<double> nominal_stress_mpa;  ///< [MPa]
   std::string description;
+  InitialPhaseChoice initial_phase = InitialPhaseChoice::from_data;
 };
 
 struct DatasetDescription {
@@ -126,6 +139,7 @@ struct MeasuredTest {
   std::string description;
   TestKind kind = TestKind::isobaric;
   std::optional<double> nominal_stress_mpa;  ///< [MPa]
+  InitialPhaseChoice initial_phase = InitialPhaseChoice::from_data;
   std::vector<std::size_t> line;  ///< per row: 1-based line of the text file, or HDF5 row
   std::map<Quantity, std::vector<double>> columns;  ///< in smasim_unit(q)
   std::map<Quantity, ColumnSpec> source_columns;    ///< what the description said

@@ -24,14 +24,20 @@
 ///  - Integration: models::MaterialPointDae through solver::run_hybrid with
 ///    IDA, i.e. simulation::simulate on a material-point Scenario, exactly
 ///    as `smasim run` does; the strain at row k is the output row at t = k.
-///  - Initial state: the default initial-phase rule `from_cold` at the first
+///  - Initial state: a rule of `smasim run`'s [initial] phase at the first
 ///    row's temperature and stress (models::LiangKinetics::initial_kinetics,
-///    the same as `smasim run`): ξ = 1 below the A band, 0 above it, the
-///    heating branch from ξ_M = 1 inside; re-evaluated at the first row.
-///    Tests that start cold (the synthetic ones, ~30 °C below A_s) start
-///    fully martensitic; tests that start hot start austenitic. A start
-///    with ξ < 1 is reported in `start_note`; the rule and its result are
-///    attributes of each test's group (initial_phase_rule, initial_xi, …).
+///    exactly as `smasim run` applies it), re-evaluated at the first row.
+///    Which rule (initial_phase_of): the dataset description's
+///    `initial_phase` when it names one, else the direction of the first
+///    temperature change (the first branch, below): heating → `from_cold`
+///    (heated from fully martensitic: ξ = 1 below the A band, 0 above it,
+///    the heating branch from ξ_M = 1 inside), cooling → `from_hot` (cooled
+///    from fully austenitic: ξ = 0 above the M band, 1 below it, the cooling
+///    branch from ξ_A = 0 inside). The two differ only for a start between
+///    or inside the bands. A start off the plateau its rule starts from is
+///    reported in `start_note`; the rule, its source and its result are
+///    attributes of each test's group (initial_phase_rule,
+///    initial_phase_source, initial_xi, …).
 ///  - Strain offset: the model's strain is relative to its reference state
 ///    (σ_0, T_amb, ξ = 1, MODEL.md §1.2), the data's to the hot austenitic
 ///    state of each test. Each test gets an explicit additive offset c,
@@ -40,8 +46,14 @@
 ///    material parameters. Both report it beside c_ref = −ε_model at the
 ///    test's hottest row (the offset the data's definition implies).
 ///
-/// Branches: heating = rows [0, k_max], cooling = rows [k_max, n), k_max
-/// the (first) row of maximum temperature.
+/// Branches (thermal_branches, regression_import.h): the monotone parts of
+/// the temperature history, any number of cycles starting hot or cold; a
+/// branch ends at its extremum once the temperature has turned back from it
+/// by more than kTurnFraction (5 %) of the test's range; consecutive
+/// branches share the turning row. A single cold-start cycle gives heating
+/// = rows [0, k_max], cooling = rows [k_max, n), k_max the (first) row of
+/// maximum temperature. Metrics and tangent temperatures are given per
+/// branch and for all heating (all cooling) branches together.
 ///
 /// Transformation temperatures by tangent intersection (on data and model
 /// alike, per branch; tangent_intersection):

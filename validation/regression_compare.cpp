@@ -159,13 +159,40 @@ TestComparison compare_test(const io::MeasuredTest& test, const models::PlantPar
   const std::span<const double> res(c.residual), T(temperature), data(c.strain_measured),
       sim(c.strain_simulated);
   c.all = error_metrics(res, c.strain_range);
-  const std::size_t k = c.peak;
-  c.heating.error = error_metrics(res.subspan(0, k + 1), c.strain_range);
-  c.cooling.error = error_metrics(res.subspan(k), c.strain_range);
-  c.heating.data = tangent_intersection(T.subspan(0, k + 1), data.subspan(0, k + 1), true);
-  c.heating.model = tangent_intersection(T.subspan(0, k + 1), sim.subspan(0, k + 1), true);
-  c.cooling.data = tangent_intersection(T.subspan(k), data.subspan(k), false);
-  c.cooling.model = tangent_intersection(T.subspan(k), sim.subspan(k), false);
+  // Each branch on its own, then every heating (cooling) branch together.
+  for (const ThermalBranch& b : thermal_branches(T)) {
+    BranchResult r{b, {}};
+    r.comparison.error = error_metrics(res.subspan(b.first, b.rows()), c.strain_range);
+    r.comparison.data = tangent_intersection(T.subspan(b.first, b.rows()), data.subspan(b.first, b.rows()), b.heating);
+    r.comparison.model = tangent_intersection(T.subspan(b.first, b.rows()), sim.subspan(b.first, b.rows()), b.heating);
+    c.branches.push_back(r);
+  }
+  for (const bool heating : {true, false}) {
+    BranchComparison& all = heating ? c.heating : c.cooling;
+    std::vector<double> rows;
+    double sums[4] = {0, 0, 0, 0};
+    int counts[2] = {0, 0};
+    for (const BranchResult& r : c.branches) {
+      if (r.branch.heating != heating) continue;
+      rows.insert(rows.end(), res.begin() + static_cast<std::ptrdiff_t>(r.branch.first),
+                  res.begin() + static_cast<std::ptrdiff_t>(r.branch.last + 1));
+      for (int which = 0; which < 2; ++which) {
+        const TransformationTemperatures& tt = which == 0 ? r.comparison.data : r.comparison.model;
+        if (!std::isfinite(tt.start_c)) continue;
+        sums[2 * which] += tt.start_c;
+        sums[2 * which + 1] += tt.finish_c;
+        ++counts[which];
+      }
+    }
+    all.error = error_metrics(rows, c.strain_range);
+    auto average = [&](int which) {
+      return counts[which] == 0 ? TransformationTemperatures{kNaN, kNaN}
+                                : TransformationTemperatures{sums[2 * which] / counts[which],
+                                                             sums[2 * which + 1] / counts[which]};
+    };
+    all.data = average(0);
+    all.model = average(1);
+  }
   return c;
 }
 
@@ -173,8 +200,14 @@ io::RunRecord to_record(const TestComparison& c, const std::string& group_path) 
   io::RunRecord rec;
   rec.path = group_path;
   const std::size_t n = c.strain_measured.size();
-  std::vector<double> row(c.line.begin(), c.line.end()), branch(n, 0.0);
-  for (std::size_t i = c.peak + 1; i < n; ++i) branch[i] = 1.0;
+  std::vector<double> row(c.line.begin(), c.line.end()), branch(n, 0.0), branch_index(n, 0.0);
+  for (std::size_t j = c.branches.size(); j-- > 0;) {  // backwards: a turning row keeps the branch it ends
+    const ThermalBranch& b = c.branches[j].branch;
+    for (std::size_t i = b.first; i <= b.last && i < n; ++i) {
+      branch[i] = b.heating ? 0.0 : 1.0;
+      branch_index[i] = static_cast<double>(j);
+    }
+  }
   rec.channels = {
       {"row", "1 (line of the data file; HDF5: row)", row},
       {"pseudo_time", "s (row index, t_k = k)", c.simulation.pseudo_time_s},
@@ -186,7 +219,8 @@ io::RunRecord to_record(const TestComparison& c, const std::string& group_path) 
        c.simulation.strain_model},
       {"residual", "1 (simulated - measured)", c.residual},
       {"xi", "1", c.simulation.xi},
-      {"branch", "1 (0 heating, 1 cooling; the peak row is heating)", branch},
+      {"branch", "1 (0 heating, 1 cooling; a turning row belongs to the branch it ends)", branch},
+      {"branch_index", "1 (0-based branch in row order, see attribute branches)", branch_index},
   };
   if (!c.stress_measured.empty()) rec.channels.push_back({"stress_measured", "MPa", c.stress_measured});
   auto metric = [&](std::string name, double v, std::string units) {
@@ -213,13 +247,36 @@ io::RunRecord to_record(const TestComparison& c, const std::string& group_path) 
   metric("model_A_f", c.heating.model.finish_c, "degC");
   metric("model_M_s", c.cooling.model.start_c, "degC");
   metric("model_M_f", c.cooling.model.finish_c, "degC");
-  for (const solver::StatisticRow& s : solver::rows(c.simulation.driver.statistics))
+  // Per branch: heating_1_rmse, heating_1_data_A_s, cooling_2_model_M_f, …
+  metric("branch_count", static_cast<double>(c.branches.size()), "1");
+  std::string branches;
+  for (const BranchResult& r : c.branches) {
+    const ThermalBranch& b = r.branch;
+    std::string prefix = branch_label(b);
+    prefix[7] = '_';
+    prefix += '_';
+    const char* start = b.heating ? "A_s" : "M_s";
+    const char* finish = b.heating ? "A_f" : "M_f";
+    metric(prefix + "first_row", static_cast<double>(b.first), "1");
+    metric(prefix + "last_row", static_cast<double>(b.last), "1");
+    metric(prefix + "rmse", r.comparison.error.rmse, "1");
+    metric(prefix + "max_error", r.comparison.error.max_error, "1");
+    metric(prefix + "nrmse", r.comparison.error.nrmse, "1");
+    metric(prefix + "data_" + start, r.comparison.data.start_c, "degC");
+    metric(prefix + "data_" + finish, r.comparison.data.finish_c, "degC");
+    metric(prefix + "model_" + start, r.comparison.model.start_c, "degC");
+    metric(prefix + "model_" + finish, r.comparison.model.finish_c, "degC");
+    branches += (branches.empty() ? "" : "; ") + branch_label(b) + ": rows " + std::to_string(b.first) + "-" +
+                std::to_string(b.last);
+  }
+  rec.attributes["branches"] = branches;  for (const solver::StatisticRow& s : solver::rows(c.simulation.driver.statistics))
     rec.stats.push_back({s.name, s.value, s.units});
   rec.attributes["name"] = c.name;
   rec.attributes["source"] = c.source;
   rec.attributes["stress_input"] = c.simulation.stress_note;
   rec.attributes["offset_method"] = c.offset_method;
   rec.attributes["pseudo_time"] = "row index: t_k = k s (the kinetics are rate-independent)";
+  rec.attributes["initial_phase_source"] = c.simulation.initial_phase_source;
   rec.attributes["initial_state"] =
       "the initial phase rule at the first row's temperature and stress, re-evaluated there" +
       (c.simulation.start_note.empty() ? std::string() : "; " + c.simulation.start_note);
@@ -259,6 +316,20 @@ void print_comparison(std::ostream& log, const TestComparison& c) {
   row("A_f", c.heating.data.finish_c, c.heating.model.finish_c);
   row("M_s", c.cooling.data.start_c, c.cooling.model.start_c);
   row("M_f", c.cooling.data.finish_c, c.cooling.model.finish_c);
+  // One heating and one cooling branch in that order: the table above says it all.
+  const bool one_cycle = c.branches.size() == 2 && c.branches[0].branch.heating;
+  if (one_cycle) return;
+  log << "  initial phase: " << s.initial_phase_source << "\n";
+  log << "  per branch        rows        RMSE        data start/finish   model start/finish [degC]\n";
+  for (const BranchResult& r : c.branches) {
+    const BranchComparison& b = r.comparison;
+    log << "    " << std::left << std::setw(12) << branch_label(r.branch) << std::right << std::setw(5)
+        << r.branch.first << "-" << std::left << std::setw(5) << r.branch.last << std::right << "  "
+        << std::scientific << std::setprecision(3) << b.error.rmse << std::defaultfloat << "   "
+        << std::setw(7) << fixed(b.data.start_c, 1) << " " << std::setw(7) << fixed(b.data.finish_c, 1)
+        << "     " << std::setw(7) << fixed(b.model.start_c, 1) << " " << std::setw(7)
+        << fixed(b.model.finish_c, 1) << "\n";
+  }
 }
 
 int run_compare(const std::vector<fs::path>& data, const fs::path& params, const fs::path& out,

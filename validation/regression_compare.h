@@ -13,6 +13,7 @@
 #include "io/measured_data.h"
 #include "io/run_record.h"
 #include "models/parameters.h"
+#include "validation/regression_import.h"
 #include "validation/regression_simulate.h"
 
 namespace smasim::validation {
@@ -42,6 +43,11 @@ struct BranchComparison {
   TransformationTemperatures model;  ///< from the simulated strain
 };
 
+struct BranchResult {
+  ThermalBranch branch;
+  BranchComparison comparison;  ///< heating: (A_s, A_f), cooling: (M_s, M_f)
+};
+
 struct TestComparison {
   std::string name;
   std::string source;
@@ -57,8 +63,14 @@ struct TestComparison {
   double strain_range = 0.0;              ///< max − min of the measured strain [-]
   std::size_t peak = 0;                   ///< row of maximum temperature
   ErrorMetrics all;
+  /// Every heating (cooling) branch together: the error over all their
+  /// rows; the temperatures the mean over the branches where the tangent
+  /// method gives them (NaN where no branch does). With one heating and one
+  /// cooling branch these are that branch's own.
   BranchComparison heating;  ///< temperatures: A_s, A_f
   BranchComparison cooling;  ///< temperatures: M_s, M_f
+  /// Each branch of the test (thermal_branches) on its own, in row order.
+  std::vector<BranchResult> branches;
 };
 
 /// Simulates and compares one test. Without `offset` it is fitted in closed
@@ -69,7 +81,9 @@ TestComparison compare_test(const io::MeasuredTest& test, const models::PlantPar
 
 /// A comparison as the HDF5 group `group_path`: channels row, pseudo_time,
 /// T, sigma, stress_measured, strain_measured, strain_simulated,
-/// strain_model, residual, xi, branch (0 heating, 1 cooling); metrics as
+/// strain_model, residual, xi, branch (0 heating, 1 cooling), branch_index
+/// (0-based position in `branches`; a turning row belongs to the branch
+/// it ends); metrics as
 /// io::Scalar (offset, offset_reference, rmse, max_error, nrmse and the
 /// heating_/cooling_ ones, data_/model_ A_s, A_f, M_s, M_f, strain_range,
 /// stress_used, process_changes); the solver statistics.

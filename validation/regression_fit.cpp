@@ -78,10 +78,10 @@ const std::array<ParameterInfo, 9>& parameter_table() {
       {"E", "MPa", &M::youngs_modulus_mpa, 1e3, 100.0, 1e6},
       {"eps_L", "1", &M::max_recoverable_strain, 1e-2, 1e-3, 0.2},
       {"Theta", "MPa/degC", &M::thermal_coefficient_mpa_per_c, 0.1, 0.0, 10.0},
-      {"M_f", "degC", &M::martensite_finish_c, 10.0, -100.0, 300.0},
-      {"M_s", "degC", &M::martensite_start_c, 10.0, -100.0, 300.0},
-      {"A_s", "degC", &M::austenite_start_c, 10.0, -100.0, 300.0},
-      {"A_f", "degC", &M::austenite_finish_c, 10.0, -100.0, 300.0},
+      {"M_f", "degC", &M::martensite_finish_c, 10.0, -150.0, 600.0},
+      {"M_s", "degC", &M::martensite_start_c, 10.0, -150.0, 600.0},
+      {"A_s", "degC", &M::austenite_start_c, 10.0, -150.0, 600.0},
+      {"A_f", "degC", &M::austenite_finish_c, 10.0, -150.0, 600.0},
       {"C_M", "MPa/degC", &M::stress_influence_m_mpa_per_c, 1.0, 0.0, kDefaultCUpper},
       {"C_A", "MPa/degC", &M::stress_influence_a_mpa_per_c, 1.0, 0.0, kDefaultCUpper},
   }};
@@ -519,12 +519,17 @@ std::vector<std::pair<std::string, double>> estimate_start_from_data(
     const double sigma = spec.regression.stress == StressInput::nominal && t.nominal_stress_mpa
                              ? *t.nominal_stress_mpa
                              : mean(t.column(Quantity::stress));
-    const std::size_t k = peak_row(T);
+    // Every branch of every cycle is one sample, whichever way the test starts.
     const std::span<const double> ts(T), es(e);
-    const TransformationTemperatures h = tangent_intersection(ts.subspan(0, k + 1), es.subspan(0, k + 1), true);
-    const TransformationTemperatures c = tangent_intersection(ts.subspan(k), es.subspan(k), false);
-    if (std::isfinite(h.start_c)) heating.push_back({sigma, 0.5 * (h.start_c + h.finish_c), h.finish_c - h.start_c});
-    if (std::isfinite(c.start_c)) cooling.push_back({sigma, 0.5 * (c.start_c + c.finish_c), c.start_c - c.finish_c});
+    for (const ThermalBranch& b : thermal_branches(T)) {
+      const TransformationTemperatures x =
+          tangent_intersection(ts.subspan(b.first, b.rows()), es.subspan(b.first, b.rows()), b.heating);
+      if (!std::isfinite(x.start_c)) continue;
+      if (b.heating)
+        heating.push_back({sigma, 0.5 * (x.start_c + x.finish_c), x.finish_c - x.start_c});
+      else
+        cooling.push_back({sigma, 0.5 * (x.start_c + x.finish_c), x.start_c - x.finish_c});
+    }
     const auto [lo, hi] = std::minmax_element(e.begin(), e.end());
     const auto [tlo, thi] = std::minmax_element(T.begin(), T.end());
     range_sum += *hi - *lo;

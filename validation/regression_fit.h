@@ -39,7 +39,7 @@ struct FitParameter {
 ///                  threads (simulations in parallel for the Jacobian; 0: all hardware threads)
 ///     [constraints] min_band_width (°C), min_stress_influence_margin (MPa/°C)
 ///
-/// Default bounds: temperatures [−100, 300] °C, C_M, C_A [Θ + margin, 100]
+/// Default bounds: temperatures [−150, 600] °C (cryogenic to high-temperature alloys), C_M, C_A [Θ + margin, 100]
 /// MPa/°C, eps_L [1e-3, 0.2], E [100, 1e6] MPa, Theta [0, 10] MPa/°C.
 ///
 /// `[start] from_data = true` replaces the parameter file's value, for each
@@ -74,8 +74,10 @@ struct FitSpecification {
 /// temperatures of a cosine branch at stress σ (regression.h, top):
 /// T_mid = A_s + W_A/2 + σ/C_A and A_f* − A_s* = (2/π) W_A on heating,
 /// T_mid = M_f + W_M/2 + σ/C_M and M_s* − M_f* = (2/π) W_M on cooling. With
-/// the data's T_mid = (A_s* + A_f*)/2 per test, a least-squares line of T_mid
-/// against σ over the tests gives 1/C (slope, ≥ 2 distinct stresses; else C
+/// the data's T_mid = (A_s* + A_f*)/2 per branch (every heating and cooling
+/// branch of every test, thermal_branches: any number of cycles, starting
+/// hot or cold), a least-squares line of T_mid against σ over the branches
+/// gives 1/C (slope, ≥ 2 distinct stresses; else C
 /// keeps its value) and the intercept; W is the mean width. eps_L = mean
 /// measured strain range − Θ·(T_max − T_min)/E. Each value is clamped to its
 /// bounds (and the constraints). Returns the changed parameters' names and

@@ -2,6 +2,9 @@
 
 #include "validation/regression_import.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
 #include "simulation/provenance.h"
@@ -21,6 +24,51 @@ std::string read_text_or_empty(const fs::path& p) {
 }
 
 }  // namespace
+
+std::vector<ThermalBranch> thermal_branches(std::span<const double> t) {
+  std::vector<ThermalBranch> out;
+  const std::size_t n = t.size();
+  if (n == 0) return out;
+  const auto [lo, hi] = std::minmax_element(t.begin(), t.end());
+  const double delta = kTurnFraction * (*hi - *lo);
+  std::size_t count[2] = {0, 0};  // heating, cooling branches so far
+  auto push = [&](std::size_t first, std::size_t last, bool heating) {
+    out.push_back({first, last, heating, ++count[heating ? 0 : 1]});
+  };
+  // The row of the first maximum (heating) or minimum (cooling) of t over [from, to].
+  auto extremum_of = [&](std::size_t from, std::size_t to, bool heating) {
+    std::size_t best = from;
+    for (std::size_t i = from + 1; i <= to; ++i)
+      if (heating ? t[i] > t[best] : t[i] < t[best]) best = i;
+    return best;
+  };
+  std::size_t start = 0;
+  int direction = 0;         // +1 heating, −1 cooling, 0 not known yet
+  std::size_t extremum = 0;  // the current branch's running extremum
+  for (std::size_t i = 1; i < n; ++i) {
+    if (direction == 0) {
+      if (!(std::abs(t[i] - t[0]) > delta)) continue;
+      direction = t[i] > t[0] ? +1 : -1;
+      extremum = extremum_of(0, i, direction > 0);
+      continue;
+    }
+    const bool heating = direction > 0;
+    if (heating ? t[i] > t[extremum] : t[i] < t[extremum]) {
+      extremum = i;
+    } else if ((heating ? t[extremum] - t[i] : t[i] - t[extremum]) > delta) {
+      push(start, extremum, heating);
+      start = extremum;
+      direction = -direction;
+      extremum = extremum_of(start, i, !heating);
+    }
+  }
+  push(start, n - 1, direction == 0 ? t[n - 1] >= t[0] : direction > 0);
+  return out;
+}
+
+std::string branch_label(const ThermalBranch& b) {
+  return std::string(b.heating ? "heating " : "cooling ") + std::to_string(b.number);
+}
 
 std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
   std::vector<fs::path> files;

@@ -2,8 +2,10 @@
 /// Regression, stage import: from dataset descriptions to tests (the
 /// format reader is io/measured_data.h), and what compare and fit share
 /// around it (the parameter file, the checks, the output's header).
+#include <cstddef>
 #include <filesystem>
 #include <ostream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,35 @@
 #include "validation/regression_simulate.h"
 
 namespace smasim::validation {
+
+/// One monotone part of a test's temperature history: a heating or a
+/// cooling branch. Consecutive branches share their turning row.
+struct ThermalBranch {
+  std::size_t first = 0;  ///< first row
+  std::size_t last = 0;   ///< last row, inclusive (the turning row, or the test's last row)
+  bool heating = true;
+  std::size_t number = 1;  ///< 1-based among the branches of this direction: heating 1, cooling 1, heating 2, …
+  std::size_t rows() const { return last - first + 1; }
+};
+
+/// A turn of the temperature counts when it moves back from the running
+/// extremum of the branch by more than this fraction of the test's range
+/// (max − min): thermocouple noise and a controller's overshoot do not
+/// start a branch; a real reversal does.
+inline constexpr double kTurnFraction = 0.05;
+
+/// The branches of a temperature history (regression.h, "Branches"): the
+/// first starts at row 0 and heats when the first temperature that differs
+/// from row 0's by more than kTurnFraction of the range is above it, else
+/// cools; each branch ends at its extremum (the first row of the maximum
+/// for heating, of the minimum for cooling) once the temperature has turned
+/// back from it by more than that; the last ends at the last row. Any
+/// number of cycles, starting hot or cold. A history that never changes by
+/// more than that is one heating branch. Empty for no rows.
+std::vector<ThermalBranch> thermal_branches(std::span<const double> temperature_c);
+
+/// "heating 1" or "cooling 2".
+std::string branch_label(const ThermalBranch& b);
 
 /// Every file `data` reads (for app/'s check that no output is an input):
 /// each path, and for each dataset description (.toml) the data files its

@@ -9,6 +9,7 @@
 #include "models/input_profile.h"
 #include "models/kinetics.h"
 #include "simulation/simulation.h"
+#include "validation/regression_import.h"
 #include "validation/regression_support.h"
 
 namespace smasim::validation {
@@ -21,6 +22,27 @@ using namespace detail;
 
 std::string_view to_string(StressInput s) {
   return s == StressInput::measured ? "measured" : "nominal";
+}
+
+TestInitialPhase initial_phase_of(const io::MeasuredTest& test) {
+  switch (test.initial_phase) {
+    case io::InitialPhaseChoice::from_cold:
+      return {models::InitialPhaseRule::from_cold, "dataset description: initial_phase = \"from_cold\""};
+    case io::InitialPhaseChoice::from_hot:
+      return {models::InitialPhaseRule::from_hot, "dataset description: initial_phase = \"from_hot\""};
+    case io::InitialPhaseChoice::from_data: break;
+  }
+  const std::vector<double>& temperature = test.column(Quantity::temperature);
+  const std::vector<ThermalBranch> branches = thermal_branches(temperature);
+  if (branches.empty()) return {models::InitialPhaseRule::from_cold, "from the data: no rows, from_cold"};
+  const ThermalBranch& b = branches.front();
+  const bool cooling = !b.heating;
+  return {cooling ? models::InitialPhaseRule::from_hot : models::InitialPhaseRule::from_cold,
+          std::string("from the data: the first temperature change (rows ") + std::to_string(b.first) + "-" +
+              std::to_string(b.last) + ", " + fixed(temperature[b.first], 1) + " -> " +
+              fixed(temperature[b.last], 1) + " degC) " +
+              (cooling ? "cools: from_hot (cooled from fully austenitic)"
+                       : "heats: from_cold (heated from fully martensitic)")};
 }
 
 IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models::PlantParameters& p,
@@ -58,6 +80,10 @@ IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models:
   scenario.t_end_s = static_cast<double>(n - 1);
   scenario.output_interval_s = 1.0;
   scenario.solver = options.solver;
+  const TestInitialPhase phase = initial_phase_of(test);
+  scenario.initial.rule = phase.rule;
+  s.initial_phase_rule = phase.rule;
+  s.initial_phase_source = phase.source;
 
   const simulation::SimulationResult r = simulation::simulate(scenario, options.variant);
   s.temperature_c.assign(n, kNaN);
@@ -83,16 +109,26 @@ IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models:
   }
   s.initial_state_attributes = simulation::initial_state_attributes(r);
   s.initial_xi = r.initial.xi;
-  if (r.initial.xi < 1.0) {
-    const auto kinetics = models::make_kinetics(p.material, options.variant);
-    const double tau_a = kinetics->tau_austenite(temperature.front(), scenario.sigma_mpa.value(0.0));
+  const auto kinetics = models::make_kinetics(p.material, options.variant);
+  const double sigma0 = scenario.sigma_mpa.value(0.0);
+  const std::string rule(models::to_string(phase.rule));
+  if (phase.rule == models::InitialPhaseRule::from_cold && r.initial.xi < 1.0) {
+    const double tau_a = kinetics->tau_austenite(temperature.front(), sigma0);
     s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_A = " +
                    fixed(tau_a, 2) + " degC " +
                    (tau_a >= p.material.austenite_finish_c ? ">= A_f = " + fixed(p.material.austenite_finish_c, 2) +
                                                                  " degC: the test starts austenitic"
-                                                           : "inside the A band: the test starts at the " +
-                                                                 std::string(models::to_string(scenario.initial.rule)) +
+                                                           : "inside the A band: the test starts at the " + rule +
                                                                  " fraction") +
+                   ", xi = " + general(r.initial.xi);
+  } else if (phase.rule == models::InitialPhaseRule::from_hot && r.initial.xi > 0.0) {
+    const double tau_m = kinetics->tau_martensite(temperature.front(), sigma0);
+    s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_M = " +
+                   fixed(tau_m, 2) + " degC " +
+                   (tau_m <= p.material.martensite_finish_c ? "<= M_f = " + fixed(p.material.martensite_finish_c, 2) +
+                                                                  " degC: the test starts martensitic"
+                                                            : "inside the M band: the test starts at the " + rule +
+                                                                  " fraction") +
                    ", xi = " + general(r.initial.xi);
   }
   return s;

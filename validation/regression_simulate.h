@@ -40,7 +40,10 @@ struct IsobaricSimulation {
   std::vector<double> strain_model;   ///< relative to (σ_0, T_amb, ξ = 1) [-]; NaN after a failure
   double stress_used_mpa = 0.0;       ///< the constant stress (nominal input), else the mean
   std::string stress_note;            ///< where the stress came from, in words
-  std::string start_note;             ///< empty, or why the start is not on the M plateau
+  std::string start_note;             ///< empty, or why the start is not on the plateau its rule
+                                      ///< starts from (M for from_cold, A for from_hot)
+  models::InitialPhaseRule initial_phase_rule = models::InitialPhaseRule::from_cold;
+  std::string initial_phase_source;   ///< why that rule (initial_phase_of), in words
   double initial_xi = 1.0;            ///< ξ at the first row, from the initial-phase rule
   std::map<std::string, std::string> initial_state_attributes;  ///< simulation::initial_state_attributes
   std::size_t process_changes = 0;
@@ -48,10 +51,28 @@ struct IsobaricSimulation {
   bool completed() const { return driver.completed; }
 };
 
+/// The initial-phase rule of a test and where it came from.
+struct TestInitialPhase {
+  models::InitialPhaseRule rule = models::InitialPhaseRule::from_cold;
+  std::string source;  ///< in words, for the log and the output
+};
+
+/// The rule a test starts with (regression.h, "Initial state"): the
+/// dataset description's `initial_phase` when it names one; otherwise
+/// (`from_data`) from the direction of the test's first temperature change,
+/// its first branch (thermal_branches): heating → `from_cold` (the state
+/// reached by heating from fully martensitic), cooling → `from_hot` (by
+/// cooling from fully austenitic). The rule is then applied at the first
+/// row's temperature and stress exactly as `smasim run` applies its
+/// [initial] phase (models::LiangKinetics::initial_kinetics).
+TestInitialPhase initial_phase_of(const io::MeasuredTest& test);
+
 /// Simulates one isobaric test (see the header comment). Never throws for
 /// a solver failure: `driver.completed` is false and the rows not reached
 /// hold NaN. Precondition: models::validate(p) is empty; the test is
 /// isobaric (temperature, strain, stress column or nominal stress).
+/// The initial phase comes from the test itself (initial_phase_of), so
+/// this signature is all a faster path needs to reproduce.
 IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models::PlantParameters& p,
                                      const RegressionOptions& options);
 

@@ -65,6 +65,45 @@ std::string value18(double v) {
   return buffer;
 }
 
+/// One synthetic test file at `stress` (regression_synthetic.h): the
+/// temperatures `clean` plus jitter, the model's strain at the nominal
+/// stress plus noise, the stress column with a load cell's noise; drawn
+/// from `noise` in that order.
+SyntheticTest write_synthetic_test(const fs::path& dir, const std::string& file_prefix,
+                                   const models::PlantParameters& p, double stress,
+                                   std::vector<double> temperature, Gaussian& noise,
+                                   const RegressionOptions& options) {
+  SyntheticTest st;
+  const std::string tag = std::to_string(static_cast<int>(stress)) + "MPa";
+  st.name = "sigma_" + tag;
+  st.file = file_prefix + tag + ".txt";
+  st.nominal_stress_mpa = stress;
+  io::MeasuredTest t;
+  t.name = st.name;
+  t.source = (dir / st.file).string();
+  t.nominal_stress_mpa = stress;
+  for (double& v : temperature) v += kTemperatureNoiseC * noise();
+  t.columns[Quantity::temperature] = temperature;
+  t.columns[Quantity::strain] = std::vector<double>(temperature.size(), 0.0);
+  t.line.resize(temperature.size());
+  const IsobaricSimulation s = simulate_isobaric(t, p, options);
+  if (!s.completed())
+    throw std::runtime_error("synthetic dataset: the simulation at " + tag + " failed: " + s.driver.message);
+  const std::size_t peak = peak_row(temperature);
+  st.true_offset = -s.strain_model[peak];
+  std::vector<double> strain(temperature.size()), sigma(temperature.size());
+  for (std::size_t i = 0; i < strain.size(); ++i) strain[i] = s.strain_model[i] + st.true_offset + kStrainNoise * noise();
+  for (std::size_t i = 0; i < sigma.size(); ++i) sigma[i] = stress + kStressNoiseMpa * noise();
+  std::string rows = "Temperature Strain Stress\n";
+  for (std::size_t i = 0; i < strain.size(); ++i)
+    rows += value18(temperature[i]) + ' ' + value18(strain[i]) + ' ' + value18(sigma[i]) + '\n';
+  io::write_text_file(dir / st.file, rows);
+  return st;
+}
+
+constexpr std::size_t kHotStartLegRows = 40;
+constexpr double kHotStartHighC = 340.0, kHotStartLowC = 140.0;
+
 }  // namespace
 
 std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir, std::uint64_t seed) {
@@ -73,39 +112,13 @@ std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir,
   Gaussian noise(seed);
   std::vector<SyntheticTest> tests;
   const RegressionOptions options;  // nominal stress, modified, IDA
-  for (double stress : {50.0, 150.0, 200.0}) {
-    SyntheticTest st;
-    const std::string tag = std::to_string(static_cast<int>(stress)) + "MPa";
-    st.name = "sigma_" + tag;
-    st.file = "isobaric_" + tag + ".txt";
-    st.nominal_stress_mpa = stress;
-    io::MeasuredTest t;
-    t.name = st.name;
-    t.source = (dir / st.file).string();
-    t.nominal_stress_mpa = stress;
-    std::vector<double> temperature;
-    for (std::size_t i = 0; i < kHeatingRows; ++i)
-      temperature.push_back(kLowC + (kHighC - kLowC) * static_cast<double>(i) / (kHeatingRows - 1));
-    for (std::size_t i = 1; i <= kCoolingRows; ++i)
-      temperature.push_back(kHighC - (kHighC - kLowC) * static_cast<double>(i) / kCoolingRows);
-    for (double& v : temperature) v += kTemperatureNoiseC * noise();
-    t.columns[Quantity::temperature] = temperature;
-    t.columns[Quantity::strain] = std::vector<double>(temperature.size(), 0.0);
-    t.line.resize(temperature.size());
-    const IsobaricSimulation s = simulate_isobaric(t, p, options);
-    if (!s.completed())
-      throw std::runtime_error("synthetic dataset: the simulation at " + tag + " failed: " + s.driver.message);
-    const std::size_t peak = peak_row(temperature);
-    st.true_offset = -s.strain_model[peak];
-    std::vector<double> strain(temperature.size()), sigma(temperature.size());
-    for (std::size_t i = 0; i < strain.size(); ++i) strain[i] = s.strain_model[i] + st.true_offset + kStrainNoise * noise();
-    for (std::size_t i = 0; i < sigma.size(); ++i) sigma[i] = stress + kStressNoiseMpa * noise();
-    std::string rows = "Temperature Strain Stress\n";
-    for (std::size_t i = 0; i < strain.size(); ++i)
-      rows += value18(temperature[i]) + ' ' + value18(strain[i]) + ' ' + value18(sigma[i]) + '\n';
-    io::write_text_file(dir / st.file, rows);
-    tests.push_back(st);
-  }
+  std::vector<double> temperature;
+  for (std::size_t i = 0; i < kHeatingRows; ++i)
+    temperature.push_back(kLowC + (kHighC - kLowC) * static_cast<double>(i) / (kHeatingRows - 1));
+  for (std::size_t i = 1; i <= kCoolingRows; ++i)
+    temperature.push_back(kHighC - (kHighC - kLowC) * static_cast<double>(i) / kCoolingRows);
+  for (double stress : {50.0, 150.0, 200.0})
+    tests.push_back(write_synthetic_test(dir, "isobaric_", p, stress, temperature, noise, options));
 
   const auto& m = p.material;
   std::ostringstream toml;
@@ -178,6 +191,108 @@ std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir,
             "    smasim compare data/measured/synthetic_isobaric/dataset.toml "
             "--params data/measured/synthetic_isobaric/true_parameters.toml -o compare.h5\n"
             "    smasim fit data/measured/synthetic_isobaric/dataset.toml --fit data/fit/default.toml "
+            "-o fit.h5 --params-out fitted.toml\n";
+  io::write_text_file(dir / "README.md", readme.str());
+  return tests;
+}
+
+// ------------------------------------------------- hot start, two cycles ---
+
+models::PlantParameters synthetic_hot_start_parameters() {
+  models::PlantParameters p;  // MODEL.md §5 for wire and rig (σ_0 = 150 MPa, T_amb = 20 °C)
+  auto& m = p.material;
+  m.youngs_modulus_mpa = 20.0e3;
+  m.max_recoverable_strain = 0.025;
+  m.thermal_coefficient_mpa_per_c = 0.55;
+  m.martensite_finish_c = 190.0;
+  m.martensite_start_c = 230.0;
+  m.austenite_start_c = 240.0;
+  m.austenite_finish_c = 280.0;
+  m.stress_influence_m_mpa_per_c = 12.0;
+  m.stress_influence_a_mpa_per_c = 14.0;
+  return p;
+}
+
+std::vector<SyntheticTest> write_synthetic_hot_start_dataset(const fs::path& dir, std::uint64_t seed) {
+  fs::create_directories(dir);
+  const models::PlantParameters p = synthetic_hot_start_parameters();
+  Gaussian noise(seed);
+  const RegressionOptions options;  // nominal stress, modified, IDA
+  // Hot → cold → hot → cold → hot, kHotStartLegRows rows per leg.
+  std::vector<double> temperature{kHotStartHighC};
+  for (int leg = 0; leg < 4; ++leg) {
+    const double from = leg % 2 == 0 ? kHotStartHighC : kHotStartLowC, to = leg % 2 == 0 ? kHotStartLowC : kHotStartHighC;
+    for (std::size_t i = 1; i <= kHotStartLegRows; ++i)
+      temperature.push_back(from + (to - from) * static_cast<double>(i) / kHotStartLegRows);
+  }
+  std::vector<SyntheticTest> tests;
+  for (double stress : {100.0, 200.0, 300.0})
+    tests.push_back(write_synthetic_test(dir, "hot_start_", p, stress, temperature, noise, options));
+
+  std::ostringstream toml;
+  toml << "# Dataset description (io/measured_data.h) of a SYNTHETIC dataset: generated by\n"
+          "# smasim itself, smasim::validation::write_synthetic_hot_start_dataset(dir, seed = "
+       << seed << "); see README.md.\n"
+          "name = \"synthetic_hot_start\"\n"
+          "description = \"SYNTHETIC isobaric tests of a high-temperature alloy that start hot and cycle twice, "
+          "generated by smasim from true_parameters.toml with seeded Gaussian noise (seed "
+       << seed << ")\"\n"
+          "kind = \"isobaric\"\n"
+          "format = \"text\"\n"
+          "delimiter = \"whitespace\"\n"
+          "initial_phase = \"from_data\"   # the default: the first change cools, so from_hot\n\n"
+          "[columns]\n"
+          "temperature = { column = \"Temperature\", unit = \"degC\" }\n"
+          "strain = { column = \"Strain\", unit = \"1\" }       # fraction, relative to the hot state\n"
+          "stress = { column = \"Stress\", unit = \"MPa\" }     # nominal + N(0, 3 MPa) load-cell noise\n";
+  for (const SyntheticTest& t : tests)
+    toml << "\n[[tests]]\nname = \"" << t.name << "\"\nfile = \"" << t.file
+         << "\"\nnominal_stress_mpa = " << io::format_float(t.nominal_stress_mpa)
+         << "\ndescription = \"synthetic; true strain offset " << io::format_float(t.true_offset) << "\"\n";
+  io::write_text_file(dir / "dataset.toml", toml.str());
+  io::write_text_file(dir / "true_parameters.toml",
+                      io::to_toml(p, "synthetic_hot_start_truth",
+                                  "the known parameters data/measured/synthetic_hot_start was generated from "
+                                  "(validation::synthetic_hot_start_parameters)"));
+  const auto& m = p.material;
+  std::ostringstream readme;
+  readme << "# synthetic_hot_start: a SYNTHETIC dataset (not measured)\n\n"
+            "Isobaric tests that start hot and cycle twice, the order of ASTM E3097 and of\n"
+            "most high-temperature-alloy data, for `smasim compare` and `smasim fit` on a\n"
+            "fresh machine. Every file in this folder is written by\n\n"
+            "    smasim::validation::write_synthetic_hot_start_dataset(\"data/measured/synthetic_hot_start\", "
+         << seed << ")\n\n"
+            "(validation/regression_synthetic.h). To regenerate it in place, run\n\n"
+            "    SMASIM_REGENERATE_SYNTHETIC=1 build/tests/test_regression_protocols "
+            "--gtest_filter=RegressionProtocols.HotStartDatasetMatchesTheCommittedFiles\n\n"
+            "## What it is\n"
+            "Three tests at 100, 200 and 300 MPa (`hot_start_<stress>MPa.txt`, header\n"
+            "`Temperature Strain Stress`; °C, strain as a fraction relative to the hot state, MPa),\n"
+         << 4 * kHotStartLegRows + 1 << " rows each: T = " << kHotStartHighC << " → " << kHotStartLowC << " → "
+         << kHotStartHighC << " → " << kHotStartLowC << " → " << kHotStartHighC << " °C, " << kHotStartLegRows
+         << " rows per leg (5 °C per row),\nplus N(0, " << kTemperatureNoiseC
+         << " °C) jitter. The first temperature change cools, so compare and fit\n"
+            "start each test with the rule `from_hot` (`initial_phase = \"from_data\"`, the default).\n\n"
+            "How each file is made: as `../synthetic_isobaric/README.md` says (the model at the\n"
+            "nominal stress, strain relative to the hottest row + N(0, "
+         << kStrainNoise << "), stress column = nominal +\nN(0, " << kStressNoiseMpa
+         << " MPa)), with the parameters below and seed " << seed << ".\n\n"
+            "## The known parameters (`true_parameters.toml`)\n"
+            "MODEL.md §5 defaults for wire and rig, and a high-temperature (NiTiHf-like) material:\n\n"
+            "| E [MPa] | eps_L | Theta [MPa/°C] | M_f | M_s | A_s | A_f [°C] | C_M | C_A [MPa/°C] |\n"
+            "|---|---|---|---|---|---|---|---|---|\n"
+            "| " << general(m.youngs_modulus_mpa) << " | " << general(m.max_recoverable_strain)
+         << " | " << general(m.thermal_coefficient_mpa_per_c) << " | " << general(m.martensite_finish_c)
+         << " | " << general(m.martensite_start_c) << " | " << general(m.austenite_start_c) << " | "
+         << general(m.austenite_finish_c) << " | " << general(m.stress_influence_m_mpa_per_c) << " | "
+         << general(m.stress_influence_a_mpa_per_c) << " |\n\n"
+            "True strain offsets (data strain = model strain + offset):\n\n";
+  for (const SyntheticTest& t : tests)
+    readme << "- " << t.name << " (`" << t.file << "`): " << io::format_float(t.true_offset) << "\n";
+  readme << "\n## Use\n\n"
+            "    smasim compare data/measured/synthetic_hot_start/dataset.toml "
+            "--params data/measured/synthetic_hot_start/true_parameters.toml -o compare.h5\n"
+            "    smasim fit data/measured/synthetic_hot_start/dataset.toml --fit data/fit/from_data.toml "
             "-o fit.h5 --params-out fitted.toml\n";
   io::write_text_file(dir / "README.md", readme.str());
   return tests;

@@ -37,4 +37,18 @@ struct SyntheticTest {
 std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const std::filesystem::path& dir,
                                                             std::uint64_t seed = kSyntheticSeed);
 
+/// The known parameters of data/measured/synthetic_hot_start: MODEL.md §5
+/// defaults with a high-temperature (NiTiHf-like) material, bands at
+/// 190-230 °C (M) and 240-280 °C (A).
+models::PlantParameters synthetic_hot_start_parameters();
+
+/// Writes the hot-start dataset into `dir`: hot_start_{100,200,300}MPa.txt,
+/// each 161 rows, T = 340 → 140 → 340 → 140 → 340 °C (40 rows per leg) plus
+/// N(0, 0.05 °C) jitter, made as write_synthetic_isobaric_dataset makes
+/// its tests (model at the nominal stress, here started by the rule the
+/// data implies, from_hot; strain and stress noise as there); and
+/// dataset.toml, true_parameters.toml, README.md.
+std::vector<SyntheticTest> write_synthetic_hot_start_dataset(const std::filesystem::path& dir,
+                                                             std::uint64_t seed = kSyntheticSeed);
+
 }  // namespace smasim::validation

@@ -2,7 +2,7 @@
 drawn by plot_file.py.
 
 STEM_overlay (measured and simulated strain against temperature, one panel
-per test, heating and cooling branches, the tangent-intersection
+per test, every heating and cooling branch of any number of cycles, the tangent-intersection
 temperatures of data and model) and STEM_residuals (simulated - measured
 strain against temperature and against the row index, per test); STEM is
 the file's stem. Reads the groups tests/<name> (and fit, when present)
@@ -44,6 +44,24 @@ def branches(g):
     return heating, cooling
 
 
+def segments(g):
+    """[(heating, rows)] per branch in row order (any number of cycles); each
+    branch after the first also gets the turning row it starts from. Files
+    without the channel branch_index: the heating and cooling masks."""
+    if "branch_index" not in g:
+        heating, cooling = branches(g)
+        return [(True, np.flatnonzero(heating)), (False, np.flatnonzero(cooling))]
+    b = channel(g, "branch")
+    index = channel(g, "branch_index")
+    out = []
+    for j in np.unique(index):
+        rows = np.flatnonzero(index == j)
+        if rows[0] > 0:
+            rows = np.concatenate(([rows[0] - 1], rows))
+        out.append((bool(b[rows[-1]] == 0), rows))
+    return out
+
+
 def label(g):
     stress = metric(g, "stress_used")
     return f"{stress:.0f} MPa" if np.isfinite(stress) else ""
@@ -56,11 +74,15 @@ def overlay(f, out, stem):
         T = channel(g, "T")
         data = 100 * channel(g, "strain_measured")
         model = 100 * channel(g, "strain_simulated")
-        heating, cooling = branches(g)
-        ax.plot(T[heating], data[heating], ".", ms=2.5, color="tab:red", alpha=0.6, label="data, heating")
-        ax.plot(T[cooling], data[cooling], ".", ms=2.5, color="tab:blue", alpha=0.6, label="data, cooling")
-        ax.plot(T[heating], model[heating], "-", lw=1.4, color="darkred", label="model, heating")
-        ax.plot(T[cooling], model[cooling], "-", lw=1.4, color="navy", label="model, cooling")
+        seen = set()
+        for heating, rows in segments(g):
+            kind = "heating" if heating else "cooling"
+            first = kind not in seen
+            seen.add(kind)
+            ax.plot(T[rows], data[rows], ".", ms=2.5, color="tab:red" if heating else "tab:blue", alpha=0.6,
+                    label=f"data, {kind}" if first else None)
+            ax.plot(T[rows], model[rows], "-", lw=1.4, color="darkred" if heating else "navy",
+                    label=f"model, {kind}" if first else None)
         for key, color, style in (("A_s", "tab:red", ":"), ("A_f", "tab:red", "--"),
                                   ("M_s", "tab:blue", "--"), ("M_f", "tab:blue", ":")):
             for source, alpha in (("data", 0.35), ("model", 0.9)):
@@ -90,10 +112,16 @@ def residuals(f, out, stem):
     for name, g in ts:
         T = channel(g, "T")
         r = 100 * channel(g, "residual")
-        heating, cooling = branches(g)
-        line, = axes[0].plot(T[heating], r[heating], "-", lw=1.0, label=f"{name}, heating")
-        axes[0].plot(T[cooling], r[cooling], "--", lw=1.0, color=line.get_color(), label=f"{name}, cooling")
-        axes[1].plot(np.arange(len(r)), r, "-", lw=1.0, color=line.get_color(), label=name)
+        line = None
+        seen = set()
+        for heating, rows in segments(g):
+            kind = "heating" if heating else "cooling"
+            lab = f"{name}, {kind}" if kind not in seen else None
+            seen.add(kind)
+            drawn, = axes[0].plot(T[rows], r[rows], "-" if heating else "--", lw=1.0,
+                                  color=None if line is None else line.get_color(), label=lab)
+            line = line or drawn
+        axes[1].plot(np.arange(len(r)), r, "-", lw=1.0, color=None if line is None else line.get_color(), label=name)
     axes[0].set_xlabel("temperature T [°C]")
     axes[1].set_xlabel("data row (pseudo-time t_k = k s)")
     for ax in axes:
