@@ -475,13 +475,24 @@ TEST(InitialStateRegression, AHotFirstRowStartsAustenitic) {
   ASSERT_TRUE(s.completed()) << s.driver.message;
   EXPECT_EQ(s.xi.front(), 0.0);
   EXPECT_EQ(s.initial_xi, 0.0);
-  EXPECT_NE(s.start_note.find("starts austenitic"), std::string::npos) << s.start_note;
+  // The first temperature change cools: the rule is from_hot, whose
+  // austenite plateau this start is on (no note).
+  EXPECT_EQ(s.initial_phase_rule, models::InitialPhaseRule::from_hot);
+  EXPECT_TRUE(s.start_note.empty()) << s.start_note;
   EXPECT_NEAR(s.xi[110], 1.0, 1e-9);  // martensite at 30 °C
   EXPECT_LT(s.xi.back(), 1e-9);       // austenite again at 140 °C
   // Cooling from austenite first: the first event is A→M, not M→A.
   const validation::TestComparison c = validation::compare_test(t, p, {}, 0.0, "given");
   const io::RunRecord rec = validation::to_record(c, "tests/hot_start");
-  EXPECT_EQ(rec.attributes.at("initial_phase_rule"), "from_cold");
+  EXPECT_EQ(rec.attributes.at("initial_phase_rule"), "from_hot");
+  EXPECT_NE(rec.attributes.at("initial_phase_source").find("cools"), std::string::npos);
   EXPECT_EQ(rec.attributes.at("initial_xi"), "0.0");
   EXPECT_EQ(rec.attributes.at("initial_process"), "none");
+  // Forced from_cold (initial_phase in the description): the same xi = 0
+  // above the A band, noted as off that rule's martensite plateau.
+  t.initial_phase = io::InitialPhaseChoice::from_cold;
+  const validation::IsobaricSimulation cold = validation::simulate_isobaric(t, p, {});
+  EXPECT_EQ(cold.initial_xi, 0.0);
+  EXPECT_NE(cold.start_note.find("starts austenitic"), std::string::npos) << cold.start_note;
+  EXPECT_EQ(cold.strain_model, s.strain_model);  // above every band the two rules agree
 }

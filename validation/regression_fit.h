@@ -47,8 +47,10 @@ struct FitParameter {
 /// `initial`, by an estimate from the data (estimate_start_from_data).
 /// Levenberg–Marquardt is a local method; with the scaled unknowns below it
 /// converges from the MODEL.md defaults (bands 40–60 °C below the data's) on
-/// both shipped datasets (measured: 29 and 35 iterations; from_data: 6 and
-/// 24, same optimum). from_data is for wires whose bands are farther still.
+/// both shipped datasets (measured: 37 and 37 iterations; from_data: 6 and
+/// 24, same optimum). from_data is for wires whose bands are farther still
+/// (data/fit/from_data.toml; data/measured/synthetic_hot_start, bands near
+/// 250 °C: 5 iterations).
 struct FitSpecification {
   std::string source;
   std::string text;
