@@ -1,7 +1,6 @@
-/// Regression against measured isobaric tests: simulate, compare, fit,
-/// synthetic data. The design choices are documented in regression.h.
+/// Regression, stage fit (regression_fit.h; the method in its comments).
 
-#include "validation/regression.h"
+#include "validation/regression_fit.h"
 
 #include <ceres/ceres.h>
 
@@ -9,15 +8,10 @@
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <cctype>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <numbers>
-#include <numeric>
-#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -28,23 +22,19 @@
 #include "io/parameter_file.h"
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
-#include "models/input_profile.h"
 #include "models/kinetics.h"
-#include "validation/hysteresis_study.h"
 #include "simulation/provenance.h"
 #include "simulation/simulation.h"
+#include "validation/regression_import.h"
+#include "validation/regression_support.h"
 
 namespace smasim::validation {
 
 namespace fs = std::filesystem;
 using io::Quantity;
+using namespace detail;
 
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-/// The transformation tangent must be this many times steeper than the
-/// baselines (else the branch shows no transformation: NaN temperatures).
-constexpr double kMinTangentSteepness = 3.0;
 
 /// Runs f(0) … f(count − 1) on up to `threads` threads (the caller's one included).
 template <class F>
@@ -64,457 +54,7 @@ void parallel_for(std::size_t count, int threads, F&& f) {
   for (std::thread& t : pool) t.join();
 }
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-
-std::string general(double v, int digits = 6) {
-  std::ostringstream s;
-  s << std::setprecision(digits) << v;
-  return s.str();
-}
-
-double mean(std::span<const double> v) {
-  return v.empty() ? kNaN : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-
-std::string read_text_or_empty(const fs::path& p) {
-  return p.empty() ? std::string{} : io::read_input_file(p);
-}
-
 }  // namespace
-
-// ============================================================ simulate ===
-
-std::string_view to_string(StressInput s) {
-  return s == StressInput::measured ? "measured" : "nominal";
-}
-
-IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models::PlantParameters& p,
-                                     const RegressionOptions& options) {
-  const std::size_t n = test.rows();
-  const std::vector<double>& temperature = test.column(Quantity::temperature);
-  IsobaricSimulation s;
-  s.pseudo_time_s.resize(n);
-  std::iota(s.pseudo_time_s.begin(), s.pseudo_time_s.end(), 0.0);
-
-  simulation::Scenario scenario;
-  scenario.name = test.name;
-  scenario.kind = simulation::ScenarioKind::material_point;
-  scenario.parameters = p;
-  scenario.variants = {options.variant};
-  scenario.temperature_c = models::InputProfile(s.pseudo_time_s, temperature, models::Interpolation::linear);
-  if (options.stress == StressInput::measured) {
-    if (!test.has(Quantity::stress))
-      throw io::InputError(io::input_problem(test.source, "",
-                                             "stress input \"measured\" needs a stress column"));
-    const std::vector<double>& stress = test.column(Quantity::stress);
-    scenario.sigma_mpa = models::InputProfile(s.pseudo_time_s, stress, models::Interpolation::linear);
-    s.stress_used_mpa = mean(stress);
-    s.stress_note = "measured, row by row (mean " + fixed(s.stress_used_mpa, 2) + " MPa)";
-  } else if (test.nominal_stress_mpa) {
-    s.stress_used_mpa = *test.nominal_stress_mpa;
-    scenario.sigma_mpa = models::InputProfile::constant(s.stress_used_mpa);
-    s.stress_note = "nominal " + general(s.stress_used_mpa) + " MPa (nominal_stress_mpa)";
-  } else {
-    s.stress_used_mpa = mean(test.column(Quantity::stress));
-    scenario.sigma_mpa = models::InputProfile::constant(s.stress_used_mpa);
-    s.stress_note = "nominal = mean of the stress column, " + fixed(s.stress_used_mpa, 2) +
-                    " MPa (no nominal_stress_mpa given)";
-  }
-  scenario.t_end_s = static_cast<double>(n - 1);
-  scenario.output_interval_s = 1.0;
-  scenario.solver = options.solver;
-
-  const simulation::SimulationResult r = simulation::simulate(scenario, options.variant);
-  s.temperature_c.assign(n, kNaN);
-  s.sigma_mpa.assign(n, kNaN);
-  s.xi.assign(n, kNaN);
-  s.strain_model.assign(n, kNaN);
-  for (std::size_t i = 0; i < r.t.size(); ++i) {
-    if (r.row_kind[i] != static_cast<int>(solver::RowKind::output)) continue;
-    const double k = std::round(r.t[i]);
-    if (std::abs(r.t[i] - k) > 1e-6 || k < 0 || k >= static_cast<double>(n)) continue;  // failure row
-    const auto row = static_cast<std::size_t>(k);
-    s.temperature_c[row] = r.temperature[i];
-    s.sigma_mpa[row] = r.sigma[i];
-    s.xi[row] = r.xi[i];
-    s.strain_model[row] = r.strain[i];
-  }
-  s.driver = r.driver;
-  s.process_changes = r.changes.size();
-  if (s.driver.completed &&
-      std::any_of(s.strain_model.begin(), s.strain_model.end(), [](double v) { return !std::isfinite(v); })) {
-    s.driver.completed = false;
-    s.driver.message = "internal: a data row got no output row from the driver";
-  }
-  s.initial_state_attributes = simulation::initial_state_attributes(r);
-  s.initial_xi = r.initial.xi;
-  if (r.initial.xi < 1.0) {
-    const auto kinetics = models::make_kinetics(p.material, options.variant);
-    const double tau_a = kinetics->tau_austenite(temperature.front(), scenario.sigma_mpa.value(0.0));
-    s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_A = " +
-                   fixed(tau_a, 2) + " degC " +
-                   (tau_a >= p.material.austenite_finish_c ? ">= A_f = " + fixed(p.material.austenite_finish_c, 2) +
-                                                                 " degC: the test starts austenitic"
-                                                           : "inside the A band: the test starts at the " +
-                                                                 std::string(models::to_string(scenario.initial.rule)) +
-                                                                 " fraction") +
-                   ", xi = " + general(r.initial.xi);
-  }
-  return s;
-}
-
-// ============================================================= compare ===
-
-std::size_t peak_row(std::span<const double> temperature_c) {
-  return static_cast<std::size_t>(std::max_element(temperature_c.begin(), temperature_c.end()) -
-                                  temperature_c.begin());
-}
-
-namespace {
-
-/// ε = a + b·T.
-struct Line {
-  double a = kNaN;
-  double b = kNaN;
-  bool ok() const { return std::isfinite(a) && std::isfinite(b); }
-  double at(double t) const { return a + b * t; }
-};
-
-/// Least-squares line through the selected points; horizontal at their
-/// mean when they span less than `min_span` or are fewer than `min_points`.
-template <class Select>
-Line fit_line(std::span<const double> t, std::span<const double> e, Select&& select,
-              std::size_t min_points, double min_span, bool allow_horizontal) {
-  double st = 0, se = 0, stt = 0, ste = 0;
-  std::size_t count = 0;
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (!select(i)) continue;
-    st += t[i];
-    se += e[i];
-    stt += t[i] * t[i];
-    ste += t[i] * e[i];
-    lo = std::min(lo, t[i]);
-    hi = std::max(hi, t[i]);
-    ++count;
-  }
-  if (count == 0) return {};
-  const double nn = static_cast<double>(count);
-  if (count < min_points || hi - lo < min_span) {
-    if (!allow_horizontal) return {};
-    return {se / nn, 0.0};
-  }
-  const double mt = st / nn, me = se / nn;
-  const double var = stt / nn - mt * mt;
-  if (!(var > 0)) return allow_horizontal ? Line{me, 0.0} : Line{};
-  const double b = (ste / nn - mt * me) / var;
-  return {me - b * mt, b};
-}
-
-double intersect(const Line& l1, const Line& l2) {
-  if (!l1.ok() || !l2.ok() || l1.b == l2.b) return kNaN;
-  return (l2.a - l1.a) / (l1.b - l2.b);
-}
-
-ErrorMetrics error_metrics(std::span<const double> residual, double range) {
-  ErrorMetrics m;
-  double sum = 0;
-  for (double r : residual) {
-    sum += r * r;
-    m.max_error = std::max(m.max_error, std::abs(r));
-    if (!std::isfinite(r)) m.max_error = kNaN;
-  }
-  m.rows = residual.size();
-  m.rmse = residual.empty() ? kNaN : std::sqrt(sum / static_cast<double>(residual.size()));
-  m.nrmse = range > 0 ? m.rmse / range : kNaN;
-  return m;
-}
-
-}  // namespace
-
-TransformationTemperatures tangent_intersection(std::span<const double> t, std::span<const double> e,
-                                                bool heating) {
-  const TransformationTemperatures none{kNaN, kNaN};
-  if (t.size() != e.size() || t.size() < 6) return none;
-  if (std::any_of(e.begin(), e.end(), [](double v) { return !std::isfinite(v); })) return none;
-  const auto [lo_it, hi_it] = std::minmax_element(e.begin(), e.end());
-  const double lo = *lo_it, range = *hi_it - *lo_it;
-  if (!(range > 0)) return none;
-  std::vector<double> f(e.size());
-  for (std::size_t i = 0; i < e.size(); ++i) f[i] = (e[i] - lo) / range;
-
-  const Line tangent = fit_line(t, e, [&](std::size_t i) { return f[i] >= 0.25 && f[i] <= 0.75; },
-                                2, 1e-9, false);
-  if (!tangent.ok() || tangent.b == 0.0) return none;
-  const double t_mid = (lo + 0.5 * range - tangent.a) / tangent.b;
-  const Line cold = fit_line(t, e, [&](std::size_t i) { return f[i] >= 0.9 && t[i] < t_mid; }, 3, 1.0, true);
-  const Line hot = fit_line(t, e, [&](std::size_t i) { return f[i] <= 0.1 && t[i] > t_mid; }, 3, 1.0, true);
-  const double t_cold = intersect(tangent, cold), t_hot = intersect(tangent, hot);
-  if (!std::isfinite(t_cold) || !std::isfinite(t_hot) || !(t_cold < t_hot)) return none;
-  // A transformation, not a thermal slope: the tangent clearly steeper than
-  // both baselines, and both intersections inside the branch's range.
-  if (!(std::abs(tangent.b) >= kMinTangentSteepness * std::max(std::abs(cold.b), std::abs(hot.b))))
-    return none;
-  const auto [t_lo, t_hi] = std::minmax_element(t.begin(), t.end());
-  const double margin = 0.02 * (*t_hi - *t_lo);
-  if (t_cold < *t_lo - margin || t_hot > *t_hi + margin) return none;
-  return heating ? TransformationTemperatures{t_cold, t_hot} : TransformationTemperatures{t_hot, t_cold};
-}
-
-TestComparison compare_test(const io::MeasuredTest& test, const models::PlantParameters& p,
-                            const RegressionOptions& options, std::optional<double> offset,
-                            std::string offset_method) {
-  TestComparison c;
-  c.name = test.name;
-  c.source = test.source;
-  c.simulation = simulate_isobaric(test, p, options);
-  c.line = test.line;
-  c.strain_measured = test.column(Quantity::strain);
-  if (test.has(Quantity::stress)) c.stress_measured = test.column(Quantity::stress);
-  const std::vector<double>& temperature = test.column(Quantity::temperature);
-  const std::vector<double>& model = c.simulation.strain_model;
-  const std::size_t n = test.rows();
-  c.peak = peak_row(temperature);
-  c.offset_reference = -model[c.peak];
-  if (offset) {
-    c.offset = *offset;
-    c.offset_method = offset_method.empty() ? "given" : offset_method;
-  } else {
-    double sum = 0;
-    for (std::size_t i = 0; i < n; ++i) sum += c.strain_measured[i] - model[i];
-    c.offset = sum / static_cast<double>(n);
-    c.offset_method = "closed-form least squares (mean of data - model)";
-  }
-  c.strain_simulated.resize(n);
-  c.residual.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    c.strain_simulated[i] = model[i] + c.offset;
-    c.residual[i] = c.strain_simulated[i] - c.strain_measured[i];
-  }
-  const auto [lo, hi] = std::minmax_element(c.strain_measured.begin(), c.strain_measured.end());
-  c.strain_range = *hi - *lo;
-  const std::span<const double> res(c.residual), T(temperature), data(c.strain_measured),
-      sim(c.strain_simulated);
-  c.all = error_metrics(res, c.strain_range);
-  const std::size_t k = c.peak;
-  c.heating.error = error_metrics(res.subspan(0, k + 1), c.strain_range);
-  c.cooling.error = error_metrics(res.subspan(k), c.strain_range);
-  c.heating.data = tangent_intersection(T.subspan(0, k + 1), data.subspan(0, k + 1), true);
-  c.heating.model = tangent_intersection(T.subspan(0, k + 1), sim.subspan(0, k + 1), true);
-  c.cooling.data = tangent_intersection(T.subspan(k), data.subspan(k), false);
-  c.cooling.model = tangent_intersection(T.subspan(k), sim.subspan(k), false);
-  return c;
-}
-
-io::RunRecord to_record(const TestComparison& c, const std::string& group_path) {
-  io::RunRecord rec;
-  rec.path = group_path;
-  const std::size_t n = c.strain_measured.size();
-  std::vector<double> row(c.line.begin(), c.line.end()), branch(n, 0.0);
-  for (std::size_t i = c.peak + 1; i < n; ++i) branch[i] = 1.0;
-  rec.channels = {
-      {"row", "1 (line of the data file; HDF5: row)", row},
-      {"pseudo_time", "s (row index, t_k = k)", c.simulation.pseudo_time_s},
-      {"T", "degC", c.simulation.temperature_c},
-      {"sigma", "MPa (as simulated)", c.simulation.sigma_mpa},
-      {"strain_measured", "1", c.strain_measured},
-      {"strain_simulated", "1 (model + offset)", c.strain_simulated},
-      {"strain_model", "1 (relative to the model reference sigma_0, T_amb, xi = 1)",
-       c.simulation.strain_model},
-      {"residual", "1 (simulated - measured)", c.residual},
-      {"xi", "1", c.simulation.xi},
-      {"branch", "1 (0 heating, 1 cooling; the peak row is heating)", branch},
-  };
-  if (!c.stress_measured.empty()) rec.channels.push_back({"stress_measured", "MPa", c.stress_measured});
-  auto metric = [&](std::string name, double v, std::string units) {
-    rec.metrics.push_back({std::move(name), v, std::move(units)});
-  };
-  metric("offset", c.offset, "1");
-  metric("offset_reference", c.offset_reference, "1");
-  metric("strain_range", c.strain_range, "1");
-  metric("stress_used", c.simulation.stress_used_mpa, "MPa");
-  metric("peak_row", static_cast<double>(c.peak), "1");
-  metric("process_changes", static_cast<double>(c.simulation.process_changes), "1");
-  for (const auto& [prefix, e] : {std::pair<std::string, const ErrorMetrics*>{"", &c.all},
-                                  {"heating_", &c.heating.error},
-                                  {"cooling_", &c.cooling.error}}) {
-    metric(prefix + "rmse", e->rmse, "1");
-    metric(prefix + "max_error", e->max_error, "1");
-    metric(prefix + "nrmse", e->nrmse, "1");
-  }
-  metric("data_A_s", c.heating.data.start_c, "degC");
-  metric("data_A_f", c.heating.data.finish_c, "degC");
-  metric("data_M_s", c.cooling.data.start_c, "degC");
-  metric("data_M_f", c.cooling.data.finish_c, "degC");
-  metric("model_A_s", c.heating.model.start_c, "degC");
-  metric("model_A_f", c.heating.model.finish_c, "degC");
-  metric("model_M_s", c.cooling.model.start_c, "degC");
-  metric("model_M_f", c.cooling.model.finish_c, "degC");
-  for (const solver::StatisticRow& s : solver::rows(c.simulation.driver.statistics))
-    rec.stats.push_back({s.name, s.value, s.units});
-  rec.attributes["name"] = c.name;
-  rec.attributes["source"] = c.source;
-  rec.attributes["stress_input"] = c.simulation.stress_note;
-  rec.attributes["offset_method"] = c.offset_method;
-  rec.attributes["pseudo_time"] = "row index: t_k = k s (the kinetics are rate-independent)";
-  rec.attributes["initial_state"] =
-      "the initial phase rule at the first row's temperature and stress, re-evaluated there" +
-      (c.simulation.start_note.empty() ? std::string() : "; " + c.simulation.start_note);
-  rec.attributes.insert(c.simulation.initial_state_attributes.begin(),
-                        c.simulation.initial_state_attributes.end());
-  rec.attributes["transformation_temperatures"] =
-      "tangent intersection: LS tangent through 25-75 % of the branch's strain range, baselines "
-      "through >= 90 % (cold) and <= 10 % (hot)";
-  rec.failed = !c.simulation.driver.completed;
-  rec.failure_message = c.simulation.driver.message;
-  return rec;
-}
-
-void print_comparison(std::ostream& log, const TestComparison& c) {
-  const IsobaricSimulation& s = c.simulation;
-  log << c.name << " (" << c.source << "): " << c.strain_measured.size() << " rows, stress "
-      << s.stress_note << ", "
-      << (s.completed() ? "completed" : "FAILED: " + s.driver.message) << ", "
-      << s.process_changes << " process changes\n";
-  if (!s.start_note.empty()) log << "  note: " << s.start_note << "\n";
-  log << "  strain offset c = " << fixed(c.offset, 6) << " (" << c.offset_method
-      << "); c_ref = -model strain at the hottest row (" << fixed(s.temperature_c[c.peak], 1)
-      << " degC) = " << fixed(c.offset_reference, 6) << "\n";
-  log << "  strain error     RMSE        max         NRMSE\n";
-  for (const auto& [label, e] : {std::pair<const char*, const ErrorMetrics*>{"all    ", &c.all},
-                                 {"heating", &c.heating.error},
-                                 {"cooling", &c.cooling.error}})
-    log << "    " << label << "    " << std::scientific << std::setprecision(3) << e->rmse
-        << "   " << e->max_error << std::defaultfloat << "   " << fixed(100.0 * e->nrmse, 2)
-        << " %\n";
-  log << "  tangent-intersection temperatures [degC]   data     model\n";
-  auto row = [&](const char* name, double d, double m) {
-    log << "    " << name << "                                   " << std::setw(7) << fixed(d, 1)
-        << "  " << std::setw(7) << fixed(m, 1) << "\n";
-  };
-  row("A_s", c.heating.data.start_c, c.heating.model.start_c);
-  row("A_f", c.heating.data.finish_c, c.heating.model.finish_c);
-  row("M_s", c.cooling.data.start_c, c.cooling.model.start_c);
-  row("M_f", c.cooling.data.finish_c, c.cooling.model.finish_c);
-}
-
-namespace {
-
-/// The --params file of compare and fit, read once: the parameters are
-/// parsed from, and the output stores, the same text (a file changed while
-/// the command runs cannot make them differ).
-struct StartParameters {
-  fs::path path;     ///< empty: the embedded defaults (MODEL.md 5)
-  std::string text;  ///< the file's text ("" for the defaults)
-  models::PlantParameters values;
-};
-
-StartParameters read_start_parameters(const fs::path& params) {
-  StartParameters s{params, read_text_or_empty(params), {}};
-  if (!params.empty()) s.values = io::parse_parameters(s.text, params.string());
-  return s;
-}
-
-void require_isobaric(const std::vector<io::MeasuredTest>& tests, const RegressionOptions& o) {
-  std::vector<std::string> problems;
-  for (const io::MeasuredTest& t : tests) {
-    if (t.kind != io::TestKind::isobaric)
-      problems.push_back(io::input_problem(t.source, "", "compare and fit support isobaric tests only"));
-    else if (o.stress == StressInput::measured && !t.has(Quantity::stress))
-      problems.push_back(io::input_problem(t.source, "", "stress input \"measured\" needs a stress column"));
-  }
-  if (!problems.empty()) throw io::InputError(io::join(problems));
-}
-
-std::string input_texts(const io::MeasuredData& data, const StartParameters& params,
-                        const std::string& extra) {
-  std::string text = "# ---- parameters " + (params.path.empty() ? std::string("(embedded defaults, MODEL.md 5)") : params.path.string()) + "\n";
-  text += params.text + "\n";
-  if (!extra.empty()) text += extra + "\n";
-  text += io::describe_sources(data.descriptions);
-  return text;
-}
-
-/// What /inputs records of compare and fit: the parameter file, the fit
-/// specification, each dataset description in full; each measured data
-/// file by size and SHA-256 (up to kMaxTextDataBytes: too large to embed);
-/// the parameters used.
-std::vector<io::InputFile> regression_inputs(const io::MeasuredData& data, const StartParameters& params,
-                                             const fs::path& fit_spec = {}, const std::string& fit_text = {}) {
-  simulation::InputList inputs;
-  if (!params.path.empty()) inputs.add_text("parameters", "parameters", params.path.string(), params.text);
-  if (!fit_spec.empty()) inputs.add_text("fit_specification", "fit_specification", fit_spec.string(), fit_text);
-  for (const io::DatasetDescription& d : data.descriptions)
-    if (io::is_dataset_description(d.source))
-      inputs.add_text("dataset_description", "dataset_description", d.source, d.text);
-  for (const io::MeasuredTest& t : data.tests) inputs.add_digest("measured_data", "measured_data", t.source);
-  inputs.add_resolved_parameters(params.values, fit_spec.empty() ? "every test" : "the start of the fit");
-  return inputs.files();
-}
-
-io::FileHeader regression_header(const std::string& study, const std::string& texts,
-                                 const RegressionOptions& o) {
-  io::FileHeader h = simulation::file_header(texts, o.solver);
-  h.attributes["study"] = study;
-  h.attributes["command"] = study;
-  h.attributes["stress_input"] = std::string(to_string(o.stress));
-  h.attributes["variant"] = std::string(models::to_string(o.variant));
-  return h;
-}
-
-void plot(const fs::path& out, std::ostream& log) {
-  const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
-  const std::string stem = out.stem().string();
-  if (draw_plots("plot_file.py", {out.string(), "-o", dir.string()}, log))
-    log << "plots: " << (dir / (stem + "_overlay.png")).string() << ", "
-        << (dir / (stem + "_residuals.png")).string() << "\n";
-}
-
-}  // namespace
-
-std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
-  std::vector<fs::path> files;
-  for (const fs::path& p : data) {
-    files.push_back(p);
-    if (!io::is_dataset_description(p)) continue;
-    for (const io::TestDescription& t : io::load_dataset_description(p).tests) files.push_back(t.file);
-  }
-  return files;
-}
-
-int run_compare(const std::vector<fs::path>& data, const fs::path& params, const fs::path& out,
-                std::ostream& log) {
-  return run_compare(data, params, out, CompareOptions{}, log);
-}
-
-int run_compare(const std::vector<fs::path>& data, const fs::path& params, const fs::path& out,
-                const CompareOptions& options, std::ostream& log) {
-  const StartParameters start = read_start_parameters(params);
-  const models::PlantParameters& p = start.values;
-  const io::MeasuredData measured = io::read_measured_data(data);
-  const std::vector<io::MeasuredTest>& tests = measured.tests;
-  require_isobaric(tests, options.regression);
-  io::FileHeader header = regression_header("compare", input_texts(measured, start, ""), options.regression);
-  header.inputs = regression_inputs(measured, start);
-  io::Hdf5Writer writer = io::Hdf5Writer::create(out, header);
-  int status = 0;
-  log << "compare: " << tests.size() << " tests, parameters "
-      << (params.empty() ? std::string("(embedded defaults)") : params.string()) << "\n";
-  for (const io::MeasuredTest& t : tests) {
-    const TestComparison c = compare_test(t, p, options.regression);
-    print_comparison(log, c);
-    if (!c.simulation.completed()) status = 1;
-    writer.write_run(to_record(c, "tests/" + t.name));
-  }
-  writer.finish();
-  log << "wrote " << out.string() << (status ? " (marked failed)" : "") << "\n";
-  if (options.plots) plot(out, log);
-  return status;
-}
 
 // ================================================================= fit ===
 
@@ -538,10 +78,10 @@ const std::array<ParameterInfo, 9>& parameter_table() {
       {"E", "MPa", &M::youngs_modulus_mpa, 1e3, 100.0, 1e6},
       {"eps_L", "1", &M::max_recoverable_strain, 1e-2, 1e-3, 0.2},
       {"Theta", "MPa/degC", &M::thermal_coefficient_mpa_per_c, 0.1, 0.0, 10.0},
-      {"M_f", "degC", &M::martensite_finish_c, 10.0, -100.0, 300.0},
-      {"M_s", "degC", &M::martensite_start_c, 10.0, -100.0, 300.0},
-      {"A_s", "degC", &M::austenite_start_c, 10.0, -100.0, 300.0},
-      {"A_f", "degC", &M::austenite_finish_c, 10.0, -100.0, 300.0},
+      {"M_f", "degC", &M::martensite_finish_c, 10.0, -150.0, 600.0},
+      {"M_s", "degC", &M::martensite_start_c, 10.0, -150.0, 600.0},
+      {"A_s", "degC", &M::austenite_start_c, 10.0, -150.0, 600.0},
+      {"A_f", "degC", &M::austenite_finish_c, 10.0, -150.0, 600.0},
       {"C_M", "MPa/degC", &M::stress_influence_m_mpa_per_c, 1.0, 0.0, kDefaultCUpper},
       {"C_A", "MPa/degC", &M::stress_influence_a_mpa_per_c, 1.0, 0.0, kDefaultCUpper},
   }};
@@ -979,12 +519,17 @@ std::vector<std::pair<std::string, double>> estimate_start_from_data(
     const double sigma = spec.regression.stress == StressInput::nominal && t.nominal_stress_mpa
                              ? *t.nominal_stress_mpa
                              : mean(t.column(Quantity::stress));
-    const std::size_t k = peak_row(T);
+    // Every branch of every cycle is one sample, whichever way the test starts.
     const std::span<const double> ts(T), es(e);
-    const TransformationTemperatures h = tangent_intersection(ts.subspan(0, k + 1), es.subspan(0, k + 1), true);
-    const TransformationTemperatures c = tangent_intersection(ts.subspan(k), es.subspan(k), false);
-    if (std::isfinite(h.start_c)) heating.push_back({sigma, 0.5 * (h.start_c + h.finish_c), h.finish_c - h.start_c});
-    if (std::isfinite(c.start_c)) cooling.push_back({sigma, 0.5 * (c.start_c + c.finish_c), c.start_c - c.finish_c});
+    for (const ThermalBranch& b : thermal_branches(T)) {
+      const TransformationTemperatures x =
+          tangent_intersection(ts.subspan(b.first, b.rows()), es.subspan(b.first, b.rows()), b.heating);
+      if (!std::isfinite(x.start_c)) continue;
+      if (b.heating)
+        heating.push_back({sigma, 0.5 * (x.start_c + x.finish_c), x.finish_c - x.start_c});
+      else
+        cooling.push_back({sigma, 0.5 * (x.start_c + x.finish_c), x.start_c - x.finish_c});
+    }
     const auto [lo, hi] = std::minmax_element(e.begin(), e.end());
     const auto [tlo, thi] = std::minmax_element(T.begin(), T.end());
     range_sum += *hi - *lo;
@@ -1376,168 +921,6 @@ int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const f
   }
   if (fit_options.plots) plot(out, log);
   return status;
-}
-
-// =========================================================== synthetic ===
-
-models::PlantParameters synthetic_isobaric_parameters() {
-  models::PlantParameters p;  // MODEL.md §5 for wire and rig (σ_0 = 150 MPa, T_amb = 20 °C)
-  auto& m = p.material;
-  m.youngs_modulus_mpa = 12.0e3;
-  m.max_recoverable_strain = 0.042;
-  m.thermal_coefficient_mpa_per_c = 0.55;
-  m.martensite_finish_c = 45.0;
-  m.martensite_start_c = 62.0;
-  m.austenite_start_c = 68.0;
-  m.austenite_finish_c = 88.0;
-  m.stress_influence_m_mpa_per_c = 7.5;
-  m.stress_influence_a_mpa_per_c = 9.0;
-  return p;
-}
-
-namespace {
-
-/// N(0, 1) by Box–Muller on std::mt19937_64 (both fully specified by the
-/// standard, unlike std::normal_distribution), one number per two draws.
-class Gaussian {
- public:
-  explicit Gaussian(std::uint64_t seed) : engine_(seed) {}
-  double operator()() {
-    const double u1 = (static_cast<double>(engine_() >> 11) + 1.0) * 0x1.0p-53;  // (0, 1]
-    const double u2 = static_cast<double>(engine_() >> 11) * 0x1.0p-53;          // [0, 1)
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
-  }
-
- private:
-  std::mt19937_64 engine_;
-};
-
-constexpr std::size_t kHeatingRows = 166, kCoolingRows = 333;
-constexpr double kLowC = 30.0, kHighC = 140.0;
-constexpr double kTemperatureNoiseC = 0.05, kStrainNoise = 1e-4, kStressNoiseMpa = 3.0;
-
-std::string value18(double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.18f", v);
-  return buffer;
-}
-
-}  // namespace
-
-std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir, std::uint64_t seed) {
-  fs::create_directories(dir);
-  const models::PlantParameters p = synthetic_isobaric_parameters();
-  Gaussian noise(seed);
-  std::vector<SyntheticTest> tests;
-  const RegressionOptions options;  // nominal stress, modified, IDA
-  for (double stress : {50.0, 150.0, 200.0}) {
-    SyntheticTest st;
-    const std::string tag = std::to_string(static_cast<int>(stress)) + "MPa";
-    st.name = "sigma_" + tag;
-    st.file = "isobaric_" + tag + ".txt";
-    st.nominal_stress_mpa = stress;
-    io::MeasuredTest t;
-    t.name = st.name;
-    t.source = (dir / st.file).string();
-    t.nominal_stress_mpa = stress;
-    std::vector<double> temperature;
-    for (std::size_t i = 0; i < kHeatingRows; ++i)
-      temperature.push_back(kLowC + (kHighC - kLowC) * static_cast<double>(i) / (kHeatingRows - 1));
-    for (std::size_t i = 1; i <= kCoolingRows; ++i)
-      temperature.push_back(kHighC - (kHighC - kLowC) * static_cast<double>(i) / kCoolingRows);
-    for (double& v : temperature) v += kTemperatureNoiseC * noise();
-    t.columns[Quantity::temperature] = temperature;
-    t.columns[Quantity::strain] = std::vector<double>(temperature.size(), 0.0);
-    t.line.resize(temperature.size());
-    const IsobaricSimulation s = simulate_isobaric(t, p, options);
-    if (!s.completed())
-      throw std::runtime_error("synthetic dataset: the simulation at " + tag + " failed: " + s.driver.message);
-    const std::size_t peak = peak_row(temperature);
-    st.true_offset = -s.strain_model[peak];
-    std::vector<double> strain(temperature.size()), sigma(temperature.size());
-    for (std::size_t i = 0; i < strain.size(); ++i) strain[i] = s.strain_model[i] + st.true_offset + kStrainNoise * noise();
-    for (std::size_t i = 0; i < sigma.size(); ++i) sigma[i] = stress + kStressNoiseMpa * noise();
-    std::string rows = "Temperature Strain Stress\n";
-    for (std::size_t i = 0; i < strain.size(); ++i)
-      rows += value18(temperature[i]) + ' ' + value18(strain[i]) + ' ' + value18(sigma[i]) + '\n';
-    io::write_text_file(dir / st.file, rows);
-    tests.push_back(st);
-  }
-
-  const auto& m = p.material;
-  std::ostringstream toml;
-  toml << "# Dataset description (io/measured_data.h) of a SYNTHETIC dataset: generated by\n"
-          "# smasim itself, smasim::validation::write_synthetic_isobaric_dataset(dir, seed = "
-       << seed << "); see README.md.\n"
-          "name = \"synthetic_isobaric\"\n"
-          "description = \"SYNTHETIC isobaric thermal cycles generated by smasim from "
-          "true_parameters.toml with seeded Gaussian noise (seed "
-       << seed << ")\"\n"
-          "kind = \"isobaric\"\n"
-          "format = \"text\"\n"
-          "delimiter = \"whitespace\"\n\n"
-          "[columns]\n"
-          "temperature = { column = \"Temperature\", unit = \"degC\" }\n"
-          "strain = { column = \"Strain\", unit = \"1\" }       # fraction, relative to the hot state\n"
-          "stress = { column = \"Stress\", unit = \"MPa\" }     # nominal + N(0, 3 MPa) load-cell noise\n";
-  for (const SyntheticTest& t : tests)
-    toml << "\n[[tests]]\nname = \"" << t.name << "\"\nfile = \"" << t.file
-         << "\"\nnominal_stress_mpa = " << io::format_float(t.nominal_stress_mpa)
-         << "\ndescription = \"synthetic; true strain offset " << io::format_float(t.true_offset) << "\"\n";
-  io::write_text_file(dir / "dataset.toml", toml.str());
-  io::write_text_file(dir / "true_parameters.toml",
-                      io::to_toml(p, "synthetic_isobaric_truth",
-                                  "the known parameters data/measured/synthetic_isobaric was generated from "
-                                  "(validation::synthetic_isobaric_parameters)"));
-
-  std::ostringstream readme;
-  readme << "# synthetic_isobaric: a SYNTHETIC dataset (not measured)\n\n"
-            "Generated by smasim itself, so that `smasim compare` and `smasim fit` work on a\n"
-            "fresh machine without `../shared/data`. Every file in this folder is written by\n\n"
-            "    smasim::validation::write_synthetic_isobaric_dataset(\"data/measured/synthetic_isobaric\", "
-         << seed << ")\n\n"
-            "(validation/regression.h). To regenerate it in place, run\n\n"
-            "    SMASIM_REGENERATE_SYNTHETIC=1 build/tests/test_regression "
-            "--gtest_filter=RegressionTest.SyntheticDatasetMatchesTheCommittedFiles\n\n"
-            "and the same test, without the variable, checks that the committed files are what\n"
-            "the function writes.\n\n"
-            "## What it is\n"
-            "Three isobaric thermal cycles at 50, 150 and 200 MPa in the text format of\n"
-            "`../shared/data/flexinol-isobaric/` (header `Temperature Strain Stress`, whitespace\n"
-            "separated; °C, strain as a fraction relative to the hot austenitic state, MPa),\n"
-            << kHeatingRows + kCoolingRows << " rows each: T from " << kLowC << " to " << kHighC
-         << " °C in " << kHeatingRows << " rows and back in " << kCoolingRows
-         << ",\nplus N(0, " << kTemperatureNoiseC << " °C) jitter (so the measured temperature reverses now and then).\n\n"
-            "How each file is made:\n"
-            "1. the model (material point, modified Liang kinetics, IDA, `simulate_isobaric`:\n"
-            "   pseudo-time = row index, start fully martensitic) is driven by exactly the\n"
-            "   jittered temperatures at the **nominal** stress, with `true_parameters.toml`;\n"
-            "2. strain = model strain − model strain at the hottest row + N(0, "
-         << kStrainNoise << ");\n"
-            "3. stress column = nominal + N(0, " << kStressNoiseMpa
-         << " MPa) (a load cell's noise; the model saw\n"
-            "   the nominal stress, so fit and compare should use `stress = \"nominal\"`).\n"
-            "Gaussian numbers: Box–Muller on `std::mt19937_64` seeded with " << seed
-         << ", drawn per test\n(50, 150, 200 MPa) in the order: temperature jitter, strain noise, stress noise.\n\n"
-            "## The known parameters (`true_parameters.toml`)\n"
-            "MODEL.md §5 defaults for wire and rig (σ_0 = 150 MPa, T_amb = 20 °C), and\n\n"
-            "| E [MPa] | eps_L | Theta [MPa/°C] | M_f | M_s | A_s | A_f [°C] | C_M | C_A [MPa/°C] |\n"
-            "|---|---|---|---|---|---|---|---|---|\n"
-            "| " << general(m.youngs_modulus_mpa) << " | " << general(m.max_recoverable_strain)
-         << " | " << general(m.thermal_coefficient_mpa_per_c) << " | " << general(m.martensite_finish_c)
-         << " | " << general(m.martensite_start_c) << " | " << general(m.austenite_start_c) << " | "
-         << general(m.austenite_finish_c) << " | " << general(m.stress_influence_m_mpa_per_c) << " | "
-         << general(m.stress_influence_a_mpa_per_c) << " |\n\n"
-            "True strain offsets (data strain = model strain + offset):\n\n";
-  for (const SyntheticTest& t : tests)
-    readme << "- " << t.name << " (`" << t.file << "`): " << io::format_float(t.true_offset) << "\n";
-  readme << "\n## Use\n\n"
-            "    smasim compare data/measured/synthetic_isobaric/dataset.toml "
-            "--params data/measured/synthetic_isobaric/true_parameters.toml -o compare.h5\n"
-            "    smasim fit data/measured/synthetic_isobaric/dataset.toml --fit data/fit/default.toml "
-            "-o fit.h5 --params-out fitted.toml\n";
-  io::write_text_file(dir / "README.md", readme.str());
-  return tests;
 }
 
 }  // namespace smasim::validation
