@@ -19,6 +19,14 @@ find_package(toml11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of inputs (io/input_record.h)
+# Optional: `mpirun -n N smasim sweep` (simulation/mpi/). Without it the
+# sweep runs on threads and refuses to run under an MPI launcher.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  message(STATUS "MPI found (${MPI_CXX_LIBRARY_VERSION_STRING}): smasim sweep runs under mpirun too")
+else()
+  message(STATUS "MPI not found: smasim sweep runs on threads only (install libopenmpi-dev for mpirun)")
+endif()
 
 # The git revision is baked into the binary for `smasim --version` and the
 # HDF5 file attributes.

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <initializer_list>
 #include <iostream>
+#include <optional>
 #include <vector>
 
 #include "io/hdf5_file.h"
@@ -30,6 +31,11 @@
 #include "simulation/scenario_run.h"
 #include "validation/solver_study.h"
 #include "simulation/simulation.h"
+#include "simulation/sweep.h"
+#include "simulation/sweep_design.h"
+#ifdef SMASIM_HAVE_MPI
+#include "simulation/mpi/sweep_mpi.h"
+#endif
 
 namespace {
 
@@ -133,6 +139,78 @@ int write_run_file(const simulation::Scenario& scenario, const std::filesystem::
   return status;
 }
 
+/// `smasim sweep`'s outputs: the file, its `.failed.h5` name and the journal.
+std::vector<fs::path> sweep_outputs(const fs::path& out) {
+  std::vector<fs::path> outputs = hdf5_outputs(out);
+  outputs.push_back(simulation::journal_path(out));
+  return outputs;
+}
+
+std::vector<fs::path> sweep_inputs(const fs::path& sweep_path, const simulation::SweepDefinition& d) {
+  std::vector<fs::path> inputs{sweep_path, d.scenario_path};
+  for (const auto& [source, text] : d.files)
+    if (source.rfind("embedded:", 0) != 0) inputs.emplace_back(source);
+  return inputs;
+}
+
+struct SweepCommand {
+  fs::path sweep, output;
+  int threads = 1;
+  bool quiet = false, restart = false;
+  long export_case = -1;
+};
+
+int report_sweep(const SweepCommand& c, const simulation::SweepSummary& s) {
+  if (!c.quiet) {
+    std::cout << "sweep: " << s.cases << " cases, " << s.resumed << " from the journal, " << s.ran << " run now, "
+              << s.failed << " failed, " << s.wall_time_s << " s\n"
+              << "wrote " << c.output.string() << "\n";
+  }
+  if (s.failed) {
+    std::cerr << "smasim: sweep: " << s.failed << " of " << s.cases
+              << " cases failed (their status and message are in /cases)\n";
+    return 1;
+  }
+  return 0;
+}
+
+/// `smasim sweep`; `report_errors` is cleared on MPI ranks other than 0,
+/// so that an error every rank meets is printed once.
+int sweep_command(int& argc, char**& argv, const SweepCommand& c, bool& report_errors) {
+  if (c.export_case >= 0) {
+    const simulation::SweepDefinition d = simulation::load_sweep(c.sweep);
+    if (static_cast<std::size_t>(c.export_case) >= d.cases)
+      throw io::InputError(c.sweep.string() + ": --export-case: must be a case index in [0, " +
+                           std::to_string(d.cases - 1) + "], got " + std::to_string(c.export_case));
+    fs::create_directories(c.output);
+    const fs::path scenario = simulation::export_case(d, static_cast<std::size_t>(c.export_case), c.output);
+    if (!c.quiet) std::cout << "wrote " << scenario.string() << " (smasim run it for the case's full output)\n";
+    return 0;
+  }
+  simulation::SweepOptions options{.output = c.output, .threads = c.threads, .quiet = c.quiet, .restart = c.restart};
+  if (simulation::launched_under_mpi()) {
+#ifdef SMASIM_HAVE_MPI
+    simulation::MpiSession mpi(argc, argv);
+    report_errors = mpi.rank() == 0;
+    const simulation::SweepDefinition d = simulation::load_sweep(c.sweep);
+    io::check_outputs(sweep_outputs(c.output), sweep_inputs(c.sweep, d));
+    if (mpi.rank() != 0) options.quiet = true;
+    const std::optional<simulation::SweepSummary> s = simulation::run_sweep_mpi(mpi, d, options);
+    return s ? report_sweep(c, *s) : 0;
+#else
+    (void)argc;
+    (void)argv;
+    (void)report_errors;
+    throw io::InputError(
+        "smasim sweep: started by an MPI launcher with several processes, but this smasim was built without MPI "
+        "(CMake found none; install libopenmpi-dev and rebuild): run it without mpirun, with --threads N");
+#endif
+  }
+  const simulation::SweepDefinition d = simulation::load_sweep(c.sweep);
+  io::check_outputs(sweep_outputs(c.output), sweep_inputs(c.sweep, d));
+  return report_sweep(c, simulation::run_sweep(d, options));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -231,6 +309,23 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"png", "pdf", "svg"}));
   plot->add_option("--report", plot_options.report, "also write the plotted lines' data (TSV)");
 
+  auto* sweep = app.add_subcommand(
+      "sweep", "run the cases of a sweep file (grid, one-at-a-time or Monte-Carlo design over scenario, parameter "
+               "and gain keys) on threads or MPI ranks, resumably: one HDF5 file (data/sweeps/README.md)");
+  SweepCommand sweep_options;
+  sweep->add_option("sweep", sweep_options.sweep, "sweep file (TOML, see data/sweeps/README.md)")->required();
+  sweep->add_option("-o,--output", sweep_options.output,
+                    "HDF5 file to write (with --export-case: the directory for the case's files)")
+      ->required();
+  sweep->add_option("--threads", sweep_options.threads, "cases run at once (one per thread; under mpirun one per rank)")
+      ->check(CLI::Range(1, 1024));
+  sweep->add_flag("--restart", sweep_options.restart, "discard the journal of an unfinished run and start over");
+  sweep->add_option("--export-case", sweep_options.export_case,
+                    "write case K's scenario (and its parameter and gain files) into the -o directory instead")
+      ->check(CLI::NonNegativeNumber);
+  sweep->add_flag("-q,--quiet", sweep_options.quiet, "print nothing but errors (no progress)");
+
+  bool report_errors = true;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -243,6 +338,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) return run_scenario(scenario_path, run_output, quiet);
+    if (*sweep) return sweep_command(argc, argv, sweep_options, report_errors);
     if (*plot) {
       if (plot->count("--runs")) plot_options.runs = plot_runs;
       return validation::run_plot_command(plot_options, std::cout, std::cerr);
@@ -303,12 +399,12 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const io::InputError& e) {
     // Every input is checked before any output exists: only this is exit 2.
-    std::cerr << "smasim: bad input:\n" << e.what() << "\n";
+    if (report_errors) std::cerr << "smasim: bad input:\n" << e.what() << "\n";
     return 2;
   } catch (const io::Hdf5Error& e) {
     // io::check_outputs has refused every bad output path: what is left is
     // a failure at run time (a full disk, an I/O error).
-    std::cerr << "smasim: cannot write output: " << e.what() << "\n";
+    if (report_errors) std::cerr << "smasim: cannot write output: " << e.what() << "\n";
     return 1;
   } catch (const io::OutputError& e) {
     std::cerr << "smasim: cannot write output: " << e.what() << "\n";
@@ -316,7 +412,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     // A failure at run time, not the user's input (a run's own failures are
     // kept in its record and returned as 1 above).
-    std::cerr << "smasim: error: " << e.what() << "\n";
+    if (report_errors) std::cerr << "smasim: error: " << e.what() << "\n";
     return 1;
   }
 }

@@ -967,6 +967,59 @@ Hdf5Writer Hdf5Writer::create(const fs::path& final_path, const FileHeader& head
 }
 
 void Hdf5Writer::write_run(const RunRecord& run) {
+  write_run_keeping_file_status(run);
+  State& s = live("write_run");
+  const std::string path = join(split_run_path(run.path, s.root.file));
+  if (run.failed && !s.first_failure) s.first_failure = path + ": " + run.failure_message;
+}
+
+void Hdf5Writer::write_columns(std::string_view group_path, const std::vector<Channel>& numeric,
+                               const std::vector<TextColumn>& text,
+                               const std::map<std::string, std::string>& attributes) {
+  const QuietHdf5 quiet;
+  State& s = live("write_columns");
+  const std::vector<std::string> parts = split_run_path(group_path, s.root.file);
+  Place p{s.root.file, "/"};
+  Handle group = open_group(s.file.get(), "/", p);
+  for (const std::string& part : parts) {
+    const bool exists = link_exists(group.get(), part, p);
+    p = p.at(part);
+    if (exists && object_type(group.get(), part, p) != H5I_GROUP) refuse(p, "is not a group");
+    group = exists ? open_group(group.get(), part, p) : create_group(group.get(), part, p);
+  }
+  std::set<std::string> names;
+  const auto check_name = [&](const std::string& name) {
+    if (name.empty() || name.find('/') != std::string::npos || !valid_member_name(name))
+      refuse(p, "column name '" + name + "' is empty, holds '/' or is '.' or '..'");
+    if (!names.insert(name).second || link_exists(group.get(), name, p)) refuse(p.at(name), "exists already");
+  };
+  for (const Channel& c : numeric) check_name(c.name);
+  for (const TextColumn& c : text) {
+    check_name(c.name);
+    for (const std::string& v : c.values) require_text(v, p.at(c.name), "a value");
+  }
+  for (const Channel& c : numeric) write_channel(group.get(), p, c);
+  for (const TextColumn& c : text) {
+    const Place cp = p.at(c.name);
+    Handle type = vlen_string_type(cp);
+    const hsize_t length = c.values.size();
+    Handle space = own(H5Screate_simple(1, &length, nullptr), H5Sclose, cp, "cannot create dataspace");
+    Handle dataset = own(H5Dcreate2(group.get(), c.name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                                    H5P_DEFAULT, H5P_DEFAULT),
+                         H5Dclose, cp, "cannot create dataset");
+    std::vector<const char*> data;
+    data.reserve(c.values.size());
+    for (const std::string& v : c.values) data.push_back(v.c_str());
+    if (length > 0)
+      check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), cp,
+            "cannot write dataset");
+    dataset.close(cp, "cannot close dataset");
+  }
+  for (const auto& [key, value] : attributes) set_string_attribute(group.get(), p, key, value);
+  group.close(p, "cannot close group");
+}
+
+void Hdf5Writer::write_run_keeping_file_status(const RunRecord& run) {
   const QuietHdf5 quiet;
   State& s = live("write_run");
   const std::vector<std::string> parts = split_run_path(run.path, s.root.file);
@@ -1001,7 +1054,6 @@ void Hdf5Writer::write_run(const RunRecord& run) {
     }
     throw;
   }
-  if (run.failed && !s.first_failure) s.first_failure = path + ": " + run.failure_message;
 }
 
 void Hdf5Writer::flush() {
@@ -1130,6 +1182,43 @@ std::vector<std::string> Hdf5Reader::runs() const {
   }
   std::sort(runs.begin(), runs.end());
   return runs;
+}
+
+std::pair<std::vector<Channel>, std::vector<TextColumn>> Hdf5Reader::columns(std::string_view group_path) const {
+  const State& s = state();
+  const QuietHdf5 quiet;
+  const std::string path = join(split_run_path(group_path, s.root.file));
+  const Place p = s.root.at(path);
+  Handle group = open_group(s.file.get(), path, p);
+  std::pair<std::vector<Channel>, std::vector<TextColumn>> out;
+  for (const std::string& member : member_names(group.get(), p)) {
+    const Place mp = p.at(member);
+    if (object_type(group.get(), member, mp) != H5I_DATASET) continue;
+    if (auto channel = read_channel(group.get(), member, mp)) {
+      out.first.push_back(std::move(*channel));
+      continue;
+    }
+    Handle dataset = own(H5Dopen2(group.get(), member.c_str(), H5P_DEFAULT), H5Dclose, mp, "cannot open dataset");
+    Handle type = own(H5Dget_type(dataset.get()), H5Tclose, mp, "cannot get the dataset's type");
+    if (H5Tget_class(type.get()) != H5T_STRING || !check_tri(H5Tis_variable_str(type.get()), mp, "cannot inspect"))
+      continue;
+    Handle space = own(H5Dget_space(dataset.get()), H5Sclose, mp, "cannot get dataspace");
+    if (H5Sget_simple_extent_ndims(space.get()) != 1) continue;
+    hsize_t length = 0;
+    if (H5Sget_simple_extent_dims(space.get(), &length, nullptr) < 0) fail(mp, "cannot get the dataset's length");
+    std::vector<char*> data(length, nullptr);
+    Handle memtype = vlen_string_type(mp);
+    if (length > 0)
+      check(H5Dread(dataset.get(), memtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), mp,
+            "cannot read dataset");
+    TextColumn c{member, {}};
+    for (char* v : data) {
+      c.values.emplace_back(v ? v : "");
+      if (v) (void)H5free_memory(v);
+    }
+    out.second.push_back(std::move(c));
+  }
+  return out;
 }
 
 RunRecord Hdf5Reader::run(std::string_view run_path) const {

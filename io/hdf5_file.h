@@ -61,7 +61,9 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <utility>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -88,6 +90,12 @@ inline constexpr std::size_t kChannelChunkElements = 4096;
 
 /// Deflate (zlib) level of the channel datasets.
 inline constexpr unsigned kChannelDeflateLevel = 4;
+
+/// A column of strings (a table of cases: status, message).
+struct TextColumn {
+  std::string name;
+  std::vector<std::string> values;
+};
 
 /// Writes one study file. Move-only; owns the open file.
 ///
@@ -141,6 +149,20 @@ class Hdf5Writer {
   /// If HDF5 fails part-way, the group is left marked "failed" (best
   /// effort), the file's status will be "failed", and Hdf5Error is thrown.
   void write_run(const RunRecord& run);
+  /// As write_run, but a failed run does not make the file "failed" (a
+  /// sweep: the file is complete when every case is recorded, failed ones
+  /// included; each case's own status says how it ended).
+  void write_run_keeping_file_status(const RunRecord& run);
+
+  /// Writes 1-D columns into the group `group_path` (created with its
+  /// intermediate groups if missing): each numeric column as a channel is
+  /// written (float64, chunked, compressed, `units`), each text column as a
+  /// 1-D variable-length UTF-8 string dataset; `attributes` become string
+  /// attributes of the group. Column names follow the channel rules (not
+  /// empty, no '/', unique in the group, no existing member).
+  void write_columns(std::string_view group_path, const std::vector<Channel>& numeric,
+                     const std::vector<TextColumn>& text,
+                     const std::map<std::string, std::string>& attributes = {});
 
   /// Pushes everything written so far from HDF5's buffers to the operating
   /// system, so that a reader (or a post-mortem) sees it.
@@ -204,6 +226,10 @@ class Hdf5Reader {
   /// than "complete"/"failed" (a run interrupted while being written),
   /// failure_message says so.
   RunRecord run(std::string_view run_path) const;
+  /// What write_columns wrote into `group_path`: its 1-D float datasets
+  /// (with units) and its 1-D variable-length string datasets, each in the
+  /// order written; other members are skipped.
+  std::pair<std::vector<Channel>, std::vector<TextColumn>> columns(std::string_view group_path) const;
 
   const std::filesystem::path& path() const;
 

@@ -9,6 +9,7 @@ packages=(
   libsundials-dev libeigen3-dev libboost-dev libhdf5-dev hdf5-tools
   libtoml11-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libceres-dev libssl-dev
+  libopenmpi-dev openmpi-bin
   python3-matplotlib python3-h5py python3-numpy
 )
 

@@ -25,3 +25,11 @@ target_compile_definitions(smasim_simulation PUBLIC
   SMASIM_GIT_REVISION="${SMASIM_GIT_REVISION}"
   SMASIM_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   SMASIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The MPI sweep (simulation/mpi/) is a library of its own, linked only into
+# the command line: nothing else depends on MPI.
+if(MPI_CXX_FOUND)
+  add_library(smasim_sweep_mpi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/mpi/sweep_mpi.cpp)
+  target_link_libraries(smasim_sweep_mpi PUBLIC smasim_simulation MPI::MPI_CXX)
+  target_compile_definitions(smasim_sweep_mpi PUBLIC SMASIM_HAVE_MPI=1)
+endif()

@@ -1,0 +1,33 @@
+#pragma once
+/// A one-line progress display for long commands (issue 13 §5): done/total,
+/// percent, elapsed time and an estimate of the time left, redrawn in
+/// place (carriage return) at most ten times a second. The caller decides
+/// whether to show one (on a terminal, not with -q).
+
+#include <chrono>
+#include <cstddef>
+#include <ostream>
+#include <string>
+
+namespace smasim::simulation {
+
+class ProgressLine {
+ public:
+  /// `already_done` of `total` were done before this process started (a
+  /// resumed sweep): the estimate uses only the rate seen now.
+  ProgressLine(std::ostream& out, std::string label, std::size_t total, std::size_t already_done = 0);
+  /// `done` of total finished, `failed` of them failed.
+  void update(std::size_t done, std::size_t failed);
+  /// The final line, and a newline.
+  void done();
+
+ private:
+  void draw(bool final);
+  std::ostream& out_;
+  std::string label_;
+  std::size_t total_, start_done_, done_ = 0, failed_ = 0;
+  std::chrono::steady_clock::time_point start_, last_draw_{};
+  bool finished_ = false;
+};
+
+}  // namespace smasim::simulation
