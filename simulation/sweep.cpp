@@ -220,14 +220,18 @@ std::string header_text(const SweepDefinition& d) {
   throw io::OutputError(path.string() + ": " + what + ": " + std::strerror(errno));
 }
 
-void write_all(int fd, std::string_view bytes, const fs::path& path) {
+/// Writes `bytes` at `offset` (pwrite: the descriptor's own position is
+/// never used, so a resumed journal is appended at the end of its last
+/// good record whatever was read before).
+void write_all(int fd, std::uint64_t offset, std::string_view bytes, const fs::path& path) {
   while (!bytes.empty()) {
-    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    const ssize_t n = ::pwrite(fd, bytes.data(), bytes.size(), static_cast<off_t>(offset));
     if (n < 0) {
       if (errno == EINTR) continue;
       fail_io(path, "cannot append to the journal");
     }
     bytes.remove_prefix(static_cast<std::size_t>(n));
+    offset += static_cast<std::uint64_t>(n);
   }
 }
 
@@ -382,7 +386,7 @@ void SweepSession::State::open_journal() {
     return;
   }
   if (::ftruncate(fd, 0) != 0) fail_io(journal, "cannot truncate the journal");
-  write_all(fd, header, journal);
+  write_all(fd, 0, header, journal);
   if (::fsync(fd) != 0) fail_io(journal, "cannot sync the journal");
   end = header.size();
 }
@@ -435,7 +439,7 @@ void SweepSession::record(const CaseResult& r) {
   bytes += sum.take();
   std::lock_guard lock(s.mutex);
   if (r.index >= s.offsets.size() || s.offsets[r.index]) return;  // never twice
-  write_all(s.fd, bytes, s.journal);
+  write_all(s.fd, s.end, bytes, s.journal);
   // fdatasync: the record is on disk before the case counts as done.
   if (::fdatasync(s.fd) != 0) fail_io(s.journal, "cannot sync the journal");
   s.offsets[r.index] = s.end;

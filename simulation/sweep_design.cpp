@@ -457,6 +457,7 @@ Scenario case_scenario(const SweepDefinition& d, const SweepCase& c) { return pa
 
 std::filesystem::path export_case(const SweepDefinition& d, std::size_t index, const std::filesystem::path& directory) {
   const SweepCase c = sweep_case(d, index);
+  std::filesystem::create_directories(directory);
   TomlValue root = io::parse_toml(c.scenario_text, "case");
   const std::string stem = "case_" + std::to_string(index);
   const std::filesystem::path scenario_dir = std::filesystem::absolute(d.scenario_path).parent_path();

@@ -13,3 +13,8 @@ foreach(src ${SMASIM_TEST_SOURCES})
   add_dependencies(${name} smasim)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+
+# The MPI sweep test (test_sweep: SweepMpi.*) runs `mpirun -n 2` when MPI was found.
+if(MPI_CXX_FOUND AND TARGET test_sweep)
+  target_compile_definitions(test_sweep PRIVATE SMASIM_TEST_MPI=1 SMASIM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
