@@ -396,7 +396,12 @@ TEST(SweepMpi, TwoRanksGiveTheThreadedRunsBits) {
                                    5.0, "scenario.controller.sensor.noise_std = 0.05\n"));
   std::string out;
   ASSERT_EQ(run(sweep_command(dir / "s.toml", dir / "threads.h5", "--threads 1 -q"), &out), 0) << out;
-  const std::string mpirun = std::string(SMASIM_MPIEXEC) + " --allow-run-as-root --oversubscribe -n 2 ";
+  // As root Open MPI needs --allow-run-as-root; two ranks on fewer cores
+  // need --oversubscribe. Open MPI leaves its own allocations at
+  // MPI_Finalize, which LeakSanitizer (scripts/sanitize.sh) would report
+  // as smasim's: leak checking is off for the ranks only.
+  const std::string mpirun = "ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" " + std::string(SMASIM_MPIEXEC) +
+                             " --allow-run-as-root --oversubscribe -n 2 ";
   ASSERT_EQ(run(mpirun + sweep_command(dir / "s.toml", dir / "ranks.h5", "-q"), &out), 0) << out;
   expect_same_table(dir / "threads.h5", dir / "ranks.h5");
 #endif
