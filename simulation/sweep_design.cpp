@@ -15,6 +15,7 @@
 #include "simulation/gains_file.h"
 #include "simulation/scenario_run.h"
 #include "simulation/simulation.h"
+#include "simulation/sweep_sampling.h"
 
 namespace smasim::simulation {
 
@@ -30,47 +31,6 @@ constexpr const char* kCaseGains = "sweep_case.gains.toml";
 
 /// At most this many invalid cases are listed (then "and N more").
 constexpr std::size_t kMaxCaseProblems = 10;
-
-// ------------------------------------------------------------ sampling ---
-
-/// SplitMix64's finaliser (Steele, Lea & Flood 2014): a bijection of 64-bit
-/// words whose output passes BigCrush when fed a counter, so that a hash of
-/// (seed, case, axis, draw) is as good as a sequential generator and needs
-/// no state: any case can be drawn alone.
-std::uint64_t mix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
-std::uint64_t draw_bits(std::uint64_t seed, std::uint64_t index, std::uint64_t axis, std::uint64_t draw) {
-  return mix64(mix64(mix64(seed) ^ index) ^ (axis << 32 | draw));
-}
-
-/// Uniform on the open interval (0, 1): 53 bits, offset by half a unit.
-double open_unit(std::uint64_t bits) { return (static_cast<double>(bits >> 11) + 0.5) * 0x1p-53; }
-
-/// Box–Muller draws until one lies in [low, high].
-constexpr int kMaxNormalDraws = 1000;
-
-std::optional<double> draw_value(const SweepAxis& a, std::uint64_t seed, std::size_t index, std::size_t axis) {
-  const auto u = [&](std::uint64_t draw) { return open_unit(draw_bits(seed, index, axis, draw)); };
-  switch (a.distribution) {
-    case SweepDistribution::uniform: return a.low + (a.high - a.low) * u(0);
-    case SweepDistribution::log_uniform:
-      return std::exp(std::log(a.low) + (std::log(a.high) - std::log(a.low)) * u(0));
-    case SweepDistribution::normal:
-      for (int j = 0; j < kMaxNormalDraws; ++j) {
-        const double z = std::sqrt(-2.0 * std::log(u(2 * j))) * std::cos(2.0 * std::numbers::pi * u(2 * j + 1));
-        const double x = a.mean + a.std_dev * z;
-        if (x >= a.low && x <= a.high) return x;
-      }
-      return std::nullopt;
-    case SweepDistribution::seed: return std::nullopt;  // integers, see below
-  }
-  return std::nullopt;
-}
 
 // ---------------------------------------------------------------- keys ---
 
@@ -333,8 +293,8 @@ std::vector<std::optional<TomlValue>> inputs_of_case(const SweepDefinition& d, s
         const SweepAxis& axis = d.axes[a];
         if (axis.distribution == SweepDistribution::seed) {
           // A sensor seed in [1, 2^32 − 1] (the scenario's range).
-          in[a] = TomlValue(static_cast<std::int64_t>(1 + draw_bits(d.seed, index, a, 0) % 4294967295ULL));
-        } else if (const auto x = draw_value(axis, d.seed, index, a)) {
+          in[a] = TomlValue(static_cast<std::int64_t>(1 + sweep_draw_bits(d.seed, index, a, 0) % 4294967295ULL));
+        } else if (const auto x = sweep_draw(axis, d.seed, index, a)) {
           in[a] = TomlValue(*x);
         } else {
           throw io::InputError(io::input_problem(
@@ -393,8 +353,10 @@ std::string toml_text(const TomlValue& v) {
     // toml11 writes strings with their quotes; a column holds the string.
     return v.as_string().str;
   }
-  std::string text = toml::format(v, 0);
-  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  // Wide enough that toml11 writes an array on one line.
+  std::string text = toml::format(v, std::size_t{1} << 20);
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  while (!text.empty() && text.back() == ' ') text.pop_back();
   return text;
 }
 
