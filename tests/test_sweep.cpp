@@ -191,6 +191,29 @@ TEST(SweepDesign, MonteCarloDrawsLieInTheirRangesAndDoNotDependOnTheSampleCount)
   EXPECT_NEAR(sum_k / n, 51.438, 4 * 5 * se);
 }
 
+TEST(SweepDesign, ShippedExamplesAreValidSweeps) {
+  // data/sweeps/README.md's table: file, design, cases.
+  const std::string dir = std::string(SMASIM_SOURCE_DIR) + "/data/sweeps/";
+  const simulation::SweepDefinition map = simulation::load_sweep(dir + "tdc_gain_map.toml");
+  EXPECT_EQ(map.design, simulation::SweepDesignKind::grid);
+  EXPECT_EQ(map.cases, 20u);
+  const simulation::SweepDefinition oat = simulation::load_sweep(dir + "settling_sensitivity.toml");
+  EXPECT_EQ(oat.design, simulation::SweepDesignKind::one_at_a_time);
+  EXPECT_EQ(oat.cases, 25u);
+  const simulation::SweepDefinition mc = simulation::load_sweep(dir + "smcte_bl_robustness.toml");
+  EXPECT_EQ(mc.design, simulation::SweepDesignKind::monte_carlo);
+  EXPECT_EQ(mc.cases, 32u);
+  // ±10 %: every drawn parameter within 10 % of the default plant's.
+  for (std::size_t k = 0; k < mc.cases; ++k) {
+    const simulation::Scenario s = simulation::case_scenario(mc, simulation::sweep_case(mc, k));
+    EXPECT_EQ(s.controller->law, "smcte_bl");
+    for (const auto& [value, base] : {std::pair{s.parameters.wire.heat_transfer_coefficient, 100.0},
+                                      std::pair{s.parameters.rig.spring_stiffness, 50.0},
+                                      std::pair{s.parameters.material.youngs_modulus_mpa, 26.3e3}})
+      EXPECT_LE(std::abs(value / base - 1.0), 0.1 + 1e-12) << k;
+  }
+}
+
 // -------------------------------------------------------------- bad input ---
 
 TEST(SweepBadInput, ProblemsNameTheFileTheKeyAndWhatIsAllowed) {
