@@ -23,6 +23,14 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of inputs (io/input_
 # so it reads v7.3 files as well as v5; it ships a pkg-config file only.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio>=1.5.17)
+# Optional: `mpirun -n N smasim sweep` (simulation/mpi/). Without it the
+# sweep runs on threads and refuses to run under an MPI launcher.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  message(STATUS "MPI found (${MPI_CXX_LIBRARY_VERSION_STRING}): smasim sweep runs under mpirun too")
+else()
+  message(STATUS "MPI not found: smasim sweep runs on threads only (install libopenmpi-dev for mpirun)")
+endif()
 
 # The git revision is baked into the binary for `smasim --version` and the
 # HDF5 file attributes.
