@@ -1,0 +1,143 @@
+#include "validation/isobaric_fast.h"
+
+#include <ceres/jet.h>
+
+#include <cmath>
+#include <iomanip>
+#include <numeric>
+#include <sstream>
+
+#include "io/input_error.h"
+#include "io/toml_support.h"
+#include "models/isobaric_path_impl.h"
+
+namespace smasim::validation {
+
+namespace {
+
+using Quantity = io::Quantity;
+using Jet = ceres::Jet<double, models::kMaterialConstantCount>;
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string general(double v) {
+  std::ostringstream s;
+  s << std::setprecision(6) << v;
+  return s.str();
+}
+
+double mean(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+std::vector<double> row_times(std::size_t n) {
+  std::vector<double> t(n);
+  std::iota(t.begin(), t.end(), 0.0);
+  return t;
+}
+
+}  // namespace
+
+IsobaricStress isobaric_stress(const io::MeasuredTest& test, StressInput stress) {
+  // As simulate_isobaric (validation/regression.cpp), notes included.
+  IsobaricStress s;
+  const std::size_t n = test.rows();
+  if (stress == StressInput::measured) {
+    if (!test.has(Quantity::stress))
+      throw io::InputError(io::input_problem(test.source, "", "stress input \"measured\" needs a stress column"));
+    s.sigma_mpa = test.column(Quantity::stress);
+    s.used_mpa = mean(s.sigma_mpa);
+    s.note = "measured, row by row (mean " + fixed(s.used_mpa, 2) + " MPa)";
+  } else if (test.nominal_stress_mpa) {
+    s.used_mpa = *test.nominal_stress_mpa;
+    s.sigma_mpa.assign(n, s.used_mpa);
+    s.note = "nominal " + general(s.used_mpa) + " MPa (nominal_stress_mpa)";
+  } else {
+    s.used_mpa = mean(test.column(Quantity::stress));
+    s.sigma_mpa.assign(n, s.used_mpa);
+    s.note = "nominal = mean of the stress column, " + fixed(s.used_mpa, 2) + " MPa (no nominal_stress_mpa given)";
+  }
+  return s;
+}
+
+IsobaricSimulation simulate_isobaric_fast(const io::MeasuredTest& test, const models::PlantParameters& p,
+                                          const RegressionOptions& options) {
+  const std::size_t n = test.rows();
+  const std::vector<double>& temperature = test.column(Quantity::temperature);
+  IsobaricStress stress = isobaric_stress(test, options.stress);
+  IsobaricSimulation s;
+  s.pseudo_time_s = row_times(n);
+  const models::InitialPhase phase{};  // from_cold, as simulate_isobaric's scenario
+  const models::IsobaricPath<double> path = models::isobaric_path(
+      {s.pseudo_time_s, temperature, stress.sigma_mpa}, p, options.variant, phase);
+  s.temperature_c = temperature;
+  s.sigma_mpa = stress.sigma_mpa;
+  s.xi = path.xi;
+  s.strain_model = path.strain;
+  s.stress_used_mpa = stress.used_mpa;
+  s.stress_note = std::move(stress.note);
+  s.initial_xi = path.initial.xi;
+  s.process_changes = path.changes.size();
+  s.driver.completed = true;
+  s.driver.t_reached = n == 0 ? 0.0 : static_cast<double>(n - 1);
+  s.driver.statistics.events = path.changes.size();
+  s.initial_state_attributes["initial_phase_rule"] = std::string(models::to_string(phase.rule));
+  s.initial_state_attributes["initial_history"] = std::string(models::to_string(path.initial.history));
+  s.initial_state_attributes["initial_xi"] = io::format_float(path.initial.xi);
+  s.initial_state_attributes["initial_process"] = std::string(models::to_string(path.start_state.process));
+  s.initial_state_attributes["initial_memory"] = io::format_float(models::active_memory(path.start_state));
+  if (path.initial.xi < 1.0) {
+    const auto kinetics = models::make_kinetics(p.material, options.variant);
+    const double tau_a = kinetics->tau_austenite(temperature.front(), s.sigma_mpa.front());
+    s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_A = " +
+                   fixed(tau_a, 2) + " degC " +
+                   (tau_a >= p.material.austenite_finish_c
+                        ? ">= A_f = " + fixed(p.material.austenite_finish_c, 2) + " degC: the test starts austenitic"
+                        : "inside the A band: the test starts at the " +
+                              std::string(models::to_string(phase.rule)) + " fraction") +
+                   ", xi = " + general(path.initial.xi);
+  }
+  return s;
+}
+
+IsobaricStrainJacobian isobaric_strain_jacobian(const io::MeasuredTest& test,
+                                                const models::PlantParameters& p,
+                                                const RegressionOptions& options) {
+  constexpr std::size_t m = models::kMaterialConstantCount;
+  const std::size_t n = test.rows();
+  const std::vector<double> times = row_times(n);
+  const IsobaricStress stress = isobaric_stress(test, options.stress);
+  const models::MaterialConstants<double> c = models::material_constants(p.material);
+  models::MaterialConstants<Jet> cj;
+  for (std::size_t j = 0; j < m; ++j) cj[j] = Jet(c[j], static_cast<int>(j));
+  const models::IsobaricPath<Jet> path = models::isobaric_path<Jet>(
+      {times, test.column(Quantity::temperature), stress.sigma_mpa}, p, cj, options.variant, {});
+  IsobaricStrainJacobian r;
+  r.strain.resize(n);
+  r.xi.resize(n);
+  r.dstrain.resize(n * m);
+  r.dxi.resize(n * m);
+  for (std::size_t i = 0; i < n; ++i) {
+    r.strain[i] = path.strain[i].a;
+    r.xi[i] = path.xi[i].a;
+    for (std::size_t j = 0; j < m; ++j) {
+      r.dstrain[i * m + j] = path.strain[i].v[static_cast<int>(j)];
+      r.dxi[i * m + j] = path.xi[i].v[static_cast<int>(j)];
+    }
+  }
+  r.changes = path.changes;
+  return r;
+}
+
+}  // namespace smasim::validation
+
+namespace smasim::models {
+template IsobaricPath<ceres::Jet<double, kMaterialConstantCount>>
+isobaric_path<ceres::Jet<double, kMaterialConstantCount>>(const IsobaricRows&, const PlantParameters&,
+                                                          const MaterialConstants<ceres::Jet<double, kMaterialConstantCount>>&,
+                                                          KineticsVariant, const InitialPhase&);
+}  // namespace smasim::models
