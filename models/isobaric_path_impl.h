@@ -42,6 +42,12 @@ template <class S>
 class Branches {
  public:
   Branches(const MaterialConstants<S>& c, KineticsVariant v) : c_(c) {
+    // A law added to kinetics_names needs its formulas here too
+    // (models/README.md, "Adding a law"); never fall back on another's.
+    if (v != KineticsVariant::modified && v != KineticsVariant::original && v != KineticsVariant::tanaka &&
+        v != KineticsVariant::tanaka_original)
+      throw std::invalid_argument("isobaric_path: no closed-form branches for kinetics \"" +
+                                  std::string(to_string(v)) + "\" (models/isobaric_path_impl.h)");
     tanaka_ = v == KineticsVariant::tanaka || v == KineticsVariant::tanaka_original;
     continuous_ = v == KineticsVariant::modified || v == KineticsVariant::tanaka;
     if (tanaka_) {

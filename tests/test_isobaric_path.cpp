@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
@@ -38,8 +38,13 @@ namespace {
 
 const fs::path kSynthetic = fs::path(SMASIM_SOURCE_DIR) / "data/measured/synthetic_isobaric";
 
-constexpr KineticsVariant kVariants[] = {KineticsVariant::modified, KineticsVariant::original,
-                                         KineticsVariant::tanaka, KineticsVariant::tanaka_original};
+/// Every law smasim has (a new one is covered, and fails until
+/// models/isobaric_path_impl.h has its branches).
+const std::vector<KineticsVariant> kVariants = [] {
+  std::vector<KineticsVariant> v;
+  for (const std::string_view name : models::kinetics_names) v.push_back(models::kinetics_from_string(name));
+  return v;
+}();
 
 std::vector<io::MeasuredTest> flexinol_tests(const fs::path& dir) {
   std::vector<io::MeasuredTest> tests;
@@ -352,7 +357,7 @@ TEST(IsobaricPath, CrossingsInsideSegmentsOnACoarseHistory) {
 // A measurement, not a test (DISABLED_: not run by ctest or CI; timings on
 // a shared machine are noisy). Run it with
 //   build/tests/test_isobaric_path --gtest_also_run_disabled_tests --gtest_filter='*Timing*'
-// It prints, per Flexinol test (else the synthetic ones), the median wall
+// It prints (thread CPU time, median of repeats), per Flexinol test (else the synthetic ones), the median wall
 // time of one IDA simulation (simulate_isobaric), of the closed-form path in
 // double, and of the path with the nine-column Jacobian (ceres::Jet), and
 // the fit's cost per Ceres iteration both ways: today one residual
@@ -367,12 +372,19 @@ TEST(IsobaricPath, DISABLED_Timing) {
     tests = io::load_measured_data(kSynthetic / "dataset.toml");
   const models::PlantParameters p = validation::synthetic_isobaric_parameters();
   const RegressionOptions o;
-  auto median_time = [](int repeats, auto&& f) {
+  // CPU time of this thread: on a shared machine (load 12 on 2 cores while
+  // this was written) wall time measures the neighbours.
+  auto cpu_now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  auto median_time = [&](int repeats, auto&& f) {
     std::vector<double> t;
     for (int r = 0; r < repeats; ++r) {
-      const auto t0 = std::chrono::steady_clock::now();
+      const double t0 = cpu_now();
       f();
-      t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      t.push_back(cpu_now() - t0);
     }
     std::sort(t.begin(), t.end());
     return t[t.size() / 2];
@@ -392,14 +404,18 @@ TEST(IsobaricPath, DISABLED_Timing) {
   std::printf("per Ceres iteration over the %zu tests: today (1 + 2*%d) IDA runs = %.1f ms (serial), "
               "fast path (1 Jacobian evaluation) = %.3f ms, residuals only %.3f ms\n",
               tests.size(), unknowns, 1e3 * (1 + 2 * unknowns) * ida_total, 1e3 * jet_total, 1e3 * fast_total);
-  // A 15,000-row test: the first test's cycle repeated 30 times.
-  io::MeasuredTest big = tests.front();
-  for (auto& [q, column] : big.columns) {
-    const std::vector<double> one = column;
-    for (int r = 1; r < 30; ++r) column.insert(column.end(), one.begin(), one.end());
+  // Long tests: the first test's cycle repeated (30 times: ~15,000 rows).
+  for (const int cycles : {3, 10, 30}) {
+    io::MeasuredTest big = tests.front();
+    for (auto& [q, column] : big.columns) {
+      const std::vector<double> one = column;
+      for (int r = 1; r < cycles; ++r) column.insert(column.end(), one.begin(), one.end());
+    }
+    big.line.resize(big.columns.begin()->second.size());
+    const double big_fast = median_time(5, [&] { (void)validation::simulate_isobaric_fast(big, p, o); });
+    const double big_jet = median_time(5, [&] { (void)validation::isobaric_strain_jacobian(big, p, o); });
+    const double big_ida = median_time(1, [&] { (void)validation::simulate_isobaric(big, p, o); });
+    std::printf("%zu rows: IDA %.1f ms, closed form %.2f ms, with Jacobian %.2f ms\n", big.rows(), 1e3 * big_ida,
+                1e3 * big_fast, 1e3 * big_jet);
   }
-  big.line.resize(big.columns.begin()->second.size());
-  const double big_jet = median_time(5, [&] { (void)validation::isobaric_strain_jacobian(big, p, o); });
-  const double big_ida = median_time(1, [&] { (void)validation::simulate_isobaric(big, p, o); });
-  std::printf("%zu rows: IDA %.1f ms, closed form with Jacobian %.2f ms\n", big.rows(), 1e3 * big_ida, 1e3 * big_jet);
 }
