@@ -90,7 +90,11 @@ struct IsobaricRows {
 
 template <class S>
 struct IsobaricPath {
-  std::vector<S> xi;      ///< ξ at each row, as the hybrid driver's output row there [-]
+  /// ξ at each row, as the hybrid driver's output row there [-] (value
+  /// parts: its derivatives are in `strain`'s, ε being affine in ξ; a
+  /// vector of nine-column Jets as long as a 15,000-row test costs more in
+  /// memory traffic than the path itself).
+  std::vector<double> xi;
   std::vector<S> strain;  ///< MaterialPointDae::strain at each row: relative to (σ_0, T_amb, ξ = 1) [-]
   std::vector<ProcessChange> changes;  ///< the event log (value parts), as MaterialPointDae's
   InitialKinetics initial;             ///< the initial ξ and state (value parts)

@@ -146,10 +146,14 @@ inline bool is_rate_indicator(IndicatorId id) {
 
 }  // namespace isobaric_detail
 
-template <class S>
-IsobaricPath<S> isobaric_path(const IsobaricRows& rows, const PlantParameters& p,
-                              const MaterialConstants<S>& material, KineticsVariant variant,
-                              const InitialPhase& phase) {
+/// The path, handing each row to `sink(k, ξ_k, ε_k)` (over S) instead of
+/// storing it: what a cost function uses to write a long test's strain and
+/// Jacobian straight into the solver's arrays. The result's xi and strain
+/// are left empty.
+template <class S, class RowSink>
+IsobaricPath<S> isobaric_path_visit(const IsobaricRows& rows, const PlantParameters& p,
+                                    const MaterialConstants<S>& material, KineticsVariant variant,
+                                    const InitialPhase& phase, RowSink&& sink) {
   using namespace isobaric_detail;
   using P = TransformationProcess;
   const std::size_t n = rows.time_s.size();
@@ -176,8 +180,6 @@ IsobaricPath<S> isobaric_path(const IsobaricRows& rows, const PlantParameters& p
     if (!is_rate_indicator(id)) active.push_back(id);
 
   IsobaricPath<S> out;
-  out.xi.reserve(n);
-  out.strain.reserve(n);
 
   // All seven indicators at (T, σ) with a segment's rates, as
   // MaterialPointDae::all_indicators (MODEL.md §2: exact rates).
@@ -269,9 +271,8 @@ IsobaricPath<S> isobaric_path(const IsobaricRows& rows, const PlantParameters& p
     // MaterialPointDae::strain: (σ − σ_0 − Ω(ξ − 1) − Θ(T − T_amb))/E, Ω = −ε_L E.
     const S& e = br.c(MaterialConstant::E);
     const S omega = -br.c(MaterialConstant::eps_L) * e;
-    out.xi.push_back(xi);
-    out.strain.push_back((sigma - sigma0 - omega * (xi - 1.0) -
-                          br.c(MaterialConstant::Theta) * (temp - t_amb)) / e);
+    const S strain = (sigma - sigma0 - omega * (xi - 1.0) - br.c(MaterialConstant::Theta) * (temp - t_amb)) / e;
+    sink(k, xi, strain);
   };
 
   reevaluate(rows.time_s[0], S(t0), S(s0), slope(rows.temperature_c, 0), slope(rows.sigma_mpa, 0), {}, "start");
@@ -328,6 +329,24 @@ IsobaricPath<S> isobaric_path(const IsobaricRows& rows, const PlantParameters& p
     }
     record(k + 1);
   }
+  return out;
+}
+
+template <class S>
+IsobaricPath<S> isobaric_path(const IsobaricRows& rows, const PlantParameters& p,
+                              const MaterialConstants<S>& material, KineticsVariant variant,
+                              const InitialPhase& phase) {
+  std::vector<double> xi;
+  std::vector<S> strain;
+  xi.reserve(rows.time_s.size());
+  strain.reserve(rows.time_s.size());
+  IsobaricPath<S> out = isobaric_path_visit(rows, p, material, variant, phase,
+                                            [&](std::size_t, const S& x, const S& e) {
+                                              xi.push_back(isobaric_detail::value_of(x));
+                                              strain.push_back(e);
+                                            });
+  out.xi = std::move(xi);
+  out.strain = std::move(strain);
   return out;
 }
 

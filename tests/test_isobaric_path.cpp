@@ -272,6 +272,30 @@ double derivative_check(const io::MeasuredTest& test, const models::PlantParamet
     EXPECT_NEAR(jac.strain[i], base.strain_model[i], 1e-15);
     EXPECT_NEAR(jac.xi[i], base.xi[i], 1e-14);
   }
+  // The cost-function form: the same derivatives chained through a
+  // parametrisation (unknown 0 moves A_s and A_f together, as the fit's
+  // start + width layout does; unknown 1 is eps_L scaled by 1/32).
+  {
+    constexpr std::size_t u = 2;
+    std::vector<double> chain(m * u, 0.0);
+    chain[static_cast<std::size_t>(models::MaterialConstant::A_s) * u + 0] = 1.0;
+    chain[static_cast<std::size_t>(models::MaterialConstant::A_f) * u + 0] = 1.0;
+    chain[static_cast<std::size_t>(models::MaterialConstant::eps_L) * u + 1] = 1.0 / 32;
+    std::vector<double> strain(n), jacobian(n * u);
+    validation::isobaric_strain_and_jacobian(test, p, o, chain, u, strain, jacobian);
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_EQ(strain[i], jac.strain[i]);
+      const double* row = &jac.dstrain[i * m];
+      EXPECT_NEAR(jacobian[i * u + 0],
+                  row[static_cast<std::size_t>(models::MaterialConstant::A_s)] +
+                      row[static_cast<std::size_t>(models::MaterialConstant::A_f)],
+                  1e-15 * (1 + std::abs(jacobian[i * u + 0])));
+      EXPECT_NEAR(jacobian[i * u + 1], row[static_cast<std::size_t>(models::MaterialConstant::eps_L)] / 32,
+                  1e-15 * (1 + std::abs(jacobian[i * u + 1])));
+    }
+    EXPECT_THROW(validation::isobaric_strain_and_jacobian(test, p, o, chain, u, strain, std::span<double>(jacobian).first(n)),
+                 std::invalid_argument);
+  }
   double worst = 0.0;
   for (std::size_t j = 0; j < m; ++j) {
     const auto field = models::material_constant_fields[j];

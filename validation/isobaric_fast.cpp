@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "io/input_error.h"
 #include "io/toml_support.h"
@@ -120,17 +122,42 @@ IsobaricStrainJacobian isobaric_strain_jacobian(const io::MeasuredTest& test,
   r.strain.resize(n);
   r.xi.resize(n);
   r.dstrain.resize(n * m);
-  r.dxi.resize(n * m);
   for (std::size_t i = 0; i < n; ++i) {
     r.strain[i] = path.strain[i].a;
-    r.xi[i] = path.xi[i].a;
+    r.xi[i] = path.xi[i];
     for (std::size_t j = 0; j < m; ++j) {
       r.dstrain[i * m + j] = path.strain[i].v[static_cast<int>(j)];
-      r.dxi[i * m + j] = path.xi[i].v[static_cast<int>(j)];
     }
   }
   r.changes = path.changes;
   return r;
+}
+
+void isobaric_strain_and_jacobian(const io::MeasuredTest& test, const models::PlantParameters& p,
+                                  const RegressionOptions& options, std::span<const double> chain,
+                                  std::size_t unknowns, std::span<double> strain, std::span<double> jacobian) {
+  constexpr std::size_t nc = models::kMaterialConstantCount;
+  const std::size_t n = test.rows();
+  if (chain.size() != nc * unknowns || strain.size() != n || jacobian.size() != n * unknowns)
+    throw std::invalid_argument("isobaric_strain_and_jacobian: sizes do not match (chain " +
+                                std::to_string(chain.size()) + ", strain " + std::to_string(strain.size()) +
+                                ", jacobian " + std::to_string(jacobian.size()) + " for " + std::to_string(n) +
+                                " rows and " + std::to_string(unknowns) + " unknowns)");
+  const std::vector<double> times = row_times(n);
+  const IsobaricStress stress = isobaric_stress(test, options.stress);
+  const models::MaterialConstants<double> c = models::material_constants(p.material);
+  models::MaterialConstants<Jet> cj;
+  for (std::size_t j = 0; j < nc; ++j) cj[j] = Jet(c[j], static_cast<int>(j));
+  models::isobaric_path_visit<Jet>(
+      {times, test.column(Quantity::temperature), stress.sigma_mpa}, p, cj, options.variant, {},
+      [&](std::size_t k, const Jet&, const Jet& e) {
+        strain[k] = e.a;
+        for (std::size_t j = 0; j < unknowns; ++j) {
+          double sum = 0.0;
+          for (std::size_t q = 0; q < nc; ++q) sum += e.v[static_cast<int>(q)] * chain[q * unknowns + j];
+          jacobian[k * unknowns + j] = sum;
+        }
+      });
 }
 
 }  // namespace smasim::validation

@@ -11,6 +11,7 @@
 /// or, StressInput::measured, through the stress column row by row; the
 /// initial phase rule from_cold at the first row.
 
+#include <span>
 #include <vector>
 
 #include "io/measured_data.h"
@@ -46,11 +47,21 @@ struct IsobaricStrainJacobian {
   /// Row-major, rows × kMaterialConstantCount: ∂ε_k/∂c_j in the units of
   /// c_j (MaterialConstant order: E, eps_L, Theta, M_f, M_s, A_s, A_f, C_M, C_A).
   std::vector<double> dstrain;
-  std::vector<double> dxi;  ///< the same for ξ
   std::vector<models::ProcessChange> changes;
 };
 IsobaricStrainJacobian isobaric_strain_jacobian(const io::MeasuredTest& test,
                                                 const models::PlantParameters& p,
                                                 const RegressionOptions& options);
+
+/// What a Ceres cost function needs, written into its own arrays with no
+/// per-row allocation: strain[k] = ε_model at row k, and
+/// jacobian[k·unknowns + j] = Σ_c ∂ε_k/∂c · chain[c·unknowns + j], where
+/// `chain` (kMaterialConstantCount × unknowns, row-major) is ∂(constant
+/// c)/∂(unknown j) of the fit's parametrisation (zero rows for constants
+/// not fitted). strain.size() and jacobian.size() must be rows and
+/// rows × unknowns (std::invalid_argument otherwise).
+void isobaric_strain_and_jacobian(const io::MeasuredTest& test, const models::PlantParameters& p,
+                                  const RegressionOptions& options, std::span<const double> chain,
+                                  std::size_t unknowns, std::span<double> strain, std::span<double> jacobian);
 
 }  // namespace smasim::validation
