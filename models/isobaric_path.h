@@ -36,8 +36,11 @@
 /// piecewise-smooth map on the current sequence of decisions (it does not
 /// exist at parameter values where a decision flips).
 ///
-/// The template's definition is in models/isobaric_path_impl.h; this file
-/// instantiates it for double (models/isobaric_path.cpp).
+/// The template's definition is in models/isobaric_path_impl.h, with
+/// isobaric_path_visit, the same path handing each row to a callback
+/// instead of storing it (what a cost function uses to write a long test's
+/// Jacobian straight into the solver's arrays); models/isobaric_path.cpp
+/// instantiates isobaric_path for double.
 
 #include <array>
 #include <cstddef>
