@@ -53,3 +53,6 @@ if(SMASIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# After enable_testing(), so that its pytest suite is registered in ctest.
+add_subdirectory(python)

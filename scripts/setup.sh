@@ -10,6 +10,7 @@ packages=(
   libtoml11-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libceres-dev libssl-dev
   python3-matplotlib python3-h5py python3-numpy
+  python3-dev pybind11-dev python3-pytest
 )
 
 missing=()

@@ -41,6 +41,7 @@ ControlLaw control_law_from_string(std::string_view name) {
 std::unique_ptr<controllers::SampledController> make_controller(const ClosedLoopSettings& s,
                                                                 double u_max) {
   const controllers::SamplingOptions sampling{.period_s = s.period_s, .u_min = 0.0, .u_max = u_max};
+  if (s.custom_controller) return s.custom_controller(sampling);
   const ControllerGains& g = s.gains;
   using namespace controllers;
   switch (s.law) {

@@ -5,6 +5,7 @@
 /// voltage held until the next sample, and the plant (any integrator, with events) runs
 /// on. The plant, the controllers and the integrator meet only here.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,8 +40,17 @@ struct ControllerGains {
   double proportional_gain = 1.0;           ///< K [°C/deg] of the `proportional` law
 };
 
+/// Builds a main controller from the loop's sampling options (L and the
+/// clamp [0, u_max]).
+using ControllerFactory =
+    std::function<std::unique_ptr<controllers::SampledController>(const controllers::SamplingOptions&)>;
+
 struct ClosedLoopSettings {
   ControlLaw law = ControlLaw::tdc;
+  /// When set, builds the main controller instead of `law` (a law written
+  /// outside the library: the Python package's callables, python/); the
+  /// sensor, inner loop and clamp are the loop's as for every law.
+  ControllerFactory custom_controller;
   double reference_deg = 80.0;  ///< step at t = 0 [deg]
   double t_end_s = 100.0;
   double period_s = 0.05;       ///< L
