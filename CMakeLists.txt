@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(SMASIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SMASIM_BUILD_PYTHON "Build the Python package (python/) when Python 3 and pybind11 are found" ON)
 
 find_package(SUNDIALS 6.4 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -55,4 +56,6 @@ if(SMASIM_BUILD_TESTS)
 endif()
 
 # After enable_testing(), so that its pytest suite is registered in ctest.
-add_subdirectory(python)
+if(SMASIM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -23,6 +23,11 @@
 # SMASIM_ASAN_ALL=1 runs them too. Without the exclusions, CI on 2 cores
 # would exceed its 30 min budget.
 #
+# The Python package is not built here (-DSMASIM_BUILD_PYTHON=OFF): an
+# instrumented extension cannot be loaded into Debian's uninstrumented
+# python3 without preloading the sanitizer runtimes; the C++ it calls runs
+# under the sanitizers in the C++ tests.
+#
 # SMASIM_ASAN_EXTRA_FLAGS adds compiler flags; it defaults to -O1 (the level
 # the AddressSanitizer documentation recommends): the Debug build type stays
 # (assertions on, -g), but at -O0 the Eigen-heavy studies run so slowly that
@@ -43,7 +48,8 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_C_FLAGS_DEBUG="-g1" -DCMAKE_CXX_FLAGS_DEBUG="-g1" \
   -DCMAKE_C_FLAGS="$sanitize $extra" -DCMAKE_CXX_FLAGS="$sanitize $extra" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined"
+  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DSMASIM_BUILD_PYTHON=OFF
 cmake --build "$build" -j"$(nproc)"
 built=$(date +%s)
 echo "sanitize: build took $(( built - start )) s"

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs every test (GoogleTest through CTest).
+# Sets up, builds and runs every test (GoogleTest, and the Python package's
+# pytest suite, python/tests/, through CTest).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/build.sh"

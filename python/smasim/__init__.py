@@ -319,8 +319,9 @@ class Scenario:
                 # A virtual parameter file: its text is read from `files` now
                 # and stored with every output (so rerun can use it).
                 p = parameters if isinstance(parameters, Parameters) else Parameters.from_dict(parameters)
-                virtual = f"{name}.python_parameters.toml"
-                files[os.path.join(base, virtual)] = p.to_toml(name, "smasim.Parameters from Python")
+                # Absolute, so that `smasim rerun` resolves it to the stored copy.
+                virtual = os.path.join(base, f"{name}.python_parameters.toml")
+                files[virtual] = p.to_toml(name, "smasim.Parameters from Python")
                 top["parameters"] = virtual
             else:
                 top["parameters"] = os.fspath(parameters)
@@ -335,8 +336,8 @@ class Scenario:
                 g = dict(gains)
                 text = _toml_table({"tdc": {k: g[k] for k in ("b_hat", "zeta", "omega_n") if k in g},
                                     "smcte": {k: g[k] for k in ("phi",) if k in g}})
-                virtual = f"{name}.python_gains.toml"
-                files[os.path.join(base, virtual)] = text
+                virtual = os.path.join(base, f"{name}.python_gains.toml")
+                files[virtual] = text
                 c["gains"] = virtual
             top["controller"] = c
         if output_interval is not None:

@@ -105,3 +105,23 @@ def test_major_loop_physics():
     assert len(ma) == 1
     i = np.flatnonzero((r.t == ma["t"][0]) & (r.row_kind == 2))[0]
     assert abs(r.T[i] - 45.4) < 0.1
+
+
+def test_a_scenario_built_in_python_reruns_from_its_file(tmp_path):
+    """The built scenario's text and its virtual parameter and gain files are
+    stored in /inputs, so `smasim rerun` reproduces the run from the file alone."""
+    from conftest import run_cli
+    p = smasim.Parameters.default()
+    p.rig.K = 55.0
+    s = smasim.Scenario.build("py_step", 5.0, parameters=p,
+                              controller={"law": "smcte_bl", "reference": 60.0,
+                                          "gains": {"b_hat": 700.0, "zeta": 1.0, "omega_n": 3.5, "phi": 300.0}})
+    assert s.parameters == p
+    out = tmp_path / "py.h5"
+    r = smasim.run(s)
+    r.to_hdf5(out)
+    cli = run_cli("rerun", str(out), "-o", str(tmp_path / "again.h5"), "-q")
+    assert cli.returncode == 0, cli.stderr
+    again = smasim.load(tmp_path / "again.h5")["py_step/modified"]
+    for name in ("t", "theta", "u", "measured"):
+        np.testing.assert_array_equal(bits(again.channels[name]), bits(r.channels[name]))
