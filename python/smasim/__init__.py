@@ -559,7 +559,12 @@ def load(path: PathLike) -> dict:
                 raw = obj["events"][()]
                 rows = [tuple(_decode(x) for x in r) for r in raw]
                 events = _events_array(rows) if rows else events
-            stats = {k: _decode(v) for k, v in obj["stats"].attrs.items()} if "stats" in obj else {}
+            stats = {}
+            if "stats" in obj:
+                for k, v in obj["stats"].items():
+                    x = _decode(v[()])
+                    unit = _decode(v.attrs.get("units", ""))
+                    stats[k] = int(x) if unit == "1" and float(x).is_integer() else x
             metrics, metrics_units = {}, {}
             if "metrics" in obj:
                 for k, v in obj["metrics"].attrs.items():

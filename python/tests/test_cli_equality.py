@@ -28,11 +28,16 @@ def assert_group_equal(run, group):
         np.testing.assert_array_equal(bits(run.events[field]), bits(events[field]))
     for field in ("indicator", "from", "to"):
         assert [str(x) for x in run.events[field]] == [x.decode() if isinstance(x, bytes) else x for x in events[field]]
-    for name, value in group["stats"].attrs.items():
+    stats = {k: v[()] for k, v in group["stats"].items()}
+    assert set(stats) == set(run.stats) and stats["steps"] > 0
+    for name, value in stats.items():
         if name != "wall_time":
             assert run.stats[name] == value, name
-    for name, value in group["metrics"].attrs.items():
+    metrics = {k: v[()] for k, v in group["metrics"].items()}
+    assert set(metrics) == set(run.metrics)
+    for name, value in metrics.items():
         assert bits(np.array([run.metrics[name]]))[0] == bits(np.array([value]))[0], name
+        assert bits(np.array([group.attrs[name]]))[0] == bits(np.array([value]))[0], name
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -79,6 +84,7 @@ def test_load_reads_back_what_to_hdf5_wrote(tmp_path):
         for name, values in run.channels.items():
             np.testing.assert_array_equal(bits(values), bits(other.channels[name]))
         assert list(run.events["t"]) == list(other.events["t"])
+        assert other.stats["steps"] == run.stats["steps"] and other.completed
 
 
 def test_built_scenario_equals_the_file_it_mirrors():

@@ -70,3 +70,18 @@ def test_output_that_is_an_input_is_refused(tmp_path):
     with pytest.raises(smasim.InputError):
         r.to_hdf5(s)
     assert s.read_text().startswith('name = "s"')
+
+
+def test_a_failed_run_is_returned_with_its_message(tmp_path):
+    """rk4 at 0.05 s on the stiff plant diverges (data/scenarios/README.md):
+    the run comes back failed, with what it computed, as the CLI keeps it."""
+    s = smasim.Scenario.build("stiff_rk4", 200.0, voltage=(np.array([0.0, 100.0, 200.0]), np.array([0.0, 4.0, 0.0])),
+                              parameters=str(SCENARIOS.parent / "params" / "stiff.toml"),
+                              solver={"name": "rk4", "step": 0.05})
+    r = smasim.run(s)
+    assert r.status == "failed" and not r.completed
+    assert "diverged" in r.message
+    assert 0 < r.t[-1] < 200.0
+    r.to_hdf5(tmp_path / "failed.h5")
+    back = smasim.load(tmp_path / "failed.h5")
+    assert back["/"]["status"] == "failed" and not back["stiff_rk4/modified"].completed
