@@ -100,13 +100,7 @@ Run run_one(const simulation::Scenario& s, models::KineticsVariant variant, cons
   return out;
 }
 
-RunFile run(const simulation::Scenario& scenario, const std::optional<models::PlantParameters>& parameters,
-            const py::object& controller) {
-  simulation::Scenario s = scenario;
-  if (parameters) {
-    check_parameters(*parameters);
-    s.parameters = *parameters;
-  }
+RunFile run(const simulation::Scenario& s, const py::object& controller) {
   simulation::check_runnable(s);
   if (!controller.is_none()) {
     if (!s.controller)
@@ -242,7 +236,8 @@ void bind_scenario(py::module_& m) {
         if (!s.controller) return py::none();
         const auto& c = *s.controller;
         return py::dict(py::arg("law") = c.law, py::arg("reference") = c.reference_deg,
-                        py::arg("period") = c.period_s, py::arg("gains") = c.gains);
+                        py::arg("period") = c.period_s, py::arg("gains") = c.gains,
+                        py::arg("gains_source") = c.gains_source, py::arg("gains_text") = c.gains_text);
       });
   m.def("_load_scenario", [](const fs::path& path) {
     simulation::Scenario s = simulation::load_scenario(path);
@@ -295,7 +290,7 @@ void bind_runs(py::module_& m) {
       .def_readonly("runs", &RunFile::runs)
       .def("to_hdf5", &write_hdf5, py::arg("path"));
 
-  m.def("_run", &run, py::arg("scenario"), py::arg("parameters"), py::arg("controller"));
+  m.def("_run", &run, py::arg("scenario"), py::arg("controller"));
   m.def("version", &simulation::version_string, "smasim's version and git revision, as `smasim --version` prints");
 }
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import tempfile
 import tomllib
 from pathlib import Path
@@ -253,14 +254,16 @@ class Scenario:
     (``Result.to_hdf5`` writes a file ``smasim rerun`` accepts).
     """
 
-    def __init__(self, _s: _core._Scenario):
+    def __init__(self, _s: _core._Scenario, base_directory: str, files: Mapping[str, str]):
         self._s = _s
+        self._base = base_directory  # where relative paths in its text resolve
+        self._files = dict(files)    # texts read instead of files (virtual parameter and gain files)
 
     @classmethod
     def from_toml(cls, path: PathLike) -> "Scenario":
         """Reads and checks a scenario file (relative parameter and gain paths
         from the file's folder). Raises InputError listing every problem."""
-        return cls(_core._load_scenario(os.fspath(path)))
+        return cls(_core._load_scenario(os.fspath(path)), os.path.dirname(os.path.abspath(path)), {})
 
     @classmethod
     def from_toml_text(cls, text: str, source: str = "<python>",
@@ -268,7 +271,33 @@ class Scenario:
         """From a scenario's text; relative paths are taken from
         ``base_directory``; ``files`` maps resolved paths to texts read
         instead of the files on disk."""
-        return cls(_core._parse_scenario(text, source, os.path.abspath(base_directory), dict(files or {})))
+        base = os.path.abspath(base_directory)
+        return cls(_core._parse_scenario(text, source, base, dict(files or {})), base, files or {})
+
+    def with_parameters(self, parameters: Union[Parameters, Mapping, PathLike]) -> "Scenario":
+        """The same scenario on other plant parameters: its text with the
+        top-level ``parameters`` key replaced, read and checked again (so a
+        voltage above the new V_max, or an [initial] xi the new bands
+        contradict, is refused as from a file), and stored so that an
+        output reruns."""
+        p = parameters if isinstance(parameters, Parameters) else (
+            Parameters.from_dict(parameters) if isinstance(parameters, Mapping) else Parameters.from_toml(parameters))
+        p.validate()
+        virtual = os.path.join(self._base, f"{self.name}.python_parameters.toml")
+        files = dict(self._files)
+        files[virtual] = p.to_toml(self.name, "smasim.Parameters from Python")
+        c = self.controller
+        if c and c["gains_text"]:
+            files.setdefault(c["gains_source"], c["gains_text"])  # the gains it was read with
+        lines, top = [], True
+        for line in self.text.splitlines(keepends=True):
+            stripped = line.lstrip()
+            top = top and not stripped.startswith("[")
+            if top and re.match(r"parameters\s*=", stripped):
+                line = "# replaced by smasim: " + line
+            lines.append(line)
+        text = f"parameters = {_toml_value(virtual, 'parameters')}  # set from Python\n" + "".join(lines)
+        return Scenario(_core._parse_scenario(text, self.source, self._base, files), self._base, files)
 
     @classmethod
     def build(cls, name: str, t_end: float, *,
@@ -444,9 +473,9 @@ class Result:
     file ``smasim run`` writes. With a single variant, the run's channels and
     fields are also the result's (``result.t``, ``result.metrics``)."""
 
-    def __init__(self, core: _core._RunFile):
+    def __init__(self, core: _core._RunFile, scenario: Scenario):
         self._core = core
-        self.scenario = Scenario(core.scenario)
+        self.scenario = scenario
         self.runs = {}
         for r in core.runs:
             run_ = Run._from_core(r)
@@ -501,7 +530,8 @@ def run(scenario: Union[Scenario, PathLike], parameters: Union[None, Parameters,
                 data/scenarios/README.md)
     parameters  plant parameters replacing the scenario's: a Parameters, a
                 dict (``Parameters.from_dict``) or a parameter-file path;
-                None keeps the scenario's
+                the scenario is checked again with them
+                (``Scenario.with_parameters``); None keeps the scenario's
     controller  closed-loop scenarios only: a Python law replacing the
                 scenario's ``law``, called once per sample as
                 ``u = controller(measured_deg, t_s, previous_u)`` with the
@@ -521,7 +551,9 @@ def run(scenario: Union[Scenario, PathLike], parameters: Union[None, Parameters,
     The GIL is released while the simulator runs.
     """
     s = scenario if isinstance(scenario, Scenario) else Scenario.from_toml(scenario)
-    return Result(_core._run(s._s, _core_parameters(parameters), controller))
+    if parameters is not None:
+        s = s.with_parameters(parameters)
+    return Result(_core._run(s._s, controller), s)
 
 
 # --------------------------------------------------------------------------

@@ -58,3 +58,23 @@ def test_invalid_attribute_value_is_refused_at_use():
 def test_docstrings_give_units():
     assert "[MPa]" in smasim.MaterialParameters.E.__doc__
     assert "[degC]" in smasim.run.__doc__ and "[deg]" in smasim.run.__doc__
+
+
+def test_run_with_other_parameters_checks_the_scenario_again(tmp_path):
+    """parameters= re-reads the scenario with them: the major loop's 4 V is
+    refused on a rig with V_max = 3 V, as a file naming such a parameter
+    file would be; otherwise the run uses them and its file reruns."""
+    from conftest import SCENARIOS
+    p = smasim.Parameters.default()
+    p.rig.V_max = 3.0
+    with pytest.raises(smasim.InputError, match=r"major_loop\.toml: voltage\.values\[1\]"):
+        smasim.run(SCENARIOS / "major_loop.toml", parameters=p)
+    p.rig.V_max = 4.0
+    p.material.A_s = 36.0
+    r = smasim.run(SCENARIOS / "minor_actuator.toml", parameters=p)
+    assert r.scenario.parameters == p and r.scenario.parameters != smasim.Parameters.default()
+    r.to_hdf5(tmp_path / "p.h5")
+    cli = run_cli("rerun", str(tmp_path / "p.h5"), "-o", str(tmp_path / "again.h5"), "-q")
+    assert cli.returncode == 0, cli.stderr
+    again = smasim.load(tmp_path / "again.h5")["minor_actuator/modified"]
+    assert (again.theta == r["modified"].theta).all()
