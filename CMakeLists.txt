@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(SMASIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SMASIM_BUILD_PYTHON "Build the Python package (python/) when Python 3 and pybind11 are found" ON)
 
 find_package(SUNDIALS 6.4 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -64,4 +65,9 @@ add_subdirectory(app)
 if(SMASIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# After enable_testing(), so that its pytest suite is registered in ctest.
+if(SMASIM_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

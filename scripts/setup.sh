@@ -11,6 +11,7 @@ packages=(
   libceres-dev libssl-dev libmatio-dev
   libopenmpi-dev openmpi-bin
   python3-matplotlib python3-h5py python3-numpy
+  python3-dev pybind11-dev python3-pytest
 )
 
 missing=()
