@@ -6,8 +6,10 @@
 /// on. The plant, the controllers and the integrator meet only here.
 
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "controllers/angle_sensor.h"
@@ -28,6 +30,12 @@ enum class ControlLaw { tdc, smcte, smcte_bl, relay, pid_zn, pid_tdc, proportion
 std::string_view to_string(ControlLaw law);
 /// "tdc", … as spelled in MODEL.md §3; std::invalid_argument otherwise.
 ControlLaw control_law_from_string(std::string_view name);
+/// The laws a scenario's `[controller] law` may name, each to_string of its
+/// ControlLaw (MODEL.md §3; `proportional` is the ultimate-gain search's
+/// own). Adding a law: its enum value, its to_string, this list and a case
+/// in make_controller.
+inline const std::initializer_list<std::string_view> scenario_control_law_names = {
+    "tdc", "smcte", "smcte_bl", "relay", "pid_zn", "pid_tdc"};
 
 /// The gains every law is built from (data/gains/default.toml). SMCTE and
 /// relay gains follow from TDC's by Eq. 17 with the boundary layer Φ.

@@ -13,6 +13,7 @@
 #include "models/kinetics.h"
 #include "models/liang_kinetics.h"
 #include "solver/integrator_registry.h"
+#include "simulation/closed_loop.h"
 #include "simulation/gains_file.h"
 
 namespace smasim::simulation {
@@ -318,7 +319,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
       TableReader r(*t, "controller", source_name, problems);
       r.reject_unknown({"law", "reference", "period", "gains", "pid_form", "anti_windup", "sensor"});
       ControllerSpec c;
-      if (auto v = r.choice("law", {"tdc", "smcte", "smcte_bl", "relay", "pid_zn", "pid_tdc"}, true))
+      if (auto v = r.choice("law", scenario_control_law_names, true))
         c.law = *v;
       // The settling band of MODEL.md §4 is 2 % of the reference: a zero
       // step has no settling time.

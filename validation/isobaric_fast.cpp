@@ -12,6 +12,8 @@
 #include "io/input_error.h"
 #include "io/toml_support.h"
 #include "models/isobaric_path_impl.h"
+#include "validation/regression_simulate.h"
+#include "validation/regression_support.h"
 
 namespace smasim::validation {
 
@@ -20,21 +22,9 @@ namespace {
 using Quantity = io::Quantity;
 using Jet = ceres::Jet<double, models::kMaterialConstantCount>;
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-
-std::string general(double v) {
-  std::ostringstream s;
-  s << std::setprecision(6) << v;
-  return s.str();
-}
-
-double mean(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
+using detail::fixed;
+using detail::general;
+using detail::mean;
 
 std::vector<double> row_times(std::size_t n) {
   std::vector<double> t(n);
@@ -73,7 +63,11 @@ IsobaricSimulation simulate_isobaric_fast(const io::MeasuredTest& test, const mo
   IsobaricStress stress = isobaric_stress(test, options.stress);
   IsobaricSimulation s;
   s.pseudo_time_s = row_times(n);
-  const models::InitialPhase phase{};  // from_cold, as simulate_isobaric's scenario
+  // The initial phase as simulate_isobaric takes it: from the test itself.
+  const TestInitialPhase tested = initial_phase_of(test);
+  const models::InitialPhase phase{.rule = tested.rule};
+  s.initial_phase_rule = tested.rule;
+  s.initial_phase_source = tested.source;
   const models::IsobaricPath<double> path = models::isobaric_path(
       {s.pseudo_time_s, temperature, stress.sigma_mpa}, p, options.variant, phase);
   s.temperature_c = temperature;
@@ -92,17 +86,8 @@ IsobaricSimulation simulate_isobaric_fast(const io::MeasuredTest& test, const mo
   s.initial_state_attributes["initial_xi"] = io::format_float(path.initial.xi);
   s.initial_state_attributes["initial_process"] = std::string(models::to_string(path.start_state.process));
   s.initial_state_attributes["initial_memory"] = io::format_float(models::active_memory(path.start_state));
-  if (path.initial.xi < 1.0) {
-    const auto kinetics = models::make_kinetics(p.material, options.variant);
-    const double tau_a = kinetics->tau_austenite(temperature.front(), s.sigma_mpa.front());
-    s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_A = " +
-                   fixed(tau_a, 2) + " degC " +
-                   (tau_a >= p.material.austenite_finish_c
-                        ? ">= A_f = " + fixed(p.material.austenite_finish_c, 2) + " degC: the test starts austenitic"
-                        : "inside the A band: the test starts at the " +
-                              std::string(models::to_string(phase.rule)) + " fraction") +
-                   ", xi = " + general(path.initial.xi);
-  }
+  s.start_note = isobaric_start_note(p, options.variant, phase.rule, temperature.front(), s.sigma_mpa.front(),
+                                     path.initial.xi);
   return s;
 }
 
@@ -117,7 +102,8 @@ IsobaricStrainJacobian isobaric_strain_jacobian(const io::MeasuredTest& test,
   models::MaterialConstants<Jet> cj;
   for (std::size_t j = 0; j < m; ++j) cj[j] = Jet(c[j], static_cast<int>(j));
   const models::IsobaricPath<Jet> path = models::isobaric_path<Jet>(
-      {times, test.column(Quantity::temperature), stress.sigma_mpa}, p, cj, options.variant, {});
+      {times, test.column(Quantity::temperature), stress.sigma_mpa}, p, cj, options.variant,
+      {.rule = initial_phase_of(test).rule});
   IsobaricStrainJacobian r;
   r.strain.resize(n);
   r.xi.resize(n);
@@ -149,7 +135,8 @@ void isobaric_strain_and_jacobian(const io::MeasuredTest& test, const models::Pl
   models::MaterialConstants<Jet> cj;
   for (std::size_t j = 0; j < nc; ++j) cj[j] = Jet(c[j], static_cast<int>(j));
   models::isobaric_path_visit<Jet>(
-      {times, test.column(Quantity::temperature), stress.sigma_mpa}, p, cj, options.variant, {},
+      {times, test.column(Quantity::temperature), stress.sigma_mpa}, p, cj, options.variant,
+      {.rule = initial_phase_of(test).rule},
       [&](std::size_t k, const Jet&, const Jet& e) {
         strain[k] = e.a;
         for (std::size_t j = 0; j < unknowns; ++j) {

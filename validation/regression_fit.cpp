@@ -25,6 +25,7 @@
 #include "models/kinetics.h"
 #include "simulation/provenance.h"
 #include "simulation/simulation.h"
+#include "validation/isobaric_fast.h"
 #include "validation/regression_import.h"
 #include "validation/regression_support.h"
 
@@ -266,6 +267,16 @@ class TestResidual final : public ceres::CostFunction {
                int threads)
       : test_(test), layout_(layout), spec_(spec), data_(test.column(Quantity::strain)), threads_(threads) {
     set_num_residuals(static_cast<int>(test.rows()));
+    // ∂(material constant k)/∂(unknown j) for the closed-form Jacobian:
+    // Layout::jacobian() is in the specification's parameter order, the
+    // path's derivatives in MaterialConstant order.
+    const std::size_t m = layout.size();
+    const std::vector<double> a = layout.jacobian();
+    chain_.assign(models::kMaterialConstantCount * m, 0.0);
+    for (std::size_t q = 0; q < spec.parameters.size(); ++q)
+      for (std::size_t k = 0; k < models::kMaterialConstantCount; ++k)
+        if (models::material_constant_names[k] == spec.parameters[q].name)
+          for (std::size_t j = 0; j < m; ++j) chain_[k * m + j] = a[q * m + j];
     mutable_parameter_block_sizes()->push_back(static_cast<int>(layout.size()));
     if (spec.fit_offsets) mutable_parameter_block_sizes()->push_back(1);
   }
@@ -274,6 +285,23 @@ class TestResidual final : public ceres::CostFunction {
     const double* x = parameters[0];
     const double c = spec_.fit_offsets ? parameters[1][0] : 0.0;
     const std::size_t n = test_.rows(), m = layout_.size();
+    if (closed_form() && jacobians && jacobians[0]) {
+      // Exact Jacobian: forward-mode differentiation through the closed-form
+      // path, chained with the map from Ceres' unknowns to the constants,
+      // written straight into Ceres' arrays (no 2m simulations).
+      if (!layout_.feasible(x)) return false;
+      try {
+        isobaric_strain_and_jacobian(test_, layout_.parameters(x), spec_.regression, chain_, m,
+                                     std::span<double>(residuals, n), std::span<double>(jacobians[0], n * m));
+      } catch (const std::exception&) {
+        return false;
+      }
+      for (std::size_t i = 0; i < n; ++i) residuals[i] += c - data_[i];
+      if (!std::all_of(residuals, residuals + n, [](double v) { return std::isfinite(v); })) return false;
+      if (spec_.fit_offsets && jacobians[1])
+        for (std::size_t i = 0; i < n; ++i) jacobians[1][i] = 1.0;
+      return true;
+    }
     std::vector<double> model;
     if (!strain(x, model)) return false;
     for (std::size_t i = 0; i < n; ++i) residuals[i] = model[i] + c - data_[i];
@@ -315,7 +343,8 @@ class TestResidual final : public ceres::CostFunction {
   /// The model strain at x; false when x is infeasible or the run failed.
   bool strain(const double* x, std::vector<double>& out) const {
     if (!layout_.feasible(x)) return false;
-    const IsobaricSimulation s = simulate_isobaric(test_, layout_.parameters(x), spec_.regression);
+    const IsobaricSimulation s = closed_form() ? simulate_isobaric_fast(test_, layout_.parameters(x), spec_.regression)
+                                               : simulate_isobaric(test_, layout_.parameters(x), spec_.regression);
     if (!s.completed()) return false;
     out = s.strain_model;
     return std::all_of(out.begin(), out.end(), [](double v) { return std::isfinite(v); });
@@ -327,6 +356,8 @@ class TestResidual final : public ceres::CostFunction {
   const FitSpecification& spec_;
   const std::vector<double>& data_;
   int threads_;
+  std::vector<double> chain_;  ///< kMaterialConstantCount × m, row-major
+  bool closed_form() const { return spec_.regression.fit_path == FitModelPath::closed_form; }
 };
 
 class ProgressCallback final : public ceres::IterationCallback {
@@ -380,7 +411,9 @@ FitSpecification parse_fit_specification(const std::string& text, const std::str
   }
   if (const io::TomlValue* s = sub("simulation")) {
     io::TableReader r(*s, "simulation", source_name, problems);
-    r.reject_unknown({"stress", "kinetics", "variant", "rtol", "atol"});
+    r.reject_unknown({"stress", "kinetics", "variant", "rtol", "atol", "path"});
+    if (const auto v = r.choice("path", {"closed_form", "ida"}, false))
+      spec.regression.fit_path = *v == "ida" ? FitModelPath::ida : FitModelPath::closed_form;
     spec.regression.solver.relative_tolerance =
         r.number("rtol", "1", 0.0, 1e-2, false, true).value_or(spec.regression.solver.relative_tolerance);
     spec.regression.solver.absolute_tolerance =
@@ -679,7 +712,11 @@ FitResult fit_isobaric(const std::vector<io::MeasuredTest>& tests, const FitSpec
   options.gradient_tolerance = spec.gradient_tolerance;
   options.parameter_tolerance = spec.parameter_tolerance;
   options.max_num_consecutive_invalid_steps = 20;
-  options.num_threads = 1;  // the parallelism is inside each test's Jacobian (2p simulations)
+  // One thread: the closed-form path evaluates a test in milliseconds, and
+  // Ceres' multi-threaded evaluation would sum the cost in a varying order
+  // (a fit must give the same digits on every run). The IDA path runs its
+  // 2m perturbed simulations in parallel inside each test's Jacobian.
+  options.num_threads = 1;
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;
   options.callbacks.push_back(&callback);
@@ -687,8 +724,11 @@ FitResult fit_isobaric(const std::vector<io::MeasuredTest>& tests, const FitSpec
   if (progress)
     *progress << "fit: " << layout.size() << " material unknowns + "
               << (spec.fit_offsets ? tests.size() : 0) << " offsets over " << tests.size()
-              << " tests, Levenberg-Marquardt (Ceres), central-difference Jacobian on " << threads
-              << " threads\n";
+              << " tests, Levenberg-Marquardt (Ceres), "
+              << (spec.regression.fit_path == FitModelPath::closed_form
+                      ? std::string("closed-form path with its exact Jacobian (validation/isobaric_fast.h)")
+                      : "IDA with a central-difference Jacobian on " + std::to_string(threads) + " threads")
+              << "\n";
   const auto solve_start = std::chrono::steady_clock::now();
   ceres::Solve(options, &problem, &summary);
   result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
@@ -885,9 +925,13 @@ int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const f
   fit.attributes["covariance"] = r.covariance_message.empty()
                                      ? "ceres::Covariance (dense SVD) at the optimum, scaled by sigma^2 = 2 cost/(N-p)"
                                      : r.covariance_message;
-  fit.attributes["derivatives"] = "central differences on the material parameters, h = " +
-                                  general(spec.relative_step) +
-                                  " * max(|x|, scale), one-sided at a bound; exact for the offsets";
+  fit.attributes["model_path"] = spec.regression.fit_path == FitModelPath::closed_form ? "closed_form" : "ida";
+  fit.attributes["derivatives"] =
+      spec.regression.fit_path == FitModelPath::closed_form
+          ? std::string("exact: forward-mode automatic differentiation (ceres::Jet) through the closed-form "
+                        "path, event times included; exact for the offsets")
+          : "central differences on the material parameters, h = " + general(spec.relative_step) +
+                " * max(|x|, scale), one-sided at a bound; exact for the offsets";
   fit.attributes["parametrisation"] =
       "A_s and A_f - A_s, M_f and M_s - M_f when both ends of a band are fitted (width >= "
       "min_band_width); C_A, C_M >= Theta + margin; infeasible steps are failed evaluations";

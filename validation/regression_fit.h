@@ -33,10 +33,14 @@ struct FitParameter {
 ///     [start]      from_data = false                            # see below
 ///     [simulation] stress = "nominal" | "measured", kinetics = one of models::kinetics_names
 ///                  (older spelling: variant),
-///                  rtol = 1e-6, atol = 1e-8 (IDA)
+///                  rtol = 1e-6, atol = 1e-8 (IDA),
+///                  path = "closed_form" (default: the closed-form path and its
+///                  exact Jacobian, validation/isobaric_fast.h) | "ida" (IDA with
+///                  central differences, the reference); the comparison a fit
+///                  ends with runs IDA either way
 ///     [solver]     max_iterations, function_tolerance, gradient_tolerance,
-///                  parameter_tolerance, relative_step (numeric derivatives),
-///                  threads (simulations in parallel for the Jacobian; 0: all hardware threads)
+///                  parameter_tolerance, relative_step (numeric derivatives, path "ida"),
+///                  threads (path "ida": simulations in parallel for the Jacobian; 0: all hardware threads)
 ///     [constraints] min_band_width (°C), min_stress_influence_margin (MPa/°C)
 ///
 /// Default bounds: temperatures [−150, 600] °C (cryogenic to high-temperature alloys), C_M, C_A [Θ + margin, 100]

@@ -45,6 +45,30 @@ TestInitialPhase initial_phase_of(const io::MeasuredTest& test) {
                        : "heats: from_cold (heated from fully martensitic)")};
 }
 
+std::string isobaric_start_note(const models::PlantParameters& p, models::KineticsVariant variant,
+                                models::InitialPhaseRule rule, double temperature0_c, double sigma0_mpa,
+                                double xi0) {
+  const auto kinetics = models::make_kinetics(p.material, variant);
+  const std::string name(models::to_string(rule));
+  if (rule == models::InitialPhaseRule::from_cold && xi0 < 1.0) {
+    const double tau_a = kinetics->tau_austenite(temperature0_c, sigma0_mpa);
+    return "the first row (T = " + fixed(temperature0_c, 2) + " degC) has tau_A = " + fixed(tau_a, 2) + " degC " +
+           (tau_a >= p.material.austenite_finish_c
+                ? ">= A_f = " + fixed(p.material.austenite_finish_c, 2) + " degC: the test starts austenitic"
+                : "inside the A band: the test starts at the " + name + " fraction") +
+           ", xi = " + general(xi0);
+  }
+  if (rule == models::InitialPhaseRule::from_hot && xi0 > 0.0) {
+    const double tau_m = kinetics->tau_martensite(temperature0_c, sigma0_mpa);
+    return "the first row (T = " + fixed(temperature0_c, 2) + " degC) has tau_M = " + fixed(tau_m, 2) + " degC " +
+           (tau_m <= p.material.martensite_finish_c
+                ? "<= M_f = " + fixed(p.material.martensite_finish_c, 2) + " degC: the test starts martensitic"
+                : "inside the M band: the test starts at the " + name + " fraction") +
+           ", xi = " + general(xi0);
+  }
+  return "";
+}
+
 IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models::PlantParameters& p,
                                      const RegressionOptions& options) {
   const std::size_t n = test.rows();
@@ -109,28 +133,8 @@ IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models:
   }
   s.initial_state_attributes = simulation::initial_state_attributes(r);
   s.initial_xi = r.initial.xi;
-  const auto kinetics = models::make_kinetics(p.material, options.variant);
-  const double sigma0 = scenario.sigma_mpa.value(0.0);
-  const std::string rule(models::to_string(phase.rule));
-  if (phase.rule == models::InitialPhaseRule::from_cold && r.initial.xi < 1.0) {
-    const double tau_a = kinetics->tau_austenite(temperature.front(), sigma0);
-    s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_A = " +
-                   fixed(tau_a, 2) + " degC " +
-                   (tau_a >= p.material.austenite_finish_c ? ">= A_f = " + fixed(p.material.austenite_finish_c, 2) +
-                                                                 " degC: the test starts austenitic"
-                                                           : "inside the A band: the test starts at the " + rule +
-                                                                 " fraction") +
-                   ", xi = " + general(r.initial.xi);
-  } else if (phase.rule == models::InitialPhaseRule::from_hot && r.initial.xi > 0.0) {
-    const double tau_m = kinetics->tau_martensite(temperature.front(), sigma0);
-    s.start_note = "the first row (T = " + fixed(temperature.front(), 2) + " degC) has tau_M = " +
-                   fixed(tau_m, 2) + " degC " +
-                   (tau_m <= p.material.martensite_finish_c ? "<= M_f = " + fixed(p.material.martensite_finish_c, 2) +
-                                                                  " degC: the test starts martensitic"
-                                                            : "inside the M band: the test starts at the " + rule +
-                                                                  " fraction") +
-                   ", xi = " + general(r.initial.xi);
-  }
+  s.start_note = isobaric_start_note(p, options.variant, phase.rule, temperature.front(),
+                                     scenario.sigma_mpa.value(0.0), r.initial.xi);
   return s;
 }
 

@@ -21,8 +21,17 @@ enum class StressInput {
 };
 std::string_view to_string(StressInput s);
 
+/// How `smasim fit` evaluates the model on a test: the closed-form path
+/// with its exact Jacobian (validation/isobaric_fast.h; ξ at every row to
+/// 1e-9 of IDA's, tests/test_isobaric_path.cpp), or IDA with a
+/// central-difference Jacobian (2 simulations per fitted parameter), the
+/// reference. The comparison a fit ends with, and `smasim compare`, always
+/// run IDA.
+enum class FitModelPath { closed_form, ida };
+
 struct RegressionOptions {
   StressInput stress = StressInput::nominal;
+  FitModelPath fit_path = FitModelPath::closed_form;
   models::KineticsVariant variant = models::KineticsVariant::modified;
   /// IDA at rtol 1e-6, atol 1e-8: ξ is algebraic and T, σ are linear on
   /// every segment, so the tolerance only sets how precisely band edges
@@ -66,6 +75,14 @@ struct TestInitialPhase {
 /// row's temperature and stress exactly as `smasim run` applies its
 /// [initial] phase (models::LiangKinetics::initial_kinetics).
 TestInitialPhase initial_phase_of(const io::MeasuredTest& test);
+
+/// Why a test's start is not on the plateau its rule starts from (M for
+/// from_cold, A for from_hot), or "" when it is: what the log says about
+/// the first row (T_0 [°C], σ_0 [MPa], ξ_0 as the rule gave it). Shared by
+/// the IDA path and the closed-form one (validation/isobaric_fast.h).
+std::string isobaric_start_note(const models::PlantParameters& p, models::KineticsVariant variant,
+                                models::InitialPhaseRule rule, double temperature0_c, double sigma0_mpa,
+                                double xi0);
 
 /// Simulates one isobaric test (see the header comment). Never throws for
 /// a solver failure: `driver.completed` is false and the rows not reached
