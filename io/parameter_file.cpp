@@ -27,11 +27,30 @@ struct TableSpec {
   std::string_view comment;
 };
 
-constexpr std::array<TableSpec, 3> kTables{{
+constexpr std::array<TableSpec, 4> kTables{{
     {"material", "Liang-Rogers material constants (paper Eq. 1, MODEL.md 1.2, 1.4)"},
     {"wire", "the wire: geometry, electrical and thermal data (MODEL.md 1.3)"},
     {"rig", "the rig around the wire (MODEL.md 1.1, 2)"},
+    {"load", "what the wire pulls (models/README.md, Loads)"},
 }};
+
+/// [load] type: the load's kind by name (models::LoadKind).
+constexpr std::array<models::LoadKind, 3> kLoadKinds{
+    models::LoadKind::rotary, models::LoadKind::linear, models::LoadKind::dead_weight};
+
+/// The [rig] keys that describe the rotary load (the pulley, its spring and
+/// rotor); the other loads are described in [load].
+constexpr std::array<std::string_view, 5> kRotaryRigKeys{"R", "K", "sigma_0", "J", "rho"};
+
+/// Which [load] keys each kind reads.
+bool load_key_applies(models::LoadKind kind, std::string_view key) {
+  switch (kind) {
+    case models::LoadKind::rotary: return false;
+    case models::LoadKind::linear: return true;
+    case models::LoadKind::dead_weight: return key == "mass" || key == "damping";
+  }
+  return false;
+}
 
 /// Free-text top-level keys; accepted and checked to be strings, not stored.
 constexpr std::array<std::string_view, 2> kTextKeys{"name", "description"};
@@ -52,7 +71,8 @@ auto fields(Params& p) {
   auto& m = p.material;
   auto& w = p.wire;
   auto& r = p.rig;
-  return std::array<Field, 23>{{
+  auto& l = p.load;
+  return std::array<Field, 27>{{
       {"material", "E", "MPa", "martensite Young's modulus", &m.youngs_modulus_mpa},
       {"material", "eps_L", "-", "maximum recoverable strain", &m.max_recoverable_strain},
       {"material", "Theta", "MPa/°C", "thermoelastic coefficient", &m.thermal_coefficient_mpa_per_c},
@@ -76,6 +96,10 @@ auto fields(Params& p) {
       {"rig", "rho", "N m s/rad", "viscous damping", &r.damping},
       {"rig", "T_amb", "°C", "ambient (and initial) temperature", &r.ambient_temperature_c},
       {"rig", "V_max", "V", "largest supply voltage", &r.max_voltage},
+      {"load", "mass", "kg", "slider or weight mass m", &l.mass},
+      {"load", "stiffness", "N/m", "bias spring stiffness k (linear)", &l.stiffness},
+      {"load", "preload", "N", "bias spring force F_0 at x = 0 (linear)", &l.preload},
+      {"load", "damping", "N s/m", "viscous friction c", &l.damping},
   }};
 }
 
@@ -120,6 +144,7 @@ std::string allowed_top_level() {
 std::string allowed_keys(std::string_view table) {
   models::PlantParameters dummy;
   std::string out;
+  if (table == "load") out = "type";
   for (const auto& f : fields(dummy)) {
     if (f.table == table) {
       out += (out.empty() ? "" : ", ") + std::string(f.key);
@@ -128,9 +153,16 @@ std::string allowed_keys(std::string_view table) {
   return out;
 }
 
+std::string load_kind_list() {
+  std::string out;
+  for (const models::LoadKind k : kLoadKinds) out += (out.empty() ? "\"" : ", \"") + std::string(models::to_string(k)) + "\"";
+  return out;
+}
+
 /// Reads one table's keys into `p`, appending every problem to `problems`.
 void read_table(const TomlValue& table, std::string_view table_name, models::PlantParameters& p,
-                const std::string& source, std::vector<std::string>& problems) {
+                const std::string& source, std::vector<std::string>& problems,
+                std::vector<std::string>& given) {
   auto all = fields(p);
   // Not `const auto& [key, value]`: clang < 16 cannot capture a structured
   // binding in the lambda below (valid C++20, P1091R3), and clang 14 is
@@ -139,6 +171,20 @@ void read_table(const TomlValue& table, std::string_view table_name, models::Pla
     const std::string& key = entry.first;
     const TomlValue& value = entry.second;
     const std::string path = std::string(table_name) + "." + key;
+    given.push_back(path);
+    if (table_name == "load" && key == "type") {
+      const auto kind = value.is_string() ? std::find_if(kLoadKinds.begin(), kLoadKinds.end(),
+                                                         [&](models::LoadKind k) {
+                                                           return value.as_string().str == models::to_string(k);
+                                                         })
+                                          : kLoadKinds.end();
+      if (kind == kLoadKinds.end())
+        problems.push_back(input_problem(source, path,
+                                         "must be one of " + load_kind_list() + ", got " + describe(value)));
+      else
+        p.load.kind = *kind;
+      continue;
+    }
     const auto field = std::find_if(all.begin(), all.end(), [&](const auto& f) {
       return f.table == table_name && f.key == key;
     });
@@ -176,6 +222,7 @@ models::PlantParameters parse_parameters(const std::string& text, const std::str
 
   models::PlantParameters p;
   std::vector<std::string> problems;
+  std::vector<std::string> given;  // "table.key" of every key the file sets
   for (const auto& entry : root.as_table()) {  // no structured binding: see read_table
     const std::string& key = entry.first;
     const TomlValue& value = entry.second;
@@ -183,7 +230,7 @@ models::PlantParameters parse_parameters(const std::string& text, const std::str
                                     [&](const TableSpec& t) { return t.name == key; });
     if (table != kTables.end()) {
       if (value.is_table()) {
-        read_table(value, table->name, p, source_name, problems);
+        read_table(value, table->name, p, source_name, problems, given);
       } else {
         problems.push_back(input_problem(source_name, key, "must be a table, got " + describe(value)));
       }
@@ -197,6 +244,27 @@ models::PlantParameters parse_parameters(const std::string& text, const std::str
           std::string(value.is_table() ? "unknown table" : "unknown key") + "; allowed at the top level: " +
               allowed_top_level()));
     }
+  }
+  // A key of another load than the chosen one would be silently unused:
+  // refuse it, naming what the chosen load reads instead.
+  const std::string kind = models::to_string(p.load.kind);
+  for (const std::string& path : given) {
+    const std::string_view key = std::string_view(path).substr(path.find('.') + 1);
+    if (path.starts_with("rig.") && p.load.kind != models::LoadKind::rotary &&
+        std::find(kRotaryRigKeys.begin(), kRotaryRigKeys.end(), key) != kRotaryRigKeys.end())
+      problems.push_back(input_problem(
+          source_name, path,
+          "describes the rotary load (pulley, spring, rotor) but load.type is \"" + kind +
+              "\"; that load is set by [load] " +
+              (p.load.kind == models::LoadKind::linear ? "mass, stiffness, preload, damping" : "mass, damping")));
+    if (path.starts_with("load.") && key != "type" && !load_key_applies(p.load.kind, key))
+      problems.push_back(input_problem(
+          source_name, path,
+          std::string("is not used by load.type = \"") + kind + "\"" +
+              (p.load.kind == models::LoadKind::rotary
+                   ? " (the default; the rotary load is set by [rig] R, K, sigma_0, J, rho): set load.type "
+                     "= \"linear\" or \"dead_weight\""
+                   : " (a dead weight has mass and damping; stiffness and preload belong to \"linear\")")));
   }
   // Physical constraints only make sense once every value was read as a
   // finite number; otherwise they would repeat the problems above.
@@ -224,10 +292,26 @@ std::string to_toml(const models::PlantParameters& p, const std::string& name,
   if (!description.empty()) out << "description = " << quote(description) << "\n";
 
   const auto all = fields(p);
+  // [load] only for a load other than the default: the rotary load's file
+  // (and every output that stores it) reads as it always did.
+  // The keys of a load the file does not choose are left out (a parser
+  // refuses them: they would be unused).
+  const bool rotary = p.load.kind == models::LoadKind::rotary;
+  const bool write_load = !rotary;
   for (const TableSpec& table : kTables) {
+    if (table.name == "load" && !write_load) continue;
     out << "\n# " << table.comment << "\n[" << table.name << "]\n";
+    if (table.name == "load") {
+      std::string assignment = "type = " + quote(models::to_string(p.load.kind));
+      assignment.resize(std::max<std::size_t>(assignment.size() + 1, 28), ' ');
+      out << assignment << "# rotary, linear or dead_weight\n";
+    }
     for (const auto& f : all) {
       if (f.table != table.name) continue;
+      if (f.table == "load" && !load_key_applies(p.load.kind, f.key)) continue;
+      if (f.table == "rig" && !rotary &&
+          std::find(kRotaryRigKeys.begin(), kRotaryRigKeys.end(), f.key) != kRotaryRigKeys.end())
+        continue;
       std::string assignment = std::string(f.key) + " = " + format_float(*f.value);
       // Align the comments for reading; the column is cosmetic.
       assignment.resize(std::max<std::size_t>(assignment.size() + 1, 28), ' ');

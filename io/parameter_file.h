@@ -9,9 +9,15 @@
 ///                 C_M, C_A [MPa/°C]
 ///     [wire]      diameter [m], length [m], density [kg/m³], c_p [J/(kg K)],
 ///                 r_e [Ω/m], h [W/(m² K)], H [J/kg]
-///     [rig]       R [m], K [N/m], sigma_0 [MPa], J [kg m²], rho [N m s/rad],
-///                 T_amb [°C], V_max [V]
+///     [rig]       R [m], K [N/m], sigma_0 [MPa], J [kg m²], rho [N m s/rad]
+///                 (the rotary load's), T_amb [°C], V_max [V]
+///     [load]      type = "rotary" (default) | "linear" | "dead_weight";
+///                 linear: mass [kg], stiffness [N/m], preload [N], damping [N s/m];
+///                 dead_weight: mass [kg], damping [N s/m] (models/README.md, Loads)
 ///
+/// A key of a load other than the chosen one is refused (it would be
+/// unused): [rig] R, K, sigma_0, J, rho with a linear load, [load] keys
+/// with the rotary one, stiffness and preload with a dead weight.
 /// Integers are accepted wherever a number is wanted. See data/params/ for
 /// examples.
 

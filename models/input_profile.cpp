@@ -51,4 +51,40 @@ double InputProfile::next_breakpoint(double t) const {
   return it == times_.end() ? std::numeric_limits<double>::infinity() : *it;
 }
 
+double ElectricalInput::voltage(double u, double resistance) const {
+  switch (quantity) {
+    case ElectricalQuantity::current: return u * resistance;
+    case ElectricalQuantity::duty_cycle: return std::sqrt(std::max(u, 0.0)) * supply_voltage;
+    case ElectricalQuantity::voltage: break;
+  }
+  return u;
+}
+
+InputProfile switched_pwm(const InputProfile& duty, double supply_voltage, double frequency_hz,
+                          double t_end) {
+  const double period = 1.0 / frequency_hz;
+  std::vector<double> times, values;
+  // Appends (t, v) unless v continues the value already held; an edge that
+  // would come closer than the least spacing to the previous one replaces it
+  // (the pulse or gap between them is too short to resolve).
+  auto add = [&](double t, double v) {
+    if (!values.empty() && values.back() == v) return;
+    if (!times.empty() && t - times.back() < minimum_breakpoint_spacing(times.back())) {
+      times.pop_back();
+      values.pop_back();
+      if (!values.empty() && values.back() == v) return;
+    }
+    times.push_back(t);
+    values.push_back(v);
+  };
+  for (double k = 0.0;; k += 1.0) {
+    const double start = k * period;  // k/f exactly, no accumulated sum
+    if (start > t_end && !times.empty()) break;
+    const double d = std::clamp(duty.value(start), 0.0, 1.0);
+    add(start, d > 0.0 ? supply_voltage : 0.0);
+    if (d > 0.0 && d < 1.0) add(start + d * period, 0.0);
+  }
+  return InputProfile(std::move(times), std::move(values), Interpolation::constant);
+}
+
 }  // namespace smasim::models

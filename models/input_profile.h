@@ -1,6 +1,7 @@
 #pragma once
 /// Piecewise-linear or piecewise-constant input histories (MODEL.md §2):
-/// voltage V(t), prescribed temperature T_p(t), prescribed stress σ_p(t).
+/// voltage V(t), current I(t), PWM duty cycle d(t), prescribed temperature
+/// T_p(t), prescribed stress σ_p(t).
 /// Breakpoints are where the slope (or, piecewise-constant, the value)
 /// jumps; the hybrid driver stops at each one.
 
@@ -56,5 +57,41 @@ class InputProfile {
   std::vector<double> values_;
   Interpolation kind_;
 };
+
+/// What the electrical profile of a wire-heating run prescribes, and the
+/// Joule power it gives in a wire of resistance R_e (models/README.md
+/// "Inputs"). The thermal model (MODEL.md §1.3) sees only the power.
+enum class ElectricalQuantity {
+  voltage,     ///< V [V]: P = V²/R_e
+  current,     ///< I [A]: P = I² R_e
+  duty_cycle,  ///< d [-] of a supply V_s switched fast: mean power P = d V_s²/R_e
+};
+
+struct ElectricalInput {
+  ElectricalQuantity quantity = ElectricalQuantity::voltage;
+  double supply_voltage = 0.0;  ///< V_s [V]; duty_cycle only
+
+  /// The Joule power [W] at input value u (V, A or d) in resistance R_e [Ω].
+  double power(double u, double resistance) const {
+    switch (quantity) {
+      case ElectricalQuantity::current: return u * u * resistance;
+      case ElectricalQuantity::duty_cycle: return u * supply_voltage * supply_voltage / resistance;
+      case ElectricalQuantity::voltage: break;
+    }
+    return u * u / resistance;
+  }
+  /// The voltage across the wire [V]: V, I R_e, or the RMS sqrt(d) V_s.
+  double voltage(double u, double resistance) const;
+};
+
+/// A PWM duty-cycle profile switched at `frequency_hz`, as the
+/// piecewise-constant voltage across the wire: V_s from each period's start
+/// k/f for d_k/f, then 0, with d_k = duty(k/f) clamped to [0, 1] (the duty
+/// is latched at the start of each period, as a PWM timer's compare
+/// register is). A breakpoint at every switching edge up to t_end; a pulse
+/// or a gap shorter than minimum_breakpoint_spacing is dropped (merged with
+/// its neighbour). Precondition: frequency_hz > 0, t_end ≥ 0, supply ≥ 0.
+InputProfile switched_pwm(const InputProfile& duty, double supply_voltage, double frequency_hz,
+                          double t_end);
 
 }  // namespace smasim::models

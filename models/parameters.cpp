@@ -149,9 +149,18 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
   const Entry T_amb{"rig.T_amb", "°C", r.ambient_temperature_c, kTemperature};
   const Entry V_max{"rig.V_max", "V", r.max_voltage, {0.0, 1e4, true, "a supply of up to 10 kV"}};
 
+  const LoadParameters& l = p.load;
+  const Entry mass{"load.mass", "kg", l.mass, {1e-9, 1e4, false, "from 1 µg to 10 t"}};
+  const Entry stiffness{"load.stiffness", "N/m", l.stiffness,
+                        {0.0, 1e9, false, "from no spring to a rigid mount"}};
+  const Entry preload{"load.preload", "N", l.preload, {0.0, 1e6, true, "up to 1 MN"}};
+  const Entry damping{"load.damping", "N s/m", l.damping,
+                      {0.0, 1e6, false, "from none to far beyond any viscous damper"}};
+
   Checker check;
   for (const Entry& e : {E, eps_L, Theta, M_f, M_s, A_s, A_f, C_M, C_A, diameter, length, density,
-                         c_p, r_e, h, H, R, K, sigma_0, J, rho, T_amb, V_max}) {
+                         c_p, r_e, h, H, R, K, sigma_0, J, rho, T_amb, V_max, mass, stiffness,
+                         preload, damping}) {
     check.finite(e);
   }
 
@@ -184,16 +193,35 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
   check.greater_than_zero(J);
   check.at_least_zero(rho);
   check.greater_than_zero(V_max);
+  check.greater_than_zero(mass);
+  check.at_least_zero(stiffness);
+  check.greater_than_zero(preload);
+  check.at_least_zero(damping);
 
   // Physically meaningful ranges (documented beside the defaults in
   // data/params/default.toml): outside them the model describes no
   // material, and the solvers meet overflow (E = 1e300) or underflow
   // (d = 1e-300) instead of physics.
   for (const Entry& e : {E, eps_L, Theta, M_f, M_s, A_s, A_f, C_M, C_A, diameter, length, density,
-                         c_p, r_e, h, H, R, K, sigma_0, J, rho, T_amb, V_max}) {
+                         c_p, r_e, h, H, R, K, sigma_0, J, rho, T_amb, V_max, mass, stiffness,
+                         preload, damping}) {
     check.within(e);
   }
   std::vector<ParameterViolation> violations = check.take();
+  // A linear load sets σ_0 through its force: it must lie in rig.sigma_0's
+  // range, on the key that sets it.
+  if (violations.empty() && l.kind != LoadKind::rotary) {
+    const double sigma = preload_stress_mpa(p);
+    if (!(sigma > 0.0 && sigma <= 2000.0)) {
+      const bool linear = l.kind == LoadKind::linear;
+      violations.push_back(
+          {linear ? "load.preload" : "load.mass",
+           std::string(linear ? "gives a wire preload stress F_0/A_w" : "gives a wire stress m g_n/A_w") +
+               " of " + format_number(sigma) +
+               " MPa with this wire; it must be in (0, 2000] MPa (above the tensile strength of any SMA "
+               "wire), got " + format_number(linear ? l.preload : l.mass) + (linear ? " N" : " kg")});
+    }
+  }
   // The wire reaches T_amb + V_max²/(R_e h A_s) at full voltage (§1.3): a rig
   // that would melt it has no SMA left to model. Checked only on values
   // that are themselves valid, where derive() is finite.
@@ -211,6 +239,27 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
     }
   }
   return violations;
+}
+
+const char* to_string(LoadKind kind) {
+  switch (kind) {
+    case LoadKind::rotary: return "rotary";
+    case LoadKind::linear: return "linear";
+    case LoadKind::dead_weight: return "dead_weight";
+  }
+  return "?";
+}
+
+double preload_stress_mpa(const PlantParameters& p) {
+  constexpr double kPascalPerMegapascal = 1e6;
+  const double wire_area = std::numbers::pi * p.wire.diameter * p.wire.diameter / 4.0;
+  switch (p.load.kind) {
+    case LoadKind::rotary: return p.rig.preload_stress_mpa;
+    case LoadKind::linear: return p.load.preload / (wire_area * kPascalPerMegapascal);
+    case LoadKind::dead_weight:
+      return p.load.mass * kStandardGravity / (wire_area * kPascalPerMegapascal);
+  }
+  return p.rig.preload_stress_mpa;
 }
 
 DerivedQuantities derive(const PlantParameters& p) {

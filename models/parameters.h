@@ -51,12 +51,41 @@ struct RigParameters {
   double max_voltage = 4.0;            ///< V_max [V]
 };
 
-/// Everything the plant needs. Defaults are MODEL.md §5.
+/// What the wire pulls (models/load.h, models/README.md "Loads").
+enum class LoadKind {
+  rotary,       ///< the pulley, bias spring and rotor of `RigParameters` (MODEL.md §1.1)
+  linear,       ///< a slider of mass m on a rail against a preloaded bias spring
+  dead_weight,  ///< a hanging mass: the constant force m g_n, with the mass's inertia
+};
+
+/// The parameters of a linear load (`linear`, `dead_weight`); unused by
+/// `rotary`. Defaults: the linear PWM rig of ../shared/data/actuator-linear-pwm
+/// (20 g slider, 61.5 N/m spring, 2.66 N s/m friction) with a 10 N preload.
+struct LoadParameters {
+  LoadKind kind = LoadKind::rotary;
+  double mass = 0.020;         ///< m, slider or weight mass [kg]
+  double stiffness = 61.5;     ///< k, bias spring stiffness [N/m] (linear only)
+  double preload = 10.0;       ///< F_0, spring force at x = 0 [N] (linear only)
+  double damping = 2.66;       ///< c, viscous friction [N s/m]
+};
+
+/// Everything the plant needs. Defaults are MODEL.md §5 (the rotary load).
 struct PlantParameters {
   MaterialParameters material;
   WireParameters wire;
   RigParameters rig;
+  LoadParameters load;
 };
+
+/// Standard gravity g_n [m/s²] (CGPM 1901): the weight of a dead-weight load.
+inline constexpr double kStandardGravity = 9.80665;
+
+/// "rotary", "linear", "dead_weight".
+const char* to_string(LoadKind kind);
+/// The σ_0 [MPa] the load holds the wire at when the run starts
+/// (x = θ = 0): rig.sigma_0 for the rotary load, F_0/A_w (linear) or
+/// m g_n/A_w (dead weight).
+double preload_stress_mpa(const PlantParameters& p);
 
 /// One violated constraint: the key in the parameter file's spelling
 /// (e.g. "material.C_A") and what is allowed, in words.

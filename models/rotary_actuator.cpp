@@ -27,28 +27,32 @@ RotaryActuator::RotaryActuator(const PlantParameters& p, std::shared_ptr<const K
                                const ActuatorStart& start)
     : p_(p),
       d_(derive(p)),
+      load_(mechanical_load(p)),
       kinetics_(std::move(kinetics)),
       initial_temperature_c_(start.temperature_c.value_or(p.rig.ambient_temperature_c)),
       // σ = σ_0 at the initial equilibrium by the choice of reference, so
       // the phase follows from (T_0, σ_0) without a circular solve.
-      initial_(kinetics_->initial_kinetics(initial_temperature_c_, p.rig.preload_stress_mpa,
+      initial_(kinetics_->initial_kinetics(initial_temperature_c_, load_.preload_stress_mpa,
                                           start.phase)) {}
 
 double RotaryActuator::wire_strain_rate(double omega) const {
-  return -p_.rig.pulley_radius * omega / p_.wire.length;
+  return -load_.transmission * omega / p_.wire.length;
 }
 
 double RotaryActuator::free_heating_rate(double temperature_c, double voltage) const {
-  return (voltage * voltage / d_.electrical_resistance -
-          d_.conductance * (temperature_c - p_.rig.ambient_temperature_c)) /
+  return free_heating_rate_at_power(temperature_c, voltage * voltage / d_.electrical_resistance);
+}
+
+double RotaryActuator::free_heating_rate_at_power(double temperature_c, double power_w) const {
+  return (power_w - d_.conductance * (temperature_c - p_.rig.ambient_temperature_c)) /
          d_.heat_capacity;
 }
 
 double RotaryActuator::constitutive_stress(double theta, double temperature_c, double xi) const {
   const auto& m = p_.material;
-  // Eq. 1 with ε − ε_0 = −Rθ/L_w (MODEL.md §1.1–1.2).
-  return p_.rig.preload_stress_mpa -
-         m.youngs_modulus_mpa * p_.rig.pulley_radius * theta / p_.wire.length +
+  // Eq. 1 with ε − ε_0 = −Gq/L_w (MODEL.md §1.1–1.2, models/load.h).
+  return load_.preload_stress_mpa -
+         m.youngs_modulus_mpa * load_.transmission * theta / p_.wire.length +
          d_.omega_mpa * (xi - initial_.xi) +
          m.thermal_coefficient_mpa_per_c * (temperature_c - initial_temperature_c_);
 }
@@ -101,7 +105,7 @@ StateRates RotaryActuator::rates(double theta, double omega, const AlgebraicStat
                                  const KineticsState& k, double free_heating_rate,
                                  bool latent_heat_active) const {
   const auto& m = p_.material;
-  const auto& rig = p_.rig;
+  const MechanicalLoad& load = load_;
   const double strain_rate = wire_strain_rate(omega);
   const double latent = latent_heat_active ? p_.wire.latent_heat / p_.wire.specific_heat : 0.0;
   double xi_rate = 0.0;
@@ -117,11 +121,12 @@ StateRates RotaryActuator::rates(double theta, double omega, const AlgebraicStat
   const double temperature_rate = free_heating_rate + latent * xi_rate;
   const double sigma_rate = m.youngs_modulus_mpa * strain_rate + d_.omega_mpa * xi_rate +
                             m.thermal_coefficient_mpa_per_c * temperature_rate;
+  // M q'' = G A_w (σ − σ_0) − c q' − K_q q (models/load.h).
   const double omega_rate =
-      (rig.pulley_radius * d_.wire_area * (a.sigma_mpa - rig.preload_stress_mpa) *
+      (load.transmission * d_.wire_area * (a.sigma_mpa - load.preload_stress_mpa) *
            kPascalPerMegapascal -
-       rig.damping * omega - rig.spring_stiffness * rig.pulley_radius * rig.pulley_radius * theta) /
-      rig.inertia;
+       load.damping * omega - load.stiffness * theta) /
+      load.inertia;
   return {omega, omega_rate, temperature_rate, sigma_rate, xi_rate};
 }
 
@@ -145,8 +150,14 @@ IndicatorValues RotaryActuator::indicators(double omega, double temperature_c, d
 
 namespace ix = actuator_index;
 
-ActuatorDae::ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputProfile input)
-    : plant_(plant), bounds_(actuator_state_bounds(plant.parameters())), drive_(drive), input_(std::move(input)), piece_(input_.piece_at(0.0)) {
+ActuatorDae::ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputProfile input,
+                         ElectricalInput electrical)
+    : plant_(plant),
+      bounds_(actuator_state_bounds(plant.parameters())),
+      drive_(drive),
+      input_(std::move(input)),
+      electrical_(electrical),
+      piece_(input_.piece_at(0.0)) {
   if (plant_.kinetics().fraction_count() != 1)
     throw std::invalid_argument("ActuatorDae: a kinetics law with " +
                                 std::to_string(plant_.kinetics().fraction_count()) +
@@ -175,7 +186,15 @@ void ActuatorDae::differential_ids(std::span<double> ids) const {
 
 double ActuatorDae::free_heating_rate(double t, double temperature_c) const {
   if (drive_ == ThermalDrive::prescribed_temperature) return piece_.slope;
-  return plant_.free_heating_rate(temperature_c, piece_.value(t));
+  return plant_.free_heating_rate_at_power(temperature_c, joule_power(t));
+}
+
+double ActuatorDae::joule_power(double t) const {
+  return electrical_.power(piece_.value(t), plant_.derived().electrical_resistance);
+}
+
+double ActuatorDae::wire_voltage(double t) const {
+  return electrical_.voltage(piece_.value(t), plant_.derived().electrical_resistance);
 }
 
 EvaluationStatus ActuatorDae::residual(double t, std::span<const double> y,
@@ -186,15 +205,14 @@ EvaluationStatus ActuatorDae::residual(double t, std::span<const double> y,
   const double theta = y[ix::theta], omega = y[ix::omega], temperature = y[ix::temperature];
   const double sigma = y[ix::sigma], xi = y[ix::xi];
   const auto& rig = p.rig;
+  const MechanicalLoad& load = plant_.load();
 
   r[0] = yp[ix::theta] - omega;
-  r[1] = rig.inertia * yp[ix::omega] + rig.damping * omega +
-         rig.spring_stiffness * rig.pulley_radius * rig.pulley_radius * theta -
-         rig.pulley_radius * d.wire_area * (sigma - rig.preload_stress_mpa) * kPascalPerMegapascal;
+  r[1] = load.inertia * yp[ix::omega] + load.damping * omega + load.stiffness * theta -
+         load.transmission * d.wire_area * (sigma - load.preload_stress_mpa) * kPascalPerMegapascal;
   if (drive_ == ThermalDrive::prescribed_temperature) {
     r[2] = yp[ix::temperature] - piece_.slope;
   } else {
-    const double voltage = piece_.value(t);
     double latent_term = 0.0;
     if (p.wire.latent_heat != 0.0 && state_.process != TransformationProcess::none) {
       // F3's m H ξ'(y): ξ' from the closed form at y, not from y', so the
@@ -205,7 +223,7 @@ EvaluationStatus ActuatorDae::residual(double t, std::span<const double> y,
           plant_.rates(theta, omega, a, state_, free_heating_rate(t, temperature), true);
       latent_term = d.wire_mass * p.wire.latent_heat * rates.xi;
     }
-    r[2] = d.heat_capacity * yp[ix::temperature] - voltage * voltage / d.electrical_resistance +
+    r[2] = d.heat_capacity * yp[ix::temperature] - joule_power(t) +
            d.conductance * (temperature - rig.ambient_temperature_c) - latent_term;
   }
   r[3] = sigma - plant_.constitutive_stress(theta, temperature, xi);
@@ -226,19 +244,19 @@ EvaluationStatus ActuatorDae::jacobian(double t, double cj, std::span<const doub
   const auto& p = plant_.parameters();
   const auto& d = plant_.derived();
   const auto& m = p.material;
-  const auto& rig = p.rig;
+  const MechanicalLoad& load = plant_.load();
   constexpr std::size_t n = ix::size;
   std::fill(jac.begin(), jac.end(), 0.0);
   auto at = [&](std::size_t row, std::size_t col) -> double& { return jac[col * n + row]; };
 
   at(0, ix::theta) = cj;
   at(0, ix::omega) = -1.0;
-  at(1, ix::theta) = rig.spring_stiffness * rig.pulley_radius * rig.pulley_radius;
-  at(1, ix::omega) = cj * rig.inertia + rig.damping;
-  at(1, ix::sigma) = -rig.pulley_radius * d.wire_area * kPascalPerMegapascal;
+  at(1, ix::theta) = load.stiffness;
+  at(1, ix::omega) = cj * load.inertia + load.damping;
+  at(1, ix::sigma) = -load.transmission * d.wire_area * kPascalPerMegapascal;
   at(2, ix::temperature) =
       drive_ == ThermalDrive::prescribed_temperature ? cj : cj * d.heat_capacity + d.conductance;
-  at(3, ix::theta) = m.youngs_modulus_mpa * rig.pulley_radius / p.wire.length;
+  at(3, ix::theta) = m.youngs_modulus_mpa * load.transmission / p.wire.length;
   at(3, ix::temperature) = -m.thermal_coefficient_mpa_per_c;
   at(3, ix::sigma) = 1.0;
   at(3, ix::xi) = -d.omega_mpa;
@@ -299,7 +317,7 @@ EvaluationStatus ActuatorDae::complete_state(double t, std::span<double> y,
 
 std::optional<std::string> ActuatorDae::violated_bound(double t, std::span<const double> y) const {
   (void)t;
-  return violated_actuator_bound(bounds_, y[ix::theta], y[ix::omega], y[ix::temperature], y[ix::sigma], y[ix::xi]);
+  return violated_actuator_bound(bounds_, plant_.load(), y[ix::theta], y[ix::omega], y[ix::temperature], y[ix::sigma], y[ix::xi]);
 }
 
 void ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
@@ -350,7 +368,8 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
   auto failed_solve = [&](const char* when) {
     DiscreteUpdate u;
     u.failure = std::string("the algebraic solve for sigma and xi failed ") + when +
-                " (theta = " + format_number(y[ix::theta]) + " rad, T = " +
+                " (" + plant_.load().coordinate_name + " = " + format_number(y[ix::theta]) + " " +
+                plant_.load().coordinate_unit + ", T = " +
                 format_number(temperature) + " degC)";
     return u;
   };

@@ -1,6 +1,9 @@
 #pragma once
-/// The rotary bias-spring SMA actuator (paper Fig. 1 and Eq. 2, MODEL.md
-/// §1.1–1.3, §1.6) as an index-1 hybrid DAE, y = (θ, ω, T, σ, ξ).
+/// The bias-spring SMA actuator (paper Fig. 1 and Eq. 2, MODEL.md
+/// §1.1–1.3, §1.6) as an index-1 hybrid DAE, y = (q, q', T, σ, ξ), with the
+/// load the parameters choose (models/load.h): the rotary pulley of the
+/// paper (q = θ, the name the class keeps), a linear slider against a bias
+/// spring or a dead weight (q = x [m]).
 ///
 /// `RotaryActuator` holds the immutable physics: the closed forms of §1.6
 /// as functions of the continuous state and the kinetics state.
@@ -19,6 +22,7 @@
 #include "models/event_indicators.h"
 #include "models/input_profile.h"
 #include "models/kinetics.h"
+#include "models/load.h"
 #include "models/parameters.h"
 #include "models/process_change.h"
 #include "models/state_bounds.h"
@@ -67,11 +71,15 @@ class RotaryActuator {
   const PlantParameters& parameters() const { return p_; }
   const DerivedQuantities& derived() const { return d_; }
   const Kinetics& kinetics() const { return *kinetics_; }
+  /// The load's coefficients (models/load.h); θ, ω below stand for its q, q'.
+  const MechanicalLoad& load() const { return load_; }
 
-  /// ε' = −R θ'/L_w (MODEL.md §1.1).
+  /// ε' = −G q'/L_w (MODEL.md §1.1, G = R for the pulley).
   double wire_strain_rate(double omega) const;
   /// T'_0 = (V²/R_e − h A_s (T − T_amb))/(m c_p): the heating rate without latent heat.
   double free_heating_rate(double temperature_c, double voltage) const;
+  /// T'_0 at Joule power P [W]: (P − h A_s (T − T_amb))/(m c_p).
+  double free_heating_rate_at_power(double temperature_c, double power_w) const;
   /// T_0, the initial temperature [°C].
   double initial_temperature_c() const { return initial_temperature_c_; }
   /// ξ_0 and the discrete state the first re-evaluation starts from.
@@ -103,6 +111,7 @@ class RotaryActuator {
  private:
   PlantParameters p_;
   DerivedQuantities d_;
+  MechanicalLoad load_;
   std::shared_ptr<const Kinetics> kinetics_;  ///< shared by copies of the plant (immutable)
   double initial_temperature_c_;
   InitialKinetics initial_;
@@ -132,7 +141,11 @@ class InitialStateMismatch : public std::invalid_argument {
 
 class ActuatorDae {
  public:
-  ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputProfile input);
+  /// `electrical` says what a voltage drive's profile prescribes (V, I or a
+  /// PWM duty cycle at mean power, models/input_profile.h); it is ignored
+  /// under a prescribed temperature.
+  ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputProfile input,
+              ElectricalInput electrical = {});
   /// Voltage drive whose input a sampled controller sets with hold_input()
   /// (closed loop, MODEL.md §2): segments keep the held piece.
   static ActuatorDae with_held_voltage(const RotaryActuator& plant);
@@ -178,8 +191,11 @@ class ActuatorDae {
   ThermalDrive drive() const { return drive_; }
   const KineticsState& kinetics_state() const { return state_; }
   KineticsState discrete_state() const { return state_; }
-  /// The input (V or T_p) at t on the current segment.
+  /// The input (V, I, duty cycle or T_p) at t on the current segment.
   double input_value(double t) const { return piece_.value(t); }
+  /// The voltage across the wire at t [V] (RMS over a period for a PWM
+  /// duty cycle at mean power: sqrt(d) V_s); a voltage drive only.
+  double wire_voltage(double t) const;
   const std::vector<ProcessChange>& process_changes() const { return changes_; }
   /// Replaces the held input piece (closed loop: the inner loop's voltage,
   /// constant until the next sample). Takes effect at the next
@@ -188,6 +204,7 @@ class ActuatorDae {
 
  private:
   double free_heating_rate(double t, double temperature_c) const;
+  double joule_power(double t) const;
   DiscreteUpdate reevaluate(double t, std::span<double> y, std::span<double> yp,
                             std::span<const Crossing> fired, std::string cause);
   void consistent_rates(double t, std::span<const double> y, std::span<double> yp) const;
@@ -196,6 +213,7 @@ class ActuatorDae {
   StateBounds bounds_;
   ThermalDrive drive_;
   InputProfile input_;
+  ElectricalInput electrical_;
   InputPiece piece_;
   std::optional<InputPiece> held_piece_;  ///< set in closed loop; overrides input_
   KineticsState state_;

@@ -42,24 +42,29 @@ StateBounds actuator_state_bounds(const PlantParameters& p) {
   // (T_amb, or T_p(0) for a prescribed drive): any |T − T_0| inside the
   // temperature bounds is at most their width.
   const double largest_dt = b.temperature_max_c - b.temperature_min_c;
-  b.sigma_max_mpa = std::abs(p.rig.preload_stress_mpa) + m.youngs_modulus_mpa +
+  const MechanicalLoad load = mechanical_load(p);
+  b.sigma_max_mpa = std::abs(load.preload_stress_mpa) + m.youngs_modulus_mpa +
                     m.youngs_modulus_mpa * m.max_recoverable_strain +
                     std::abs(m.thermal_coefficient_mpa_per_c) * largest_dt;
-  b.theta_max_rad = p.wire.length / p.rig.pulley_radius;
+  b.theta_max_rad = p.wire.length / load.transmission;
   const DerivedQuantities d = derive(p);
-  const double spring_travel_m = p.rig.pulley_radius * b.theta_max_rad;
-  const double energy_j = b.sigma_max_mpa * 1e6 * d.wire_area * p.wire.length +
-                          0.5 * p.rig.spring_stiffness * spring_travel_m * spring_travel_m;
-  b.omega_max_rad_per_s = std::sqrt(2.0 * energy_j / p.rig.inertia);
+  const double spring_travel_m = load.transmission * b.theta_max_rad;
+  double energy_j = b.sigma_max_mpa * 1e6 * d.wire_area * p.wire.length +
+                    0.5 * load.spring_stiffness * spring_travel_m * spring_travel_m;
+  if (load.constant_force != 0.0) energy_j += load.constant_force * spring_travel_m;
+  b.omega_max_rad_per_s = std::sqrt(2.0 * energy_j / load.inertia);
   return b;
 }
 
-std::optional<std::string> violated_actuator_bound(const StateBounds& b, double theta, double omega,
-                                                   double temperature_c, double sigma_mpa,
-                                                   double xi) {
+std::optional<std::string> violated_actuator_bound(const StateBounds& b, const MechanicalLoad& load,
+                                                   double theta, double omega, double temperature_c,
+                                                   double sigma_mpa, double xi) {
+  const bool rotary = load.kind == LoadKind::rotary;
   return first_violated({
-      {"theta", theta, -b.theta_max_rad, b.theta_max_rad, "rad", "the pulley would have wound the whole wire, L_w/R"},
-      {"omega", omega, -b.omega_max_rad_per_s, b.omega_max_rad_per_s, "rad/s",
+      {load.coordinate_name, theta, -b.theta_max_rad, b.theta_max_rad, load.coordinate_unit,
+       rotary ? "the pulley would have wound the whole wire, L_w/R"
+              : "the load would have pulled in the whole wire, L_w"},
+      {load.rate_name, omega, -b.omega_max_rad_per_s, b.omega_max_rad_per_s, load.rate_unit,
        "more kinetic energy than the wire and spring can store or do"},
       {"sigma", sigma_mpa, -b.sigma_max_mpa, b.sigma_max_mpa, "MPa",
        "Eq. 1 at 100 % strain, any xi and T: no wire carries it"},

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "models/input_profile.h"
+#include "models/load.h"
 #include "models/parameters.h"
 
 namespace smasim::models {
@@ -26,11 +27,13 @@ struct StateBounds {
   /// (NiTi breaks near 1–2 GPa; this is E ≈ 26 GPa and more).
   double sigma_max_mpa = 0.0;
   /// |θ| ≤ this [rad]: L_w / R, where the pulley would have wound the whole
-  /// wire length (|ε| = Rθ/L_w = 1). Not used for a material point.
+  /// wire length (|ε| = Rθ/L_w = 1); for a linear load (q = x [m]) L_w.
+  /// Not used for a material point.
   double theta_max_rad = 0.0;
-  /// |ω| ≤ this [rad/s]: ½ J ω² at most the work the wire can do at the
-  /// stress bound over a strain of 1 (σ_max A_w L_w) plus the spring's
-  /// energy at the θ bound, ½ K (R θ_max)². Not used for a material point.
+  /// |ω| ≤ this [rad/s] (linear loads: |x'| [m/s]): ½ J ω² at most the
+  /// work the wire can do at the stress bound over a strain of 1
+  /// (σ_max A_w L_w) plus the spring's energy at the θ bound, ½ K (R θ_max)²,
+  /// plus a dead weight's m g_n L_w. Not used for a material point.
   double omega_max_rad_per_s = 0.0;
   /// ξ is a fraction in [0, 1]; a margin of 1 on each side leaves alone
   /// the integration error of any tolerance a scenario may set (ξ is
@@ -39,13 +42,15 @@ struct StateBounds {
   double xi_max = 2.0;
 };
 
-/// The bounds of the rotary actuator (MODEL.md §1) with plant `p`.
+/// The bounds of the actuator (MODEL.md §1) with plant `p` and its load.
 StateBounds actuator_state_bounds(const PlantParameters& p);
 
-/// The first bound the actuator state (θ, ω, T, σ, ξ) violates, in words
-/// with the value and the bound; nullopt inside.
-std::optional<std::string> violated_actuator_bound(const StateBounds& b, double theta, double omega,
-                                                   double temperature_c, double sigma_mpa, double xi);
+/// The first bound the actuator state (q, q', T, σ, ξ) violates, in words
+/// with the value and the bound (q, q' named as `load` names them); nullopt
+/// inside.
+std::optional<std::string> violated_actuator_bound(const StateBounds& b, const MechanicalLoad& load,
+                                                   double theta, double omega, double temperature_c,
+                                                   double sigma_mpa, double xi);
 
 /// The material point (MODEL.md §2): T and σ are prescribed and every
 /// integrator reproduces them exactly (linear between breakpoints, reset

@@ -72,7 +72,10 @@ std::optional<models::InputProfile> read_profile(const TomlValue& root, const st
     return std::nullopt;
   }
   TableReader r(t, table, source, problems);
-  r.reject_unknown({"times", "values", "interpolation"});
+  if (table == "pwm")
+    r.reject_unknown({"times", "values", "interpolation", "supply", "mode", "frequency"});
+  else
+    r.reject_unknown({"times", "values", "interpolation"});
   const auto times = r.numbers("times", "s", 0.0, 1e9);
   const auto values = r.numbers("values", unit, low, high);
   const auto interpolation = r.choice("interpolation", {"linear", "constant"}, false);
@@ -103,6 +106,61 @@ std::optional<models::InputProfile> read_profile(const TomlValue& root, const st
                               interpolation.value_or("linear") == "constant"
                                   ? models::Interpolation::constant
                                   : models::Interpolation::linear);
+}
+
+/// At most this many switching edges a switched [pwm] may make (2 per
+/// period): each is a breakpoint the driver stops at.
+constexpr double kMaxPwmEdges = 1e7;
+
+/// [voltage], [current] or [pwm] (data/scenarios/README.md, "Electrical
+/// drives"). Every drive is bounded by rig.V_max through the power it gives:
+/// I ≤ V_max/R_e, and a duty cycle's RMS voltage sqrt(d) V_s ≤ V_max.
+void read_electrical_drive(const TomlValue& root, const std::string& table, bool t_end_known, Scenario& s,
+                           const std::string& source, std::vector<std::string>& problems) {
+  const double v_max = s.parameters.rig.max_voltage;
+  const double resistance = models::derive(s.parameters).electrical_resistance;
+  s.drive_table = table;
+  if (table == "voltage") {
+    if (auto p = read_profile(root, table, "V", 0.0, v_max, s.t_end_s, source, problems)) s.voltage = *p;
+    return;
+  }
+  if (table == "current") {
+    s.electrical.quantity = models::ElectricalQuantity::current;
+    // The same bound as a voltage: I R_e ≤ V_max.
+    if (auto p = read_profile(root, table, "A", 0.0, v_max / resistance, s.t_end_s, source, problems))
+      s.voltage = *p;
+    return;
+  }
+  const auto profile = read_profile(root, table, "1", 0.0, 1.0, s.t_end_s, source, problems);
+  const TomlValue& t = root.as_table().at(table);
+  if (!t.is_table()) return;  // read_profile said so
+  TableReader r(t, table, source, problems);
+  const auto supply = r.number("supply", "V", 0.0, 1e4, true, true);
+  const auto mode = r.choice("mode", {"mean_power", "switched"}, false);
+  const bool switched = mode.value_or("mean_power") == "switched";
+  const auto frequency = r.number("frequency", "Hz", 0.0, 1e9, switched, true);
+  if (r.has("frequency") && !switched)
+    r.problem("frequency", "is used only with mode = \"switched\" (mean_power heats with d V_s^2/R_e)");
+  if (!profile || !supply) return;
+  const double highest_duty = *std::max_element(profile->values().begin(), profile->values().end());
+  if (highest_duty * *supply * *supply > v_max * v_max)
+    r.problem("values", "the RMS wire voltage sqrt(d) supply must be at most rig.V_max = " +
+                            io::format_float(v_max) + " V: d at most " +
+                            io::format_float(v_max * v_max / (*supply * *supply)) + " with supply " +
+                            io::format_float(*supply) + " V, got " + io::format_float(highest_duty));
+  s.electrical = {.quantity = models::ElectricalQuantity::duty_cycle, .supply_voltage = *supply};
+  s.voltage = *profile;
+  if (!switched || !frequency || !t_end_known) return;
+  if (2.0 * *frequency * s.t_end_s > kMaxPwmEdges) {
+    r.problem("frequency", "makes " + io::format_float(2.0 * *frequency * s.t_end_s) +
+                               " switching edges over t_end, at most 1e7 (each is a breakpoint); at most " +
+                               io::format_float(kMaxPwmEdges / (2.0 * s.t_end_s)) + " Hz, got " +
+                               io::format_float(*frequency));
+    return;
+  }
+  // Switched: the wire sees 0 or V_s, with a breakpoint at every edge.
+  s.voltage = models::switched_pwm(*profile, *supply, *frequency, s.t_end_s);
+  s.electrical = {};
 }
 
 /// Where a setting's value came from.
@@ -210,7 +268,7 @@ double initial_temperature_c(const Scenario& s) {
 
 double initial_stress_mpa(const Scenario& s) {
   return s.kind == ScenarioKind::material_point ? s.sigma_mpa.value(0.0)
-                                                : s.parameters.rig.preload_stress_mpa;
+                                                : models::preload_stress_mpa(s.parameters);
 }
 
 Scenario parse_scenario(const std::string& text, const std::string& source_name,
@@ -223,7 +281,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   std::vector<std::string> problems;
   TableReader top(root, "", source_name, problems);
   top.reject_unknown({"name", "description", "kind", "variants", "parameters", "t_end", "voltage",
-                      "temperature", "stress", "controller", "output", "solver", "events", "initial"});
+                      "current", "pwm", "temperature", "stress", "controller", "output", "solver", "events",
+                      "initial"});
 
   Scenario s;
   s.source = source_name;
@@ -266,27 +325,37 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
     }
   }
 
-  const bool has_voltage = top.has("voltage"), has_temperature = top.has("temperature");
+  const bool has_current = top.has("current"), has_pwm = top.has("pwm");
+  const bool has_voltage = top.has("voltage") || has_current || has_pwm;
+  const bool has_temperature = top.has("temperature");
   const bool has_stress = top.has("stress"), has_controller = top.has("controller");
   if (!kind_known) {
     // The rules between tables depend on the kind; with a bad kind they
     // would only add false problems.
   } else if (s.kind == ScenarioKind::actuator) {
-    if (int(has_voltage) + int(has_temperature) + int(has_controller) != 1)
-      top.problem("voltage", "an actuator scenario needs exactly one of [voltage], [temperature] "
-                             "and [controller]");
+    if (int(top.has("voltage")) + int(has_current) + int(has_pwm) + int(has_temperature) +
+            int(has_controller) != 1)
+      top.problem("voltage", "an actuator scenario needs exactly one of [voltage], [current], [pwm], "
+                             "[temperature] and [controller]");
+    // The controllers measure an angle (MODEL.md §2–3): only the rotary load has one.
+    if (has_controller && s.parameters.load.kind != models::LoadKind::rotary)
+      top.problem("controller", std::string("a closed loop measures the rotary load's angle; the parameters' "
+                                            "load.type is \"") +
+                                    models::to_string(s.parameters.load.kind) +
+                                    "\" (drive it open loop: [voltage], [current] or [pwm])");
     if (has_stress) top.problem("stress", "only a material_point scenario has a [stress] table");
   } else {
-    if (has_voltage) top.problem("voltage", "a material_point scenario has no [voltage] table");
+    if (has_voltage)
+      top.problem(has_current ? "current" : has_pwm ? "pwm" : "voltage",
+                  "a material_point scenario has no [voltage], [current] or [pwm] table");
     if (has_controller) top.problem("controller", "a material_point scenario has no [controller] table");
     if (!has_temperature) top.problem("temperature", "a material_point scenario needs [temperature]");
     if (!has_stress) top.problem("stress", "a material_point scenario needs [stress]");
   }
   if (has_voltage) {
     s.drive = models::ThermalDrive::voltage;
-    if (auto p = read_profile(root, "voltage", "V", 0.0, s.parameters.rig.max_voltage, s.t_end_s, source_name,
-                              problems))
-      s.voltage = *p;
+    read_electrical_drive(root, has_current ? "current" : has_pwm ? "pwm" : "voltage", t_end.has_value(), s,
+                          source_name, problems);
   }
   if (has_temperature) {
     s.drive = models::ThermalDrive::prescribed_temperature;

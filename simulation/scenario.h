@@ -20,7 +20,7 @@
 namespace smasim::simulation {
 
 enum class ScenarioKind {
-  actuator,        ///< the rotary actuator of MODEL.md §1, voltage or prescribed temperature
+  actuator,        ///< the actuator of MODEL.md §1 with its load, electrical drive or prescribed temperature
   material_point,  ///< prescribed temperature and stress, no mechanics (MODEL.md §2)
 };
 
@@ -89,7 +89,13 @@ struct Scenario {
   ScenarioKind kind = ScenarioKind::actuator;
   models::ThermalDrive drive = models::ThermalDrive::voltage;  ///< actuator only
   std::optional<ControllerSpec> controller;  ///< set: a closed-loop actuator scenario
-  models::InputProfile voltage = models::InputProfile::constant(0.0);        ///< [V]
+  /// The electrical drive's profile: V [V], I [A] ([current]) or d [-]
+  /// ([pwm], mean power); a switched [pwm] is converted here to the
+  /// piecewise-constant wire voltage 0 / V_s (models::switched_pwm), so
+  /// `electrical` says voltage.
+  models::InputProfile voltage = models::InputProfile::constant(0.0);
+  models::ElectricalInput electrical;  ///< what `voltage` prescribes
+  std::string drive_table = "voltage";  ///< the table it came from: voltage, current or pwm
   models::InputProfile temperature_c = models::InputProfile::constant(20.0); ///< [°C]
   models::InputProfile sigma_mpa = models::InputProfile::constant(150.0);    ///< [MPa]
   double t_end_s = 1.0;
@@ -105,7 +111,8 @@ struct Scenario {
 /// material point or a prescribed-temperature actuator, else T_amb [°C].
 double initial_temperature_c(const Scenario& s);
 /// The stress a run starts from: σ_p(0) for a material point, σ_0 for the
-/// actuator (its initial equilibrium, models::ActuatorStart) [MPa].
+/// actuator (its initial equilibrium, models::ActuatorStart; the load's
+/// preload, models::preload_stress_mpa) [MPa].
 double initial_stress_mpa(const Scenario& s);
 
 /// Supplies the text of a file a scenario names (its parameter file or gain

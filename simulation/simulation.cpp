@@ -82,14 +82,23 @@ SimulationResult simulate(const Scenario& scenario, models::KineticsVariant vari
                                      {.temperature_c = initial_temperature_c(scenario),
                                       .phase = scenario.initial});
   r.initial = plant.initial_kinetics();
+  r.load = scenario.parameters.load.kind;
   const bool voltage_drive = scenario.drive == models::ThermalDrive::voltage;
+  const bool own_input = voltage_drive && scenario.electrical.quantity != models::ElectricalQuantity::voltage;
+  if (own_input) {
+    const bool current = scenario.electrical.quantity == models::ElectricalQuantity::current;
+    r.input_name = current ? "I" : "duty";
+    r.input_unit = current ? "A" : "1";
+  }
   models::ActuatorDae system(plant, scenario.drive,
-                             voltage_drive ? scenario.voltage : scenario.temperature_c);
+                             voltage_drive ? scenario.voltage : scenario.temperature_c,
+                             scenario.electrical);
   r.driver = integrate(system, scenario,
                        [&](double t, std::span<const double> y, std::span<const double>,
                            const models::KineticsState& k, solver::RowKind kind) {
                          r.append_actuator_row(t, y, k, kind);
-                         if (voltage_drive) r.voltage.push_back(system.input_value(t));
+                         if (voltage_drive) r.voltage.push_back(system.wire_voltage(t));
+                         if (own_input) r.input.push_back(system.input_value(t));
                        });
   r.changes = system.process_changes();
   return r;
@@ -103,17 +112,23 @@ io::RunRecord to_record(const SimulationResult& r, const std::string& group_path
   };
   auto as_double = [](const std::vector<int>& v) { return std::vector<double>(v.begin(), v.end()); };
   channel("t", "s", r.t);
-  channel("theta", "rad", r.theta);
-  if (!r.theta.empty()) {
+  if (r.load != models::LoadKind::rotary) {
+    // A linear load's coordinate is the displacement x [m] (models/load.h).
+    channel("x", "m", r.theta);
+    channel("x_dot", "m/s", r.omega);
+  }
+  else channel("theta", "rad", r.theta);
+  if (!r.theta.empty() && r.load == models::LoadKind::rotary) {
     std::vector<double> deg(r.theta.size());
     for (std::size_t i = 0; i < deg.size(); ++i) deg[i] = r.theta[i] * 180.0 / std::numbers::pi;
     channel("theta_deg", "deg", std::move(deg));
   }
-  channel("omega", "rad/s", r.omega);
+  if (r.load == models::LoadKind::rotary) channel("omega", "rad/s", r.omega);
   channel("T", "degC", r.temperature);
   channel("sigma", "MPa", r.sigma);
   channel("xi", "1", r.xi);
   channel("V", "V", r.voltage);
+  if (!r.input_name.empty()) channel(r.input_name, r.input_unit, r.input);
   channel("strain", "1", r.strain);
   channel("process", "1 (0 none, 1 MA, 2 AM)", as_double(r.process));
   channel("memory", "1 (xi_M in MA, xi_A in AM, xi_hold in none)", r.memory);
@@ -127,6 +142,9 @@ io::RunRecord to_record(const SimulationResult& r, const std::string& group_path
     rec.stats.push_back({s.name, s.value, s.units});
   rec.attributes["variant"] = std::string(models::to_string(r.variant));
   rec.attributes["kind"] = r.kind == ScenarioKind::actuator ? "actuator" : "material_point";
+  // Only for the new loads: a rotary run's group reads as it always did.
+  if (r.kind == ScenarioKind::actuator && r.load != models::LoadKind::rotary)
+    rec.attributes["load"] = models::to_string(r.load);
   if (!r.driver.warnings.empty()) rec.attributes["warnings"] = io::join(r.driver.warnings);
   rec.attributes.merge(initial_state_attributes(r));
   rec.failed = !r.driver.completed;

@@ -23,13 +23,18 @@ struct SimulationResult {
   models::KineticsVariant variant = models::KineticsVariant::modified;
   ScenarioKind kind = ScenarioKind::actuator;
   models::ThermalDrive drive = models::ThermalDrive::voltage;
+  models::LoadKind load = models::LoadKind::rotary;  ///< names θ, ω in the record (x, x_dot if linear)
   std::vector<double> t;            ///< [s]
-  std::vector<double> theta;        ///< [rad]
-  std::vector<double> omega;        ///< [rad/s]
+  std::vector<double> theta;        ///< [rad]; a linear load's x [m]
+  std::vector<double> omega;        ///< [rad/s]; a linear load's x' [m/s]
   std::vector<double> temperature;  ///< [°C]
   std::vector<double> sigma;        ///< [MPa]
   std::vector<double> xi;           ///< [-]
-  std::vector<double> voltage;      ///< [V]
+  std::vector<double> voltage;      ///< [V] across the wire (RMS for a PWM duty at mean power)
+  /// A [current] or [pwm] drive's own input (I [A] or d [-]), named
+  /// `input_name` with `input_unit` in the record; empty for a voltage.
+  std::vector<double> input;
+  std::string input_name, input_unit;
   std::vector<double> strain;       ///< [-], material point: relative to (σ_0, T_amb, ξ = 1) whatever the initial phase
   std::vector<int> process;         ///< 0 none, 1 MA, 2 AM
   std::vector<double> memory;       ///< the running branch's memory: ξ_M, ξ_A or ξ_hold [-]

@@ -213,14 +213,14 @@ TEST(StateBounds, FollowFromTheParameters) {
   const double area = std::numbers::pi * 150e-6 * 150e-6 / 4.0;
   const double energy = b.sigma_max_mpa * 1e6 * area * 0.30 + 0.5 * 50.0 * 0.30 * 0.30;
   EXPECT_NEAR(b.omega_max_rad_per_s, std::sqrt(2.0 * energy / 5e-4), 1e-9 * b.omega_max_rad_per_s);
-  EXPECT_FALSE(models::violated_actuator_bound(b, 2.0, 5.0, 88.0, 210.0, 0.0));
-  const auto nan = models::violated_actuator_bound(b, 0.0, 0.0, std::nan(""), 150.0, 1.0);
+  EXPECT_FALSE(models::violated_actuator_bound(b, models::mechanical_load(p), 2.0, 5.0, 88.0, 210.0, 0.0));
+  const auto nan = models::violated_actuator_bound(b, models::mechanical_load(p), 0.0, 0.0, std::nan(""), 150.0, 1.0);
   ASSERT_TRUE(nan);
   EXPECT_TRUE(contains(*nan, "T = nan")) << *nan;
-  const auto cold = models::violated_actuator_bound(b, 0.0, 0.0, -300.0, 150.0, 1.0);
+  const auto cold = models::violated_actuator_bound(b, models::mechanical_load(p), 0.0, 0.0, -300.0, 150.0, 1.0);
   ASSERT_TRUE(cold);
   EXPECT_TRUE(contains(*cold, "T = -300 degC is outside [-273.15, 1310]")) << *cold;
-  EXPECT_TRUE(models::violated_actuator_bound(b, 0.0, 0.0, 20.0, 150.0, 2.5));
+  EXPECT_TRUE(models::violated_actuator_bound(b, models::mechanical_load(p), 0.0, 0.0, 20.0, 150.0, 2.5));
 
   // The material point: the prescribed ranges widened by 1 °C / 1 MPa.
   const models::InputProfile temperature({0.0, 10.0}, {20.0, 60.0}, models::Interpolation::linear);
