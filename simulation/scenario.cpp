@@ -345,9 +345,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
                                     "\" (drive it open loop: [voltage], [current] or [pwm])");
     if (has_stress) top.problem("stress", "only a material_point scenario has a [stress] table");
   } else {
-    if (has_voltage)
-      top.problem(has_current ? "current" : has_pwm ? "pwm" : "voltage",
-                  "a material_point scenario has no [voltage], [current] or [pwm] table");
+    if (has_voltage) {
+      const std::string table = has_current ? "current" : has_pwm ? "pwm" : "voltage";
+      top.problem(table, "a material_point scenario has no [" + table + "] table");
+    }
     if (has_controller) top.problem("controller", "a material_point scenario has no [controller] table");
     if (!has_temperature) top.problem("temperature", "a material_point scenario needs [temperature]");
     if (!has_stress) top.problem("stress", "a material_point scenario needs [stress]");

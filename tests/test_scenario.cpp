@@ -189,7 +189,7 @@ TEST(ShippedScenario, EveryFileInTheFolderLoadsAndIsNamedAfterItself) {
     text << in.rdbuf();
     EXPECT_EQ(s.text, text.str());  // stored verbatim in every output
   }
-  EXPECT_EQ(count, 4);  // major_loop, minor_isobaric, minor_actuator, step_tdc
+  EXPECT_EQ(count, 5);  // major_loop, minor_isobaric, minor_actuator, step_tdc, linear_pwm_step
 }
 
 // --------------------------------------------------------------------------
@@ -446,8 +446,8 @@ const BadScenario kBadScenarios[] = {
     {"variants_duplicate",    kHead + "variants = [\"original\", \"modified\", \"original\"]\n" + kVoltage, "variants", {"lists \"original\" twice"}},
     {"variants_empty",        kHead + "variants = []\n" + kVoltage, "variants", {"non-empty array"}},
     // rules between tables
-    {"actuator_both_drives",  kHead + kVoltage + kTemperature, "voltage", {"exactly one of [voltage], [temperature] and [controller]"}},
-    {"actuator_no_drive",     kHead, "voltage", {"exactly one of [voltage], [temperature] and [controller]"}},
+    {"actuator_both_drives",  kHead + kVoltage + kTemperature, "voltage", {"exactly one of [voltage], [current], [pwm], [temperature] and [controller]"}},
+    {"actuator_no_drive",     kHead, "voltage", {"exactly one of [voltage], [current], [pwm], [temperature] and [controller]"}},
     {"actuator_with_stress",  kHead + kVoltage + kStress, "stress", {"only a material_point scenario has a [stress] table"}},
     {"material_point_no_stress", kMaterialPoint + kTemperature, "stress", {"a material_point scenario needs [stress]"}},
     {"material_point_no_temperature", kMaterialPoint + kStress, "temperature", {"needs [temperature]"}},

@@ -271,6 +271,7 @@ def time_figure(runs, out, name, panels, title):
 def loop_figure(runs, out, name, y_panels, title, xlabel):
     import matplotlib.pyplot as plt
     from figure_output import PAGE_IN
+    y_panels = [p for p in y_panels if any(r.has(p[0]) for r in runs)]
     fig, axes = plt.subplots(1, len(y_panels), figsize=(PAGE_IN, 2.8), squeeze=False)
     axes = axes[0]
     for i, run in enumerate(runs):
@@ -353,12 +354,14 @@ def draw_runs(runs, out, base):
     loops = [r for r in runs if r.closed_loop]
     if actuators:
         time_figure(actuators, out, f"{base}_time",
-                    [("theta_deg", "angle θ [deg]", 1.0), ("T", "temp. T [°C]", 1.0),
+                    [("theta_deg", "angle θ [deg]", 1.0), ("x", "displacement x [mm]", 1000.0),
+                     ("T", "temp. T [°C]", 1.0),
                      ("xi", "martensite ξ [-]", 1.0), ("sigma", "stress σ [MPa]", 1.0),
                      ("V", "voltage V [V]", 1.0)],
                     "Actuator runs (T prescribed where no voltage is shown)")
         loop_figure(actuators, out, f"{base}_loop",
-                    [("theta_deg", "angle θ [deg]", 1.0), ("xi", "martensite fraction ξ [-]", 1.0)],
+                    [("theta_deg", "angle θ [deg]", 1.0), ("x", "displacement x [mm]", 1000.0),
+                     ("xi", "martensite fraction ξ [-]", 1.0)],
                     "Hysteresis: angle and martensite fraction against temperature", "wire temperature T [°C]")
     if points:
         time_figure(points, out, f"{base}_point_time",
