@@ -300,4 +300,76 @@ TEST(ParameterFile, WrittenFileLoads) {
 }
 
 }  // namespace
+// ---------------------------------------------------------------------------
+// [load] (models/load.h): the kind by name, its keys, and the keys of the
+// other loads refused.
+
+void expect_same_load(const models::PlantParameters& a, const models::PlantParameters& b) {
+  expect_same(a, b);
+  EXPECT_EQ(a.load.kind, b.load.kind);
+  EXPECT_EQ(a.load.mass, b.load.mass);
+  EXPECT_EQ(a.load.stiffness, b.load.stiffness);
+  EXPECT_EQ(a.load.preload, b.load.preload);
+  EXPECT_EQ(a.load.damping, b.load.damping);
+}
+
+TEST(ParameterFile, LinearRigFileReadsItsLoadAndRoundTrips) {
+  const models::PlantParameters p = load_parameters(kParamsDir / "linear_pwm.toml");
+  EXPECT_EQ(p.load.kind, models::LoadKind::linear);
+  EXPECT_EQ(p.load.mass, 0.020);
+  EXPECT_EQ(p.load.stiffness, 61.5);
+  EXPECT_EQ(p.load.preload, 19.6);
+  EXPECT_EQ(p.load.damping, 2.66);
+  EXPECT_EQ(p.wire.diameter, 0.5e-3);
+  const std::string text = to_toml(p);
+  EXPECT_NE(text.find("[load]\ntype = \"linear\""), std::string::npos) << text;
+  EXPECT_EQ(text.find("\nR = "), std::string::npos) << text;  // the pulley's keys are not written
+  expect_same_load(parse_parameters(text, "linear-written"), p);
+
+  models::PlantParameters weight;
+  weight.load.kind = models::LoadKind::dead_weight;
+  weight.load.mass = 0.125;
+  weight.load.damping = 0.0;
+  const std::string weight_text = to_toml(weight);
+  EXPECT_EQ(weight_text.find("stiffness"), std::string::npos) << weight_text;
+  expect_same_load(parse_parameters(weight_text, "weight-written"), weight);
+}
+
+TEST(ParameterFile, RotaryFileIsWrittenWithoutALoadTable) {
+  // Every output stores the resolved parameters as to_toml writes them: a
+  // rotary plant's text is what it was before loads were a component.
+  const std::string text = to_toml(models::PlantParameters{});
+  EXPECT_EQ(text.find("[load]"), std::string::npos);
+  EXPECT_EQ(parse_parameters("[load]\ntype = \"rotary\"\n", "r.toml").load.kind, models::LoadKind::rotary);
+}
+
+TEST(ParameterFile, LoadKeysOfAnotherLoadAreRefused) {
+  struct Row {
+    std::string text, expected;
+  };
+  const std::vector<Row> rows{
+      {"[load]\ntype = \"spring\"\n",
+       "l.toml: load.type: must be one of \"rotary\", \"linear\", \"dead_weight\", got a string \"spring\""},
+      {"[load]\ntype = 3\n", "l.toml: load.type: must be one of"},
+      {"[load]\nmass = 0.1\n", "l.toml: load.mass: is not used by load.type = \"rotary\""},
+      {"[load]\ntype = \"linear\"\n[rig]\nK = 50\n",
+       "l.toml: rig.K: describes the rotary load (pulley, spring, rotor) but load.type is \"linear\""},
+      {"[load]\ntype = \"dead_weight\"\nstiffness = 10\n",
+       "l.toml: load.stiffness: is not used by load.type = \"dead_weight\""},
+      {"[load]\ntype = \"linear\"\nmass = -1\n", "l.toml: load.mass: must be greater than 0 kg, got -1"},
+      {"[load]\ntype = \"linear\"\nfriction = 1\n", "l.toml: load.friction: unknown key; [load] allows type, mass"},
+      // 1000 N on a 150 µm wire is 56.6 GPa.
+      {"[load]\ntype = \"linear\"\npreload = 1000\n",
+       "l.toml: load.preload: gives a wire preload stress F_0/A_w of 56588"},
+  };
+  for (const Row& r : rows) EXPECT_NE(error_of(r.text, "l.toml").find(r.expected), std::string::npos) << r.text;
+  // Every [load] number is checked for finiteness on its own key.
+  for (const char* key : {"mass", "stiffness", "preload", "damping"}) {
+    const std::string text = std::string("[load]\ntype = \"linear\"\n") + key + " = nan\n";
+    EXPECT_NE(error_of(text, "l.toml").find(std::string("l.toml: load.") + key + ": must be a finite number"),
+              std::string::npos)
+        << key;
+  }
+}
+
 }  // namespace smasim::io
