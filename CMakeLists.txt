@@ -10,6 +10,9 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(SMASIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+# The benchmarks (bench/) need Google Benchmark; scripts/bench.sh turns
+# them on. Off by default: CI (scripts/build.sh) does not time anything.
+option(SMASIM_BUILD_BENCH "Build the benchmarks in bench/ (needs Google Benchmark)" OFF)
 
 find_package(SUNDIALS 6.4 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -48,6 +51,11 @@ add_subdirectory(io)
 add_subdirectory(simulation)
 add_subdirectory(validation)
 add_subdirectory(app)
+
+if(SMASIM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
 
 if(SMASIM_BUILD_TESTS)
   enable_testing()

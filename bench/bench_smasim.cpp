@@ -1,0 +1,163 @@
+/// smasim's benchmarks (Google Benchmark; bench/README.md, scripts/bench.sh).
+///
+///   actuator/residual_jacobian      one residual and one analytic Jacobian of
+///                                   the rotary actuator's DAE (MODEL.md §1)
+///   ida/step                        one IDA step on the heating major loop
+///   major_loop/<solver>/rtol=…      the heating/cooling major loop (open loop)
+///   step_tdc/<solver>/rtol=…        the 100 s closed-loop TDC step (20 Hz),
+///   step_tdc_stiff/<solver>/rtol=…  … on data/params/stiff.toml
+///   paper/no_plots                  run_paper_study without plots (`smasim paper --no-plots`)
+///
+/// Every integrator of the registry (solver::integrator_labels) at rtol 1e-6
+/// and 1e-8 (atol = rtol/100, validation::sweep_settings); the fixed-step
+/// rk4 at h = 1e-3 s. The closed-loop benchmarks carry, as counters, the
+/// accuracy against a tight IDA reference (bench_cases.h): max_dtheta_deg
+/// and command_differences (quantized samples that differ), and the
+/// solver's steps, so a faster run that became less accurate shows it.
+
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench/bench_cases.h"
+#include "models/rotary_actuator.h"
+#include "solver/hybrid_system.h"
+#include "solver/ida_integrator.h"
+#include "solver/integrator_registry.h"
+#include "validation/paper_study.h"
+
+namespace {
+
+using namespace smasim;
+
+models::ActuatorDae heated_actuator(const models::RotaryActuator& plant) {
+  models::ActuatorDae system = models::ActuatorDae::with_held_voltage(plant);
+  system.hold_input({0.0, 6.0, 0.0});  // a heating voltage [V]
+  return system;
+}
+
+void residual_jacobian(benchmark::State& state) {
+  const models::PlantParameters p{};
+  const models::RotaryActuator plant(p, models::KineticsVariant::modified);
+  models::ActuatorDae system = heated_actuator(plant);
+  const std::size_t n = system.size();
+  std::vector<double> y(n), yp(n), r(n), jac(n * n);
+  system.initial_state(0.0, y, yp);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(system.residual(0.0, y, yp, r));
+    benchmark::DoNotOptimize(system.jacobian(0.0, 1e3, y, yp, jac));
+    benchmark::ClobberMemory();
+  }
+}
+
+void ida_step(benchmark::State& state) {
+  const models::PlantParameters p{};
+  const models::RotaryActuator plant(p, models::KineticsVariant::modified);
+  models::ActuatorDae system = heated_actuator(plant);
+  const solver::DaeAdapter<models::ActuatorDae> view(system);
+  solver::IdaIntegrator ida(view, {.relative_tolerance = 1e-8, .absolute_tolerances = {1e-10}});
+  std::vector<double> y(system.size()), yp(system.size());
+  system.initial_state(0.0, y, yp);
+  ida.reinitialize(0.0, y, yp);
+  const double t_end = 5.0;
+  for (auto _ : state) {
+    // Just past IDA's current time: advance returns after one step.
+    const solver::StepResult step = ida.advance(std::nextafter(ida.t(), t_end), t_end);
+    if (step.outcome != solver::StepOutcome::reached || ida.t() >= t_end) {
+      state.PauseTiming();
+      system.initial_state(0.0, y, yp);
+      ida.reinitialize(0.0, y, yp);
+      state.ResumeTiming();
+    }
+  }
+  state.counters["steps_per_second"] =
+      benchmark::Counter(static_cast<double>(ida.statistics().steps), benchmark::Counter::kIsRate);
+}
+
+/// One run of a case per iteration; the accuracy counters from the first.
+void run_case(benchmark::State& state, const validation::StudyCase& c,
+              const simulation::ClosedLoopResult* reference) {
+  simulation::ClosedLoopResult r;
+  for (auto _ : state) {
+    r = validation::run_case(c.scenario, c.variant);
+    benchmark::DoNotOptimize(r.trajectory.theta.data());
+  }
+  const auto& s = r.trajectory.driver.statistics;
+  state.counters["completed"] = r.trajectory.driver.completed ? 1.0 : 0.0;
+  state.counters["steps"] = static_cast<double>(s.steps);
+  state.counters["evaluations"] = static_cast<double>(s.residual_evaluations);
+  state.counters["reinitializations"] = static_cast<double>(s.reinitializations);
+  if (reference) {
+    const validation::RunComparison cmp = validation::compare_runs(r, *reference, c.scenario.parameters);
+    state.counters["max_dtheta_deg"] = cmp.max_angle_error_deg;
+    state.counters["command_differences"] = cmp.command_differences;
+  }
+}
+
+void paper_no_plots(benchmark::State& state) {
+  const auto dir = std::filesystem::temp_directory_path() / ("smasim-bench-paper-" + std::to_string(::getpid()));
+  for (auto _ : state) {
+    std::ostringstream log;
+    const int status = validation::run_paper_study({.output_directory = dir, .plots = false}, log);
+    if (status != 0) state.SkipWithError("the paper study failed");
+  }
+  std::filesystem::remove_all(dir);
+}
+
+std::string tolerance_name(const std::string& solver, double value) {
+  std::ostringstream s;
+  s << (solver == "rk4" ? "h=" : "rtol=") << value;
+  return s.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+
+  benchmark::RegisterBenchmark("actuator/residual_jacobian", residual_jacobian);
+  benchmark::RegisterBenchmark("ida/step", ida_step);
+
+  // The cases and their references live until the benchmarks have run.
+  struct Case {
+    std::string name;
+    validation::StudyCase study;
+    std::unique_ptr<simulation::ClosedLoopResult> reference;  ///< closed loop only
+  };
+  std::vector<Case> cases;
+  cases.push_back({"major_loop", bench::bench_case("major_loop", false), nullptr});
+  for (const bool stiff : {false, true}) {
+    Case c{stiff ? "step_tdc_stiff" : "step_tdc", bench::bench_case("step_tdc", stiff), nullptr};
+    c.reference = std::make_unique<simulation::ClosedLoopResult>(bench::reference_run(c.study));
+    cases.push_back(std::move(c));
+  }
+  // The study cases are copied into the lambdas; the references are shared.
+  for (const Case& c : cases) {
+    for (const std::string& solver : solver::integrator_labels()) {
+      const std::vector<double> values = solver == "rk4" ? std::vector<double>{1e-3} : std::vector<double>{1e-6, 1e-8};
+      for (const double value : values) {
+        const validation::StudyCase study = bench::with_solver(c.study, solver, value);
+        const simulation::ClosedLoopResult* reference = c.reference.get();
+        benchmark::RegisterBenchmark((c.name + "/" + solver + "/" + tolerance_name(solver, value)).c_str(),
+                                     [study, reference](benchmark::State& st) { run_case(st, study, reference); })
+            ->Unit(benchmark::kMillisecond)
+            ->MeasureProcessCPUTime()
+            ->UseRealTime();
+      }
+    }
+  }
+  benchmark::RegisterBenchmark("paper/no_plots", paper_no_plots)
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(1)
+      ->UseRealTime();
+
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
