@@ -26,7 +26,10 @@
 ///     until t = t_stop
 ///     if t < t_end: on_sample(t, y) at samples;  x⁺ ← system.begin_segment(t, x⁻)
 ///                   update failed or x⁺ not admissible → record(t, x⁻); failed
-///                   integrator.reinitialize(t, x⁺)  (the input's slope jumped)
+///                   discrete state changed → integrator.reinitialize(t, x⁺)
+///                   else integrator.resume(t, x⁺)   (only the input may have
+///                        changed: the integrator restarts when it must, see
+///                        Resumable; one without resume re-initialises)
 ///                   if process changed: record(t, x⁻, before); record(t, x⁺, after);
 ///                                       chattering guard
 ///   record(t_end, output)
@@ -79,6 +82,15 @@ concept Integrator = requires(I& i, const I& ci, double t, std::span<const doubl
   { ci.yp() } -> std::convertible_to<std::span<const double>>;
   { ci.statistics() } -> std::convertible_to<IntegratorStatistics>;
 };
+
+/// Optional: an integrator that can step on across a segment start where
+/// the system's discrete state did not change (a sample whose command did
+/// not move the state's derivative, an input breakpoint where the input's
+/// slope did not jump): `resume(t, y, y')` restarts only when (y, y')
+/// differs from its own state beyond what its tolerances allow, and keeps
+/// its history (order, step size, Jacobian) otherwise (ida_integrator.h).
+template <class I>
+concept Resumable = Integrator<I> && requires(I& i, double t, std::span<const double> y) { i.resume(t, y, y); };
 
 struct ChatteringGuard {
   int max_events = 25;     ///< more process changes than this …
@@ -350,7 +362,14 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
       record(y_before, yp_before, discrete_before, RowKind::output);
       return fail(t, diverged(why) + " (at the segment start)");
     }
-    integrator.reinitialize(t, y, yp);
+    bool resumed = false;
+    if constexpr (Resumable<I>) {
+      if (!update.discrete_changed) {
+        integrator.resume(t, y, yp);
+        resumed = true;
+      }
+    }
+    if (!resumed) integrator.reinitialize(t, y, yp);
     if (update.process_changed) {
       record(y_before, yp_before, discrete_before, RowKind::before_event);
       record(y, yp, system.discrete_state(), RowKind::after_event);

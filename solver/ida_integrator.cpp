@@ -1,6 +1,8 @@
 #include "solver/ida_integrator.h"
 
 #include <ida/ida.h>
+#include <ida/ida_impl.h>  // IDAMem: the history repair of resume()
+#include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
@@ -176,6 +178,61 @@ void IdaIntegrator::accumulate_segment() {
 }
 
 void IdaIntegrator::reinitialize(double t, std::span<const double> y, std::span<const double> yp) {
+  start(t, y, yp);
+}
+
+namespace {
+/// A state that differs from IDA's own by more than its error weights
+/// (‖Δy‖ > 1, WRMS) jumped: that is a restart, not a kink.
+constexpr double kResumeJump = 1.0;
+}  // namespace
+
+void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const double> yp) {
+  Impl& m = *impl_;
+  if (!m.initialised || !m.stepped || t != t_ || !m.deferred_failure.empty()) {
+    start(t, y, yp);
+    return;
+  }
+  // IDA's error weights 1/(rtol |y_i| + atol_i) at its current point.
+  m.sundials.check(IDAGetErrWeights(m.ida, m.y_work), "IDAGetErrWeights");
+  const auto w = as_span(m.y_work);
+  const auto own_y = as_span(m.y), own_yp = as_span(m.yp);
+  double jump = 0.0;
+  for (std::size_t i = 0; i < m.n; ++i) jump += std::pow((y[i] - own_y[i]) * w[i], 2);
+  if (!(std::sqrt(jump / static_cast<double>(m.n)) <= kResumeJump)) {
+    start(t, y, yp);
+    return;
+  }
+  // The indicators' reference under the system's current input; one
+  // exactly at 0 needs a start's look past it (IDARcheck1): restart.
+  std::vector<double> g(m.n_roots, 0.0);
+  if (m.n_roots > 0) {
+    std::copy(y.begin(), y.end(), as_span(m.y_event).begin());
+    std::copy(yp.begin(), yp.end(), as_span(m.yp_event).begin());
+    if (m.indicators(t, m.y_event, m.yp_event, g) != 0 || std::find(g.begin(), g.end(), 0.0) != g.end()) {
+      start(t, y, yp);
+      return;
+    }
+  }
+  // The history repair (ida_integrator.h): phi[0] = y_n, phi[1] = y_n −
+  // y_{n−1} = psi[0] · [y_n, y_{n−1}] with psi[0] = t_n − t_{n−1}, the
+  // higher phi[j] the higher modified divided differences. The new branch
+  // continued backwards is the old one plus Δy + Δy' (t − t_n) to first
+  // order: Δy adds to phi[0], psi[0] Δy' to phi[1]; a linear term changes
+  // no higher difference.
+  auto* ida = static_cast<IDAMem>(m.ida);
+  for (std::size_t i = 0; i < m.n; ++i) {
+    NV_Ith_S(ida->ida_phi[0], i) += y[i] - own_y[i];
+    NV_Ith_S(ida->ida_phi[1], i) += ida->ida_psi[0] * (yp[i] - own_yp[i]);
+  }
+  std::copy(y.begin(), y.end(), as_span(m.y).begin());
+  std::copy(yp.begin(), yp.end(), as_span(m.yp).begin());
+  m.g_lo = std::move(g);
+  m.t_lo = t;
+  m.slope_lo_valid = false;
+}
+
+void IdaIntegrator::start(double t, std::span<const double> y, std::span<const double> yp) {
   Impl& m = *impl_;
   SundialsWorkspace& sundials = m.sundials;
   std::copy(y.begin(), y.end(), as_span(m.y).begin());

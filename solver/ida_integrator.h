@@ -21,6 +21,24 @@
 /// The Jacobian is the system's analytic one when it provides it, IDA's
 /// difference quotients otherwise. Counters are accumulated across
 /// re-initialisations (IDAReInit resets IDA's own).
+///
+/// Segment starts (`resume`, the driver's call at samples and input
+/// breakpoints where the discrete state did not change, hybrid_driver.h):
+/// a restart costs IDA its history (order 1 again, IDA's tiny first step
+/// 0.001 (t_out − t), ~10 step doublings to reach the segment's scale, a
+/// Jacobian at every one of them), and a sampled loop has one at every
+/// sample: 21 steps per 0.05 s sample on the closed-loop step. Across such
+/// a start only the input moved: y is continuous and y' jumps (the held
+/// voltage changes T'). So `resume` keeps IDA's history and repairs it:
+/// the backward-difference history (IDA's phi) is shifted to the new
+/// branch to first order (Δy to phi[0], psi[0] Δy' to phi[1]; see
+/// resume()), so that the next step's predictor already follows the new
+/// y'. What is left of the kink (Δy'' (t − t_n)² / 2 and beyond) is seen
+/// by IDA's error test as local error, and controlled like any. A state
+/// that jumped by more than the error weights (‖Δy‖ > 1 WRMS), an
+/// indicator exactly at 0, or no step yet, restart instead. IDA's memory
+/// layout is SUNDIALS' ida_impl.h, which Debian installs with
+/// libsundials-dev (6.4.1).
 
 #include <memory>
 #include <span>
@@ -58,6 +76,9 @@ class IdaIntegrator {
   /// Starts (or restarts, after a discrete change) at t from a consistent
   /// (y, y'). The first call initialises IDA, later ones re-initialise it.
   void reinitialize(double t, std::span<const double> y, std::span<const double> yp);
+  /// At a segment start where the system's discrete state did not change
+  /// (only its input may have): steps on or restarts warm (see above).
+  void resume(double t, std::span<const double> y, std::span<const double> yp);
   /// Integrates towards t_out without passing t_stop (≥ t_out), stopping
   /// early at the first located event (reported at the far end of its
   /// final bracket, where the fired indicators have changed sign).
@@ -74,6 +95,7 @@ class IdaIntegrator {
 
  private:
   void accumulate_segment();
+  void start(double t, std::span<const double> y, std::span<const double> yp);
   bool search_events(double t_hi, StepResult& result);
   std::unique_ptr<Impl> impl_;
   double t_ = 0.0;

@@ -75,6 +75,8 @@ class AnyIntegrator {
   virtual ~AnyIntegrator() = default;
   virtual std::string_view name() const = 0;
   virtual void reinitialize(double t, std::span<const double> y, std::span<const double> yp) = 0;
+  /// hybrid_driver.h's Resumable; reinitialize for an integrator without it.
+  virtual void resume(double t, std::span<const double> y, std::span<const double> yp) = 0;
   virtual StepResult advance(double t_out, double t_stop) = 0;
   virtual std::span<const double> y() const = 0;
   virtual std::span<const double> yp() const = 0;
@@ -90,6 +92,12 @@ class IntegratorModel final : public AnyIntegrator {
   std::string_view name() const override { return I::name(); }
   void reinitialize(double t, std::span<const double> y, std::span<const double> yp) override {
     integrator_.reinitialize(t, y, yp);
+  }
+  void resume(double t, std::span<const double> y, std::span<const double> yp) override {
+    if constexpr (requires { integrator_.resume(t, y, yp); })
+      integrator_.resume(t, y, yp);
+    else
+      integrator_.reinitialize(t, y, yp);
   }
   StepResult advance(double t_out, double t_stop) override { return integrator_.advance(t_out, t_stop); }
   std::span<const double> y() const override { return integrator_.y(); }

@@ -1,0 +1,134 @@
+// IDA across segment starts where only the input changed (issue 13 §2,
+// ida_integrator.h "resume"): the history repair must give the closed-form
+// solution of a piecewise-constant input, restart where it must, and on the
+// 80° closed-loop step agree with a tight reference sample for sample.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "solver/hybrid_driver.h"
+#include "solver/ida_integrator.h"
+#include "validation/solver_study.h"
+#include "simulation/embedded_data.h"
+
+using namespace smasim;
+
+namespace {
+
+/// x' = −x + u_k on [kL, (k+1)L), u_k = sin(3k) + 2 (a new value at every
+/// breakpoint, the discrete state never changes), with an algebraic z = 2x:
+/// x((k + s)L) = u_k + (x_k − u_k) e^{−sL} in closed form.
+class HeldInputLag {
+ public:
+  struct Update {
+    bool discrete_changed = false;
+    bool process_changed = false;
+  };
+  static constexpr double kPeriod = 0.05;
+  static double input(int k) { return std::sin(3.0 * k) + 2.0; }
+
+  std::size_t size() const { return 2; }
+  void differential_ids(std::span<double> ids) const { ids[0] = 1.0, ids[1] = 0.0; }
+  int residual(double, std::span<const double> y, std::span<const double> yp, std::span<double> r) const {
+    r[0] = yp[0] + y[0] - u_;
+    r[1] = y[1] - 2.0 * y[0];
+    return 0;
+  }
+  bool provides_jacobian() const { return true; }
+  int jacobian(double, double cj, std::span<const double>, std::span<const double>, std::span<double> j) const {
+    j[0] = cj + 1.0, j[1] = -2.0;  // column 0: d/dx
+    j[2] = 0.0, j[3] = 1.0;        // column 1: d/dz
+    return 0;
+  }
+  std::size_t indicator_count() const { return 0; }
+  std::string indicator_name(std::size_t) const { return {}; }
+  int indicators(double, std::span<const double>, std::span<const double>, std::span<double>) const { return 0; }
+  void initial_state(double, std::span<double> y, std::span<double> yp) {
+    u_ = input(0);
+    y[0] = 0.0, y[1] = 0.0;
+    yp[0] = u_, yp[1] = 2.0 * u_;
+  }
+  Update begin_segment(double t, std::span<double> y, std::span<double> yp) {
+    u_ = input(static_cast<int>(std::lround(t / kPeriod)));
+    yp[0] = u_ - y[0];
+    yp[1] = 2.0 * yp[0];
+    return {};
+  }
+  Update handle_event(double, std::span<double>, std::span<double>, std::span<const int>) { return {}; }
+  double next_breakpoint(double t) const { return (std::floor(t / kPeriod + 1e-9) + 1.0) * kPeriod; }
+  int discrete_state() const { return 0; }
+
+ private:
+  double u_ = 0.0;
+};
+
+double exact_lag(double t) {
+  double x = 0.0;
+  int k = 0;
+  for (; (k + 1) * HeldInputLag::kPeriod <= t + 1e-12; ++k)
+    x = HeldInputLag::input(k) + (x - HeldInputLag::input(k)) * std::exp(-HeldInputLag::kPeriod);
+  const double s = t - k * HeldInputLag::kPeriod;
+  return HeldInputLag::input(k) + (x - HeldInputLag::input(k)) * std::exp(-s);
+}
+
+}  // namespace
+
+TEST(IdaResume, PiecewiseConstantInputFollowsTheClosedFormWithoutRestarts) {
+  HeldInputLag system;
+  const solver::DaeAdapter<HeldInputLag> view(system);
+  solver::IdaIntegrator ida(view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
+  double max_error = 0.0, max_constraint = 0.0;
+  std::size_t rows = 0;
+  const solver::DriverResult r = solver::run_hybrid(
+      system, ida, {.t_start = 0.0, .t_end = 5.0, .output_interval = 0.01},
+      [&](double t, std::span<const double> y, std::span<const double>, int, solver::RowKind) {
+        max_error = std::max(max_error, std::abs(y[0] - exact_lag(t)));
+        max_constraint = std::max(max_constraint, std::abs(y[1] - 2.0 * y[0]));
+        ++rows;
+      });
+  ASSERT_TRUE(r.completed) << r.message;
+  EXPECT_GE(rows, 500u);
+  // 100 input changes, no restart: the history was repaired at each.
+  EXPECT_EQ(r.statistics.reinitializations, 0);
+  EXPECT_LT(max_error, 1e-8);
+  EXPECT_LT(max_constraint, 1e-8);
+  // Fewer steps than restarting at every breakpoint would take (≈ 15 per
+  // segment from IDA's default first step at order 1).
+  EXPECT_LT(r.statistics.steps, 100 * 12);
+}
+
+TEST(IdaResume, ClosedLoopStepAgreesWithATightReferenceSampleForSample) {
+  // The 80° TDC step (data/scenarios/step_tdc.toml) over its transient and
+  // into the settled loop, at the tolerance that reaches 1e-6°.
+  validation::StudyCase c{.label = "step_tdc/modified",
+                          .scenario = simulation::embedded_scenario("step_tdc"),
+                          .variant = models::KineticsVariant::modified};
+  c.scenario.t_end_s = 8.0;
+  const simulation::ClosedLoopResult reference =
+      validation::run_case(validation::reference_scenario(c, 1e-12, 1e-14), c.variant);
+  ASSERT_TRUE(reference.trajectory.driver.completed) << reference.trajectory.driver.message;
+  // An independent reference: dopri5 (no history, restarts for free).
+  simulation::Scenario dopri = c.scenario;
+  dopri.solver = validation::sweep_settings(c.scenario, "dopri5", 1e-10);
+  const simulation::ClosedLoopResult explicit_reference = validation::run_case(dopri, c.variant);
+  simulation::Scenario s = c.scenario;
+  s.solver = validation::sweep_settings(c.scenario, "ida", 1e-9);
+  const simulation::ClosedLoopResult run = validation::run_case(s, c.variant);
+  ASSERT_TRUE(run.trajectory.driver.completed) << run.trajectory.driver.message;
+  for (const simulation::ClosedLoopResult* ref : {&reference, &explicit_reference}) {
+    const validation::RunComparison cmp = validation::compare_runs(run, *ref, c.scenario.parameters);
+    EXPECT_LE(cmp.max_angle_error_deg, 1e-6);
+    EXPECT_EQ(cmp.command_differences, 0);
+    EXPECT_TRUE(cmp.same_events);
+    EXPECT_EQ(cmp.samples_compared, 160u);
+  }
+  // Restarts only where the process changed (and at roots), not at the
+  // 160 samples.
+  const auto& st = run.trajectory.driver.statistics;
+  EXPECT_LE(st.reinitializations, st.root_stops + st.events + 1);
+  EXPECT_LT(st.reinitializations, 40);
+}
