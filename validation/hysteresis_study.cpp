@@ -138,45 +138,62 @@ std::string scenario_texts(const std::vector<simulation::Scenario>& scenarios) {
   return all;
 }
 
-int append_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<simulation::Scenario>& scenarios,
-                           const std::string& prefix, std::ostream& log) {
+std::vector<HysteresisRun> hysteresis_runs(const std::vector<simulation::Scenario>& scenarios,
+                                           const std::string& prefix) {
+  std::vector<HysteresisRun> runs;
+  for (const simulation::Scenario& scenario : scenarios)
+    for (const models::KineticsVariant variant : scenario.variants)
+      runs.push_back({.scenario = &scenario, .variant = variant,
+                      .path = prefix + scenario.name + "/" + std::string(models::to_string(variant)),
+                      .result = {}});
+  return runs;
+}
+
+void HysteresisRun::simulate() { result = simulation::simulate(*scenario, variant); }
+
+int write_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<HysteresisRun>& runs, std::ostream& log) {
   int status = 0;
-  for (const simulation::Scenario& scenario : scenarios) {
-    for (const models::KineticsVariant variant : scenario.variants) {
-      const std::string path =
-          prefix + scenario.name + "/" + std::string(models::to_string(variant));
-      const simulation::SimulationResult r = simulation::simulate(scenario, variant);
-      io::RunRecord record = simulation::to_record(r, path);
-      log << path << ": " << (r.driver.completed ? "completed" : "FAILED: " + r.driver.message)
-          << ", " << r.changes.size() << " process changes\n";
-      if (!r.driver.completed) status = 1;
-      if (r.driver.completed && scenario.name == "major_loop") {
-        const MajorLoopSummary s = summarize_major_loop(r);
-        record.metrics = {{"ma_start_T", s.ma_start_c, "degC"}, {"ma_end_T", s.ma_end_c, "degC"},
-                          {"am_start_T", s.am_start_c, "degC"}, {"am_end_T", s.am_end_c, "degC"},
-                          {"stroke", s.stroke_deg, "deg"}};
-        log << std::fixed << std::setprecision(2) << "  M->A " << s.ma_start_c << " -> "
-            << s.ma_end_c << " degC, A->M " << s.am_start_c << " -> " << s.am_end_c
-            << " degC, stroke " << s.stroke_deg << " deg\n";
-        log.unsetf(std::ios::fixed);
-      }
-      const std::vector<double> jumps = xi_jumps(r);
-      const double largest = jumps.empty() ? 0.0 : *std::max_element(jumps.begin(), jumps.end());
-      const auto count = std::count_if(jumps.begin(), jumps.end(),
-                                       [](double j) { return j > kJumpThreshold; });
-      record.metrics.push_back({"max_xi_jump", largest, "1"});
-      record.metrics.push_back({"xi_jumps", static_cast<double>(count), "1"});
-      for (const models::ProcessChange& c : r.changes) {
-        if (std::abs(c.xi_after - c.xi_before) > kJumpThreshold)
-          log << std::setprecision(6) << "  jump at t = " << c.t << " s ("
-              << models::to_string(c.from) << " -> " << models::to_string(c.to) << "): xi "
-              << c.xi_before << " -> " << c.xi_after << "\n";
-      }
-      solver::print_table(log, r.driver.statistics);
-      writer.write_run(record);
+  for (const HysteresisRun& run : runs) {
+    const simulation::Scenario& scenario = *run.scenario;
+    const std::string& path = run.path;
+    const simulation::SimulationResult& r = run.result;
+    io::RunRecord record = simulation::to_record(r, path);
+    log << path << ": " << (r.driver.completed ? "completed" : "FAILED: " + r.driver.message)
+        << ", " << r.changes.size() << " process changes\n";
+    if (!r.driver.completed) status = 1;
+    if (r.driver.completed && scenario.name == "major_loop") {
+      const MajorLoopSummary s = summarize_major_loop(r);
+      record.metrics = {{"ma_start_T", s.ma_start_c, "degC"}, {"ma_end_T", s.ma_end_c, "degC"},
+                        {"am_start_T", s.am_start_c, "degC"}, {"am_end_T", s.am_end_c, "degC"},
+                        {"stroke", s.stroke_deg, "deg"}};
+      log << std::fixed << std::setprecision(2) << "  M->A " << s.ma_start_c << " -> "
+          << s.ma_end_c << " degC, A->M " << s.am_start_c << " -> " << s.am_end_c
+          << " degC, stroke " << s.stroke_deg << " deg\n";
+      log.unsetf(std::ios::fixed);
     }
+    const std::vector<double> jumps = xi_jumps(r);
+    const double largest = jumps.empty() ? 0.0 : *std::max_element(jumps.begin(), jumps.end());
+    const auto count = std::count_if(jumps.begin(), jumps.end(),
+                                     [](double j) { return j > kJumpThreshold; });
+    record.metrics.push_back({"max_xi_jump", largest, "1"});
+    record.metrics.push_back({"xi_jumps", static_cast<double>(count), "1"});
+    for (const models::ProcessChange& c : r.changes) {
+      if (std::abs(c.xi_after - c.xi_before) > kJumpThreshold)
+        log << std::setprecision(6) << "  jump at t = " << c.t << " s ("
+            << models::to_string(c.from) << " -> " << models::to_string(c.to) << "): xi "
+            << c.xi_before << " -> " << c.xi_after << "\n";
+    }
+    solver::print_table(log, r.driver.statistics);
+    writer.write_run(record);
   }
   return status;
+}
+
+int append_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<simulation::Scenario>& scenarios,
+                           const std::string& prefix, std::ostream& log) {
+  std::vector<HysteresisRun> runs = hysteresis_runs(scenarios, prefix);
+  for (HysteresisRun& run : runs) run.simulate();
+  return write_hysteresis_runs(writer, runs, log);
 }
 
 int run_hysteresis_study(const HysteresisStudyOptions& options, std::ostream& log) {

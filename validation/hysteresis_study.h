@@ -46,6 +46,22 @@ std::string scenario_texts(const std::vector<simulation::Scenario>& scenarios);
 int append_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<simulation::Scenario>& scenarios,
                            const std::string& prefix, std::ostream& log);
 
+/// The same in two halves, for a study that runs them in parallel
+/// (validation/parallel_runs.h): one slot per scenario and variant, in
+/// append_hysteresis_runs' order, each simulated by simulate(slot) on any
+/// thread, then written (and summarised on `log`) in that order.
+struct HysteresisRun {
+  const simulation::Scenario* scenario = nullptr;
+  models::KineticsVariant variant = models::KineticsVariant::modified;
+  std::string path;  ///< `<prefix><name>/<variant>`
+  simulation::SimulationResult result;
+  void simulate();
+};
+std::vector<HysteresisRun> hysteresis_runs(const std::vector<simulation::Scenario>& scenarios,
+                                           const std::string& prefix);
+/// Returns 1 if any failed.
+int write_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<HysteresisRun>& runs, std::ostream& log);
+
 struct HysteresisStudyOptions {
   std::filesystem::path output_directory;
   bool plots = true;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -14,6 +15,7 @@
 #include "simulation/embedded_data.h"
 #include "simulation/gains_file.h"
 #include "validation/hysteresis_study.h"
+#include "validation/parallel_runs.h"
 #include "simulation/provenance.h"
 #include "simulation/ziegler_nichols.h"
 
@@ -136,30 +138,49 @@ int run_paper_study(const PaperStudyOptions& options, std::ostream& log) {
   header.inputs = recorded.files();
   io::Hdf5Writer writer = io::Hdf5Writer::create(file, header);
 
-  int status = append_hysteresis_runs(writer, scenarios, "hysteresis/", log);
-
+  // The runs first, in parallel (each into its own slot), then the file
+  // and the log in the serial order.
   const models::PlantParameters plant{};
   const auto variant = models::KineticsVariant::modified;
-  const simulation::UltimateGainResult zn = simulation::find_ultimate_gain(plant, variant, base);
+  std::vector<HysteresisRun> hysteresis = hysteresis_runs(scenarios, "hysteresis/");
+  simulation::UltimateGainResult zn;
+  std::map<simulation::ControlLaw, simulation::ClosedLoopSettings> settings;
+  std::map<simulation::ControlLaw, simulation::ClosedLoopResult> results;
+  for (simulation::ControlLaw law : kTable1Order) {
+    settings[law] = base;
+    settings[law].law = law;
+    results[law];  // every slot exists before the threads start
+  }
+  std::vector<std::function<void()>> tasks;
+  // The longest first: the search (a dozen trials) and then its loop.
+  tasks.emplace_back([&] {
+    zn = simulation::find_ultimate_gain(plant, variant, base);
+    simulation::ClosedLoopSettings& s = settings.at(simulation::ControlLaw::pid_zn);
+    s.gains.ziegler_nichols = zn.pid;
+    results.at(simulation::ControlLaw::pid_zn) = simulation::simulate_closed_loop(plant, variant, s);
+  });
+  for (simulation::ControlLaw law : kTable1Order)
+    if (law != simulation::ControlLaw::pid_zn)
+      tasks.emplace_back([&, law] { results.at(law) = simulation::simulate_closed_loop(plant, variant, settings.at(law)); });
+  for (HysteresisRun& run : hysteresis) tasks.emplace_back([&run] { run.simulate(); });
+  run_parallel(tasks, options.threads > 0 ? options.threads : default_study_threads());
+
+  int status = write_hysteresis_runs(writer, hysteresis, log);
   writer.write_run(search_record(zn));
   log << "pid_zn: ultimate-gain search, " << zn.trials.size() << " trials: K_u = " << zn.ultimate_gain
       << " degC/deg, P_u = " << zn.ultimate_period_s << " s -> K_p = " << zn.pid.kp
       << ", K_i = " << zn.pid.ki << ", K_d = " << zn.pid.kd << "\n";
   if (!zn.found) status = 1;
-  base.gains.ziegler_nichols = zn.pid;
-
-  std::map<simulation::ControlLaw, simulation::ClosedLoopResult> results;
+  // Every loop's record carries the gains of all laws, the searched ones too.
+  for (auto& [law, s] : settings) s.gains.ziegler_nichols = zn.pid;
   for (simulation::ControlLaw law : kTable1Order) {
-    simulation::ClosedLoopSettings s = base;
-    s.law = law;
-    simulation::ClosedLoopResult r = simulation::simulate_closed_loop(plant, variant, s);
+    const simulation::ClosedLoopResult& r = results.at(law);
     const std::string name(to_string(law));
     log << name << ": " << (r.trajectory.driver.completed ? "completed" : "FAILED: " + r.trajectory.driver.message)
         << ", " << r.trajectory.changes.size() << " process changes, "
         << r.trajectory.driver.statistics.steps << " IDA steps\n";
     if (!r.trajectory.driver.completed) status = 1;
-    writer.write_run(simulation::to_record(r, s, name));
-    results.emplace(law, std::move(r));
+    writer.write_run(simulation::to_record(r, settings.at(law), name));
   }
   const std::string table = format_table1(results);
   log << "\n" << table;

@@ -13,6 +13,11 @@ namespace smasim::validation {
 struct PaperStudyOptions {
   std::filesystem::path output_directory;
   bool plots = true;
+  /// The independent runs (hysteresis runs, the ultimate-gain search with
+  /// the pid_zn loop after it, the other five loops) run on this many
+  /// threads; the file and the table are the same for any number
+  /// (validation/parallel_runs.h). 0: default_study_threads().
+  unsigned threads = 0;
 };
 
 /// 0 when every run completed, 1 otherwise (the file is then marked failed).
