@@ -189,7 +189,11 @@ constexpr double kResumeJump = 1.0;
 
 void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const double> yp) {
   Impl& m = *impl_;
-  if (!m.initialised || !m.stepped || t != t_ || !m.deferred_failure.empty()) {
+  // t may differ from where IDA returned by the driver's same-instant
+  // resolution (an output time a hair before the stop); IDA's round-off
+  // scale is far tighter, so such a start is resumed from IDA's t.
+  if (!m.initialised || !m.stepped || !m.deferred_failure.empty() ||
+      !(std::abs(t - t_) <= 1e-12 * std::max(1.0, std::abs(t)))) {
     start(t, y, yp);
     return;
   }
@@ -221,14 +225,34 @@ void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const 
   // order: Δy adds to phi[0], psi[0] Δy' to phi[1]; a linear term changes
   // no higher difference.
   auto* ida = static_cast<IDAMem>(m.ida);
+  // The second-order term, when IDA's history holds one (order ≥ 2) and
+  // the system offers its reduced ODE: Δy'' (t − t_n)²/2 adds
+  // −psi[0]² Δy''/2 to phi[1] and psi[0] psi[1] Δy''/2 to phi[2]. y'' of
+  // the new branch by a difference quotient of the rates along y'
+  // (complete_state), of the old one on IDA's interpolant.
+  std::vector<double> half_dypp(m.n, 0.0);
+  if (ida->ida_kused >= 2 && IDAGetDky(m.ida, t_, 2, m.yp_work) == IDA_SUCCESS) {
+    const double delta = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(t));
+    std::vector<double> y_ahead(y.begin(), y.end()), yp_ahead(m.n, 0.0);
+    for (std::size_t i = 0; i < m.n; ++i) y_ahead[i] += delta * yp[i];
+    if (m.system.complete_state(t + delta, y_ahead, yp_ahead) == 0) {
+      const auto ypp_old = as_span(m.yp_work);
+      for (std::size_t i = 0; i < m.n; ++i) {
+        const double h = 0.5 * ((yp_ahead[i] - yp[i]) / delta - ypp_old[i]);
+        half_dypp[i] = std::isfinite(h) ? h : 0.0;
+      }
+    }
+  }
+  const double psi0 = ida->ida_psi[0], psi1 = ida->ida_psi[1];
   for (std::size_t i = 0; i < m.n; ++i) {
     NV_Ith_S(ida->ida_phi[0], i) += y[i] - own_y[i];
-    NV_Ith_S(ida->ida_phi[1], i) += ida->ida_psi[0] * (yp[i] - own_yp[i]);
+    NV_Ith_S(ida->ida_phi[1], i) += psi0 * (yp[i] - own_yp[i]) - psi0 * psi0 * half_dypp[i];
+    if (ida->ida_kused >= 2) NV_Ith_S(ida->ida_phi[2], i) += psi0 * psi1 * half_dypp[i];
   }
   std::copy(y.begin(), y.end(), as_span(m.y).begin());
   std::copy(yp.begin(), yp.end(), as_span(m.yp).begin());
   m.g_lo = std::move(g);
-  m.t_lo = t;
+  m.t_lo = t_;
   m.slope_lo_valid = false;
 }
 

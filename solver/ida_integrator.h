@@ -31,9 +31,12 @@
 /// a start only the input moved: y is continuous and y' jumps (the held
 /// voltage changes T'). So `resume` keeps IDA's history and repairs it:
 /// the backward-difference history (IDA's phi) is shifted to the new
-/// branch to first order (Δy to phi[0], psi[0] Δy' to phi[1]; see
-/// resume()), so that the next step's predictor already follows the new
-/// y'. What is left of the kink (Δy'' (t − t_n)² / 2 and beyond) is seen
+/// branch to second order: Δy to phi[0], Δy' and Δy'' (t - t_n)^2/2 to
+/// phi[1] and phi[2] (see resume(); Δy'' from a difference quotient of the
+/// system's reduced ODE along the new y', DaeView::complete_state, when it
+/// has one, else first order only), so that the next step's predictor
+/// already follows the new branch. What is left of the kink (Δy''' and
+/// the higher Taylor terms of the new branch minus the old) is seen
 /// by IDA's error test as local error, and controlled like any. A state
 /// that jumped by more than the error weights (‖Δy‖ > 1 WRMS), an
 /// indicator exactly at 0, or no step yet, restart instead. IDA's memory

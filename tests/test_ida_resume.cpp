@@ -59,6 +59,13 @@ class HeldInputLag {
     return {};
   }
   Update handle_event(double, std::span<double>, std::span<double>, std::span<const int>) { return {}; }
+  /// The reduced ODE (x' = u - x, z = 2x): what the second-order repair uses.
+  int complete_state(double, std::span<double> y, std::span<double> yp) const {
+    y[1] = 2.0 * y[0];
+    yp[0] = u_ - y[0];
+    yp[1] = 2.0 * yp[0];
+    return 0;
+  }
   double next_breakpoint(double t) const { return (std::floor(t / kPeriod + 1e-9) + 1.0) * kPeriod; }
   int discrete_state() const { return 0; }
 
@@ -77,28 +84,63 @@ double exact_lag(double t) {
 
 }  // namespace
 
-TEST(IdaResume, PiecewiseConstantInputFollowsTheClosedFormWithoutRestarts) {
-  HeldInputLag system;
-  const solver::DaeAdapter<HeldInputLag> view(system);
-  solver::IdaIntegrator ida(view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
+/// IDA without resume: the driver re-initialises it at every segment start
+/// (what it did before issue 13).
+class RestartingIda {
+ public:
+  RestartingIda(const solver::DaeView& view, const solver::IdaOptions& o) : ida_(view, o) {}
+  void reinitialize(double t, std::span<const double> y, std::span<const double> yp) { ida_.reinitialize(t, y, yp); }
+  solver::StepResult advance(double t_out, double t_stop) { return ida_.advance(t_out, t_stop); }
+  std::span<const double> y() const { return ida_.y(); }
+  std::span<const double> yp() const { return ida_.yp(); }
+  solver::IntegratorStatistics statistics() const { return ida_.statistics(); }
+
+ private:
+  solver::IdaIntegrator ida_;
+};
+static_assert(solver::Resumable<solver::IdaIntegrator> && !solver::Resumable<RestartingIda>);
+
+struct LagRun {
+  solver::DriverResult driver;
   double max_error = 0.0, max_constraint = 0.0;
   std::size_t rows = 0;
-  const solver::DriverResult r = solver::run_hybrid(
+};
+
+template <class I>
+LagRun run_lag() {
+  HeldInputLag system;
+  const solver::DaeAdapter<HeldInputLag> view(system);
+  I ida(view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
+  LagRun run;
+  run.driver = solver::run_hybrid(
       system, ida, {.t_start = 0.0, .t_end = 5.0, .output_interval = 0.01},
       [&](double t, std::span<const double> y, std::span<const double>, int, solver::RowKind) {
-        max_error = std::max(max_error, std::abs(y[0] - exact_lag(t)));
-        max_constraint = std::max(max_constraint, std::abs(y[1] - 2.0 * y[0]));
-        ++rows;
+        run.max_error = std::max(run.max_error, std::abs(y[0] - exact_lag(t)));
+        run.max_constraint = std::max(run.max_constraint, std::abs(y[1] - 2.0 * y[0]));
+        ++run.rows;
       });
-  ASSERT_TRUE(r.completed) << r.message;
-  EXPECT_GE(rows, 500u);
-  // 100 input changes, no restart: the history was repaired at each.
-  EXPECT_EQ(r.statistics.reinitializations, 0);
-  EXPECT_LT(max_error, 1e-8);
-  EXPECT_LT(max_constraint, 1e-8);
-  // Fewer steps than restarting at every breakpoint would take (≈ 15 per
-  // segment from IDA's default first step at order 1).
-  EXPECT_LT(r.statistics.steps, 100 * 12);
+  return run;
+}
+
+TEST(IdaResume, PiecewiseConstantInputFollowsTheClosedFormWithFewerStepsThanRestarts) {
+  const LagRun resumed = run_lag<solver::IdaIntegrator>();
+  const LagRun restarted = run_lag<RestartingIda>();
+  ASSERT_TRUE(resumed.driver.completed) << resumed.driver.message;
+  ASSERT_TRUE(restarted.driver.completed) << restarted.driver.message;
+  EXPECT_EQ(resumed.rows, restarted.rows);
+  EXPECT_GE(resumed.rows, 500u);
+  // 99 input changes: the restarting run re-initialises at each, the
+  // resumed one at none (its history is repaired instead).
+  EXPECT_EQ(restarted.driver.statistics.reinitializations, 99);
+  EXPECT_EQ(resumed.driver.statistics.reinitializations, 0);
+  // Both hold the closed form to the tolerance's scale (rtol 1e-10 on x ~ 2).
+  EXPECT_LT(restarted.max_error, 1e-8);
+  EXPECT_LT(resumed.max_error, 1e-8);
+  EXPECT_LT(resumed.max_constraint, 1e-9);
+  // The repair saves steps: a restart climbs from order 1 and IDA's tiny
+  // first step at every breakpoint.
+  EXPECT_LT(resumed.driver.statistics.steps, restarted.driver.statistics.steps * 3 / 4)
+      << resumed.driver.statistics.steps << " vs " << restarted.driver.statistics.steps;
 }
 
 TEST(IdaResume, ClosedLoopStepAgreesWithATightReferenceSampleForSample) {
@@ -116,7 +158,7 @@ TEST(IdaResume, ClosedLoopStepAgreesWithATightReferenceSampleForSample) {
   dopri.solver = validation::sweep_settings(c.scenario, "dopri5", 1e-10);
   const simulation::ClosedLoopResult explicit_reference = validation::run_case(dopri, c.variant);
   simulation::Scenario s = c.scenario;
-  s.solver = validation::sweep_settings(c.scenario, "ida", 1e-9);
+  s.solver = validation::sweep_settings(c.scenario, "ida", 1e-8);
   const simulation::ClosedLoopResult run = validation::run_case(s, c.variant);
   ASSERT_TRUE(run.trajectory.driver.completed) << run.trajectory.driver.message;
   for (const simulation::ClosedLoopResult* ref : {&reference, &explicit_reference}) {

@@ -80,8 +80,11 @@ TEST(ParallelRuns, PaperStudyOnTwoThreadsEqualsTheSerialOneBitwise) {
     ASSERT_EQ(x.metrics.size(), y.metrics.size());
     for (std::size_t k = 0; k < x.metrics.size(); ++k) EXPECT_EQ(x.metrics[k].value, y.metrics[k].value) << x.metrics[k].name;
     ASSERT_EQ(x.stats.size(), y.stats.size());
-    for (std::size_t k = 0; k < x.stats.size(); ++k)
-      if (x.stats[k].name != "wall_time") EXPECT_EQ(x.stats[k].value, y.stats[k].value) << x.stats[k].name;
+    for (std::size_t k = 0; k < x.stats.size(); ++k) {
+      if (x.stats[k].name != "wall_time") {
+        EXPECT_EQ(x.stats[k].value, y.stats[k].value) << x.stats[k].name;
+      }
+    }
     EXPECT_EQ(x.attributes, y.attributes);
   }
   fs::remove_all(dir);
