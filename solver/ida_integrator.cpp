@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "solver/event_location.h"
 #include "solver/reduced_ode.h"  // format_time
@@ -54,6 +55,11 @@ struct IdaIntegrator::Impl {
   bool slope_lo_valid = false;
   double t_lo = 0.0;               ///< events are searched up to here
   bool stepped = false;            ///< a step since the last (re)initialisation
+  /// Set by resume() until the next advance returns: IDA failing on the
+  /// repaired history restarts from the segment start (y_resume, yp_resume).
+  bool resumed = false;
+  double t_resume = 0.0;
+  std::vector<double> y_resume, yp_resume;
   bool zero_at_start = false;      ///< an indicator exactly 0 at the (re)initialisation
   N_Vector y_start = nullptr, yp_start = nullptr;  ///< the (re)initialisation's state
   std::string deferred_failure;    ///< from reinitialize, returned by the next advance
@@ -254,10 +260,15 @@ void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const 
   m.g_lo = std::move(g);
   m.t_lo = t_;
   m.slope_lo_valid = false;
+  m.resumed = true;
+  m.t_resume = t;
+  m.y_resume.assign(y.begin(), y.end());
+  m.yp_resume.assign(yp.begin(), yp.end());
 }
 
 void IdaIntegrator::start(double t, std::span<const double> y, std::span<const double> yp) {
   Impl& m = *impl_;
+  m.resumed = false;
   SundialsWorkspace& sundials = m.sundials;
   std::copy(y.begin(), y.end(), as_span(m.y).begin());
   std::copy(yp.begin(), yp.end(), as_span(m.yp).begin());
@@ -384,6 +395,21 @@ bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
 }
 
 StepResult IdaIntegrator::advance(double t_out, double t_stop) {
+  Impl& m = *impl_;
+  const bool resumed = std::exchange(m.resumed, false);
+  StepResult result = advance_once(t_out, t_stop);
+  if (resumed && result.outcome == StepOutcome::failure) {
+    // The repaired history did not carry IDA across the kink (a failure
+    // IDA's own restart might not have): restart from the segment start,
+    // as the driver did before resume existed, and try once more.
+    const std::vector<double> y0 = m.y_resume, yp0 = m.yp_resume;
+    start(m.t_resume, y0, yp0);
+    result = advance_once(t_out, t_stop);
+  }
+  return result;
+}
+
+StepResult IdaIntegrator::advance_once(double t_out, double t_stop) {
   Impl& m = *impl_;
   StepResult result;
   result.t = t_;

@@ -39,7 +39,8 @@
 /// the higher Taylor terms of the new branch minus the old) is seen
 /// by IDA's error test as local error, and controlled like any. A state
 /// that jumped by more than the error weights (‖Δy‖ > 1 WRMS), an
-/// indicator exactly at 0, or no step yet, restart instead. IDA's memory
+/// indicator exactly at 0, or no step yet, restart instead; so does an
+/// advance that fails right after a resume (and is then tried again). IDA's memory
 /// layout is SUNDIALS' ida_impl.h, which Debian installs with
 /// libsundials-dev (6.4.1).
 
@@ -99,6 +100,7 @@ class IdaIntegrator {
  private:
   void accumulate_segment();
   void start(double t, std::span<const double> y, std::span<const double> yp);
+  StepResult advance_once(double t_out, double t_stop);
   bool search_events(double t_hi, StepResult& result);
   std::unique_ptr<Impl> impl_;
   double t_ = 0.0;
