@@ -255,6 +255,15 @@ void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const 
     NV_Ith_S(ida->ida_phi[1], i) += psi0 * (yp[i] - own_yp[i]) - psi0 * psi0 * half_dypp[i];
     if (ida->ida_kused >= 2) NV_Ith_S(ida->ida_phi[2], i) += psi0 * psi1 * half_dypp[i];
   }
+  // IDA shortened its last step to land on t (IDASetStopTime), possibly
+  // to a sliver, and would grow the next one from there by at most 2× a
+  // step: the next step is tried at the size of the step before instead
+  // (the error test cuts it if it must).
+  long steps = 0;
+  if (IDAGetNumSteps(m.ida, &steps) == IDA_SUCCESS && steps >= 2) {
+    const double h_before = ida->ida_psi[1] - ida->ida_psi[0];
+    if (h_before > ida->ida_hh) ida->ida_hh = h_before;
+  }
   std::copy(y.begin(), y.end(), as_span(m.y).begin());
   std::copy(yp.begin(), yp.end(), as_span(m.yp).begin());
   m.g_lo = std::move(g);

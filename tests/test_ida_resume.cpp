@@ -158,7 +158,7 @@ TEST(IdaResume, ClosedLoopStepAgreesWithATightReferenceSampleForSample) {
   dopri.solver = validation::sweep_settings(c.scenario, "dopri5", 1e-10);
   const simulation::ClosedLoopResult explicit_reference = validation::run_case(dopri, c.variant);
   simulation::Scenario s = c.scenario;
-  s.solver = validation::sweep_settings(c.scenario, "ida", 1e-8);
+  s.solver = validation::sweep_settings(c.scenario, "ida", 1e-9);
   const simulation::ClosedLoopResult run = validation::run_case(s, c.variant);
   ASSERT_TRUE(run.trajectory.driver.completed) << run.trajectory.driver.message;
   for (const simulation::ClosedLoopResult* ref : {&reference, &explicit_reference}) {
