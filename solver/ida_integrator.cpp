@@ -257,12 +257,13 @@ void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const 
   }
   // IDA shortened its last step to land on t (IDASetStopTime), possibly
   // to a sliver, and would grow the next one from there by at most 2× a
-  // step: the next step is tried at the size of the step before instead
-  // (the error test cuts it if it must).
+  // step: after a sliver (< 1 % of the step before) the next step is
+  // tried at a tenth of the step before instead (the error test cuts it if
+  // it must). Larger shortened steps are left to IDA's own choice.
   long steps = 0;
   if (IDAGetNumSteps(m.ida, &steps) == IDA_SUCCESS && steps >= 2) {
     const double h_before = ida->ida_psi[1] - ida->ida_psi[0];
-    if (h_before > ida->ida_hh) ida->ida_hh = h_before;
+    if (ida->ida_hh < 0.01 * h_before) ida->ida_hh = 0.1 * h_before;
   }
   std::copy(y.begin(), y.end(), as_span(m.y).begin());
   std::copy(yp.begin(), yp.end(), as_span(m.yp).begin());
