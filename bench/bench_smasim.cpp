@@ -75,8 +75,6 @@ void ida_step(benchmark::State& state) {
       state.ResumeTiming();
     }
   }
-  state.counters["steps_per_second"] =
-      benchmark::Counter(static_cast<double>(ida.statistics().steps), benchmark::Counter::kIsRate);
 }
 
 /// One run of a case per iteration; the accuracy counters from the first.
