@@ -26,10 +26,11 @@
 ///     until t = t_stop
 ///     if t < t_end: on_sample(t, y) at samples;  x⁺ ← system.begin_segment(t, x⁻)
 ///                   update failed or x⁺ not admissible → record(t, x⁻); failed
-///                   discrete state changed → integrator.reinitialize(t, x⁺)
-///                   else integrator.resume(t, x⁺)   (only the input may have
+///                   at a sample where the discrete state did not change:
+///                        integrator.resume(t, x⁺)   (only the input may have
 ///                        changed: the integrator restarts when it must, see
 ///                        Resumable; one without resume re-initialises)
+///                   else integrator.reinitialize(t, x⁺)
 ///                   if process changed: record(t, x⁻, before); record(t, x⁺, after);
 ///                                       chattering guard
 ///   record(t_end, output)
@@ -364,7 +365,9 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     }
     bool resumed = false;
     if constexpr (Resumable<I>) {
-      if (!update.discrete_changed) {
+      // Only at samples: an open-loop input breakpoint is rare, and its
+      // restart keeps open-loop results exactly what they were.
+      if (at_sample && !update.discrete_changed) {
         integrator.resume(t, y, yp);
         resumed = true;
       }

@@ -20,7 +20,7 @@ using namespace smasim;
 namespace {
 
 /// x' = −x + u_k on [kL, (k+1)L), u_k = sin(3k) + 2 (a new value at every
-/// breakpoint, the discrete state never changes), with an algebraic z = 2x:
+/// sample, the discrete state never changes), with an algebraic z = 2x:
 /// x((k + s)L) = u_k + (x_k − u_k) e^{−sL} in closed form.
 class HeldInputLag {
  public:
@@ -52,8 +52,10 @@ class HeldInputLag {
     y[0] = 0.0, y[1] = 0.0;
     yp[0] = u_, yp[1] = 2.0 * u_;
   }
-  Update begin_segment(double t, std::span<double> y, std::span<double> yp) {
-    u_ = input(static_cast<int>(std::lround(t / kPeriod)));
+  /// The sample hook's command: u_k from the next segment on.
+  void hold(double t) { held_ = input(static_cast<int>(std::lround(t / kPeriod))); }
+  Update begin_segment(double, std::span<double> y, std::span<double> yp) {
+    u_ = held_;
     yp[0] = u_ - y[0];
     yp[1] = 2.0 * yp[0];
     return {};
@@ -66,11 +68,11 @@ class HeldInputLag {
     yp[1] = 2.0 * yp[0];
     return 0;
   }
-  double next_breakpoint(double t) const { return (std::floor(t / kPeriod + 1e-9) + 1.0) * kPeriod; }
+  double next_breakpoint(double) const { return std::numeric_limits<double>::infinity(); }
   int discrete_state() const { return 0; }
 
  private:
-  double u_ = 0.0;
+  double u_ = 0.0, held_ = 0.0;
 };
 
 double exact_lag(double t) {
@@ -113,12 +115,13 @@ LagRun run_lag() {
   I ida(view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
   LagRun run;
   run.driver = solver::run_hybrid(
-      system, ida, {.t_start = 0.0, .t_end = 5.0, .output_interval = 0.01},
+      system, ida, {.t_start = 0.0, .t_end = 5.0, .output_interval = 0.01, .sample_period = HeldInputLag::kPeriod},
       [&](double t, std::span<const double> y, std::span<const double>, int, solver::RowKind) {
         run.max_error = std::max(run.max_error, std::abs(y[0] - exact_lag(t)));
         run.max_constraint = std::max(run.max_constraint, std::abs(y[1] - 2.0 * y[0]));
         ++run.rows;
-      });
+      },
+      [&](double t, std::span<const double>) { system.hold(t); });
   return run;
 }
 
