@@ -1,6 +1,8 @@
 #include "solver/ida_integrator.h"
 
 #include <ida/ida.h>
+#include <ida/ida_impl.h>  // IDAMem: the history repair of resume()
+#include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
@@ -8,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "solver/event_location.h"
 #include "solver/reduced_ode.h"  // format_time
@@ -52,6 +55,11 @@ struct IdaIntegrator::Impl {
   bool slope_lo_valid = false;
   double t_lo = 0.0;               ///< events are searched up to here
   bool stepped = false;            ///< a step since the last (re)initialisation
+  /// Set by resume() until the next advance returns: IDA failing on the
+  /// repaired history restarts from the segment start (y_resume, yp_resume).
+  bool resumed = false;
+  double t_resume = 0.0;
+  std::vector<double> y_resume, yp_resume;
   bool zero_at_start = false;      ///< an indicator exactly 0 at the (re)initialisation
   N_Vector y_start = nullptr, yp_start = nullptr;  ///< the (re)initialisation's state
   std::string deferred_failure;    ///< from reinitialize, returned by the next advance
@@ -176,7 +184,101 @@ void IdaIntegrator::accumulate_segment() {
 }
 
 void IdaIntegrator::reinitialize(double t, std::span<const double> y, std::span<const double> yp) {
+  start(t, y, yp);
+}
+
+namespace {
+/// A state that differs from IDA's own by more than its error weights
+/// (‖Δy‖ > 1, WRMS) jumped: that is a restart, not a kink.
+constexpr double kResumeJump = 1.0;
+}  // namespace
+
+void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const double> yp) {
   Impl& m = *impl_;
+  // t may differ from where IDA returned by the driver's same-instant
+  // resolution (an output time a hair before the stop); IDA's round-off
+  // scale is far tighter, so such a start is resumed from IDA's t.
+  if (!m.initialised || !m.stepped || !m.deferred_failure.empty() ||
+      !(std::abs(t - t_) <= 1e-12 * std::max(1.0, std::abs(t)))) {
+    start(t, y, yp);
+    return;
+  }
+  // IDA's error weights 1/(rtol |y_i| + atol_i) at its current point.
+  m.sundials.check(IDAGetErrWeights(m.ida, m.y_work), "IDAGetErrWeights");
+  const auto w = as_span(m.y_work);
+  const auto own_y = as_span(m.y), own_yp = as_span(m.yp);
+  double jump = 0.0;
+  for (std::size_t i = 0; i < m.n; ++i) jump += std::pow((y[i] - own_y[i]) * w[i], 2);
+  if (!(std::sqrt(jump / static_cast<double>(m.n)) <= kResumeJump)) {
+    start(t, y, yp);
+    return;
+  }
+  // The indicators' reference under the system's current input; one
+  // exactly at 0 needs a start's look past it (IDARcheck1): restart.
+  std::vector<double> g(m.n_roots, 0.0);
+  if (m.n_roots > 0) {
+    std::copy(y.begin(), y.end(), as_span(m.y_event).begin());
+    std::copy(yp.begin(), yp.end(), as_span(m.yp_event).begin());
+    if (m.indicators(t, m.y_event, m.yp_event, g) != 0 || std::find(g.begin(), g.end(), 0.0) != g.end()) {
+      start(t, y, yp);
+      return;
+    }
+  }
+  // The history repair (ida_integrator.h): phi[0] = y_n, phi[1] = y_n −
+  // y_{n−1} = psi[0] · [y_n, y_{n−1}] with psi[0] = t_n − t_{n−1}, the
+  // higher phi[j] the higher modified divided differences. The new branch
+  // continued backwards is the old one plus Δy + Δy' (t − t_n) to first
+  // order: Δy adds to phi[0], psi[0] Δy' to phi[1]; a linear term changes
+  // no higher difference.
+  auto* ida = static_cast<IDAMem>(m.ida);
+  // The second-order term, when IDA's history holds one (order ≥ 2) and
+  // the system offers its reduced ODE: Δy'' (t − t_n)²/2 adds
+  // −psi[0]² Δy''/2 to phi[1] and psi[0] psi[1] Δy''/2 to phi[2]. y'' of
+  // the new branch by a difference quotient of the rates along y'
+  // (complete_state), of the old one on IDA's interpolant.
+  std::vector<double> half_dypp(m.n, 0.0);
+  if (ida->ida_kused >= 2 && IDAGetDky(m.ida, t_, 2, m.yp_work) == IDA_SUCCESS) {
+    const double delta = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(t));
+    std::vector<double> y_ahead(y.begin(), y.end()), yp_ahead(m.n, 0.0);
+    for (std::size_t i = 0; i < m.n; ++i) y_ahead[i] += delta * yp[i];
+    if (m.system.complete_state(t + delta, y_ahead, yp_ahead) == 0) {
+      const auto ypp_old = as_span(m.yp_work);
+      for (std::size_t i = 0; i < m.n; ++i) {
+        const double h = 0.5 * ((yp_ahead[i] - yp[i]) / delta - ypp_old[i]);
+        half_dypp[i] = std::isfinite(h) ? h : 0.0;
+      }
+    }
+  }
+  const double psi0 = ida->ida_psi[0], psi1 = ida->ida_psi[1];
+  for (std::size_t i = 0; i < m.n; ++i) {
+    NV_Ith_S(ida->ida_phi[0], i) += y[i] - own_y[i];
+    NV_Ith_S(ida->ida_phi[1], i) += psi0 * (yp[i] - own_yp[i]) - psi0 * psi0 * half_dypp[i];
+    if (ida->ida_kused >= 2) NV_Ith_S(ida->ida_phi[2], i) += psi0 * psi1 * half_dypp[i];
+  }
+  // IDA shortened its last step to land on t (IDASetStopTime), possibly
+  // to a sliver, and would grow the next one from there by at most 2× a
+  // step: after a sliver (< 1 % of the step before) the next step is
+  // tried at a tenth of the step before instead (the error test cuts it if
+  // it must). Larger shortened steps are left to IDA's own choice.
+  long steps = 0;
+  if (IDAGetNumSteps(m.ida, &steps) == IDA_SUCCESS && steps >= 2) {
+    const double h_before = ida->ida_psi[1] - ida->ida_psi[0];
+    if (ida->ida_hh < 0.01 * h_before) ida->ida_hh = 0.1 * h_before;
+  }
+  std::copy(y.begin(), y.end(), as_span(m.y).begin());
+  std::copy(yp.begin(), yp.end(), as_span(m.yp).begin());
+  m.g_lo = std::move(g);
+  m.t_lo = t_;
+  m.slope_lo_valid = false;
+  m.resumed = true;
+  m.t_resume = t;
+  m.y_resume.assign(y.begin(), y.end());
+  m.yp_resume.assign(yp.begin(), yp.end());
+}
+
+void IdaIntegrator::start(double t, std::span<const double> y, std::span<const double> yp) {
+  Impl& m = *impl_;
+  m.resumed = false;
   SundialsWorkspace& sundials = m.sundials;
   std::copy(y.begin(), y.end(), as_span(m.y).begin());
   std::copy(yp.begin(), yp.end(), as_span(m.yp).begin());
@@ -303,6 +405,21 @@ bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
 }
 
 StepResult IdaIntegrator::advance(double t_out, double t_stop) {
+  Impl& m = *impl_;
+  const bool resumed = std::exchange(m.resumed, false);
+  StepResult result = advance_once(t_out, t_stop);
+  if (resumed && result.outcome == StepOutcome::failure) {
+    // The repaired history did not carry IDA across the kink (a failure
+    // IDA's own restart might not have): restart from the segment start,
+    // as the driver did before resume existed, and try once more.
+    const std::vector<double> y0 = m.y_resume, yp0 = m.yp_resume;
+    start(m.t_resume, y0, yp0);
+    result = advance_once(t_out, t_stop);
+  }
+  return result;
+}
+
+StepResult IdaIntegrator::advance_once(double t_out, double t_stop) {
   Impl& m = *impl_;
   StepResult result;
   result.t = t_;

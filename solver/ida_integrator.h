@@ -21,6 +21,28 @@
 /// The Jacobian is the system's analytic one when it provides it, IDA's
 /// difference quotients otherwise. Counters are accumulated across
 /// re-initialisations (IDAReInit resets IDA's own).
+///
+/// Segment starts (`resume`, the driver's call at samples and input
+/// breakpoints where the discrete state did not change, hybrid_driver.h):
+/// a restart costs IDA its history (order 1 again, IDA's tiny first step
+/// 0.001 (t_out − t), ~10 step doublings to reach the segment's scale, a
+/// Jacobian at every one of them), and a sampled loop has one at every
+/// sample: 21 steps per 0.05 s sample on the closed-loop step. Across such
+/// a start only the input moved: y is continuous and y' jumps (the held
+/// voltage changes T'). So `resume` keeps IDA's history and repairs it:
+/// the backward-difference history (IDA's phi) is shifted to the new
+/// branch to second order: Δy to phi[0], Δy' and Δy'' (t - t_n)^2/2 to
+/// phi[1] and phi[2] (see resume(); Δy'' from a difference quotient of the
+/// system's reduced ODE along the new y', DaeView::complete_state, when it
+/// has one, else first order only), so that the next step's predictor
+/// already follows the new branch. What is left of the kink (Δy''' and
+/// the higher Taylor terms of the new branch minus the old) is seen
+/// by IDA's error test as local error, and controlled like any. A state
+/// that jumped by more than the error weights (‖Δy‖ > 1 WRMS), an
+/// indicator exactly at 0, or no step yet, restart instead; so does an
+/// advance that fails right after a resume (and is then tried again). IDA's memory
+/// layout is SUNDIALS' ida_impl.h, which Debian installs with
+/// libsundials-dev (6.4.1).
 
 #include <memory>
 #include <span>
@@ -58,6 +80,9 @@ class IdaIntegrator {
   /// Starts (or restarts, after a discrete change) at t from a consistent
   /// (y, y'). The first call initialises IDA, later ones re-initialise it.
   void reinitialize(double t, std::span<const double> y, std::span<const double> yp);
+  /// At a segment start where the system's discrete state did not change
+  /// (only its input may have): steps on or restarts warm (see above).
+  void resume(double t, std::span<const double> y, std::span<const double> yp);
   /// Integrates towards t_out without passing t_stop (≥ t_out), stopping
   /// early at the first located event (reported at the far end of its
   /// final bracket, where the fired indicators have changed sign).
@@ -74,6 +99,8 @@ class IdaIntegrator {
 
  private:
   void accumulate_segment();
+  void start(double t, std::span<const double> y, std::span<const double> yp);
+  StepResult advance_once(double t_out, double t_stop);
   bool search_events(double t_hi, StepResult& result);
   std::unique_ptr<Impl> impl_;
   double t_ = 0.0;
