@@ -85,10 +85,10 @@ concept Integrator = requires(I& i, const I& ci, double t, std::span<const doubl
 };
 
 /// Optional: an integrator that can step on across a segment start where
-/// the system's discrete state did not change (a sample whose command did
-/// not move the state's derivative, an input breakpoint where the input's
-/// slope did not jump): `resume(t, y, y')` restarts only when (y, y')
-/// differs from its own state beyond what its tolerances allow, and keeps
+/// the system's discrete state did not change (the driver calls it at
+/// control samples only; input breakpoints and events restart):
+/// `resume(t, y, y')` restarts when y differs from its own state beyond
+/// what its tolerances allow (y' may jump: the new input), and keeps
 /// its history (order, step size, Jacobian) otherwise (ida_integrator.h).
 template <class I>
 concept Resumable = Integrator<I> && requires(I& i, double t, std::span<const double> y) { i.resume(t, y, y); };

@@ -1,7 +1,15 @@
 #include "solver/ida_integrator.h"
 
 #include <ida/ida.h>
-#include <ida/ida_impl.h>  // IDAMem: the history repair of resume()
+#include <sundials/sundials_config.h>
+// IDAMem, for the history repair of resume(): SUNDIALS' private layout,
+// read for the version it was written against only (ida_integrator.h).
+#if SUNDIALS_VERSION_MAJOR == 6 && SUNDIALS_VERSION_MINOR == 4
+#include <ida/ida_impl.h>
+#define SMASIM_IDA_HISTORY_REPAIR 1
+#else
+#define SMASIM_IDA_HISTORY_REPAIR 0
+#endif
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
@@ -194,6 +202,9 @@ constexpr double kResumeJump = 1.0;
 }  // namespace
 
 void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const double> yp) {
+#if !SMASIM_IDA_HISTORY_REPAIR
+  start(t, y, yp);
+#else
   Impl& m = *impl_;
   // t may differ from where IDA returned by the driver's same-instant
   // resolution (an output time a hair before the stop); IDA's round-off
@@ -274,6 +285,7 @@ void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const 
   m.t_resume = t;
   m.y_resume.assign(y.begin(), y.end());
   m.yp_resume.assign(yp.begin(), yp.end());
+#endif
 }
 
 void IdaIntegrator::start(double t, std::span<const double> y, std::span<const double> yp) {

@@ -22,8 +22,8 @@
 /// difference quotients otherwise. Counters are accumulated across
 /// re-initialisations (IDAReInit resets IDA's own).
 ///
-/// Segment starts (`resume`, the driver's call at samples and input
-/// breakpoints where the discrete state did not change, hybrid_driver.h):
+/// Segment starts (`resume`, the driver's call at control samples where
+/// the discrete state did not change, hybrid_driver.h):
 /// a restart costs IDA its history (order 1 again, IDA's tiny first step
 /// 0.001 (t_out − t), ~10 step doublings to reach the segment's scale, a
 /// Jacobian at every one of them), and a sampled loop has one at every
@@ -42,7 +42,9 @@
 /// indicator exactly at 0, or no step yet, restart instead; so does an
 /// advance that fails right after a resume (and is then tried again). IDA's memory
 /// layout is SUNDIALS' ida_impl.h, which Debian installs with
-/// libsundials-dev (6.4.1).
+/// libsundials-dev (6.4.1); that layout is private to SUNDIALS, so the
+/// repair is compiled for 6.4 only and any other version restarts at
+/// every segment start, as before the repair (correct, slower).
 
 #include <memory>
 #include <span>
