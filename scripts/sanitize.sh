@@ -40,7 +40,15 @@ build=${SMASIM_ASAN_DIR:-$root/build-asan}
 extra=${SMASIM_ASAN_EXTRA_FLAGS--O1}
 
 "$root/scripts/setup.sh"
-sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+# -DEIGEN_MALLOC_ALREADY_ALIGNED=1: under AddressSanitizer Eigen stops
+# trusting glibc's 16-byte malloc alignment and frees through its own
+# offset scheme, while Debian's static libceres.a (not instrumented) holds
+# instances of the same Eigen templates that use plain malloc; the linker
+# keeps one copy of each, so a vector allocated by one and freed by the
+# other is reported as a heap-buffer-overflow that the plain build cannot
+# have. AddressSanitizer's malloc returns 16-byte aligned blocks on
+# x86-64, as glibc's does, so the override is what the plain build does.
+sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 start=$(date +%s)
 # -g1: line tables only, which is all a sanitizer report needs (file:line
 # in every frame); full -g made the build and its links take 13 min.
