@@ -104,6 +104,22 @@ SyntheticTest write_synthetic_test(const fs::path& dir, const std::string& file_
 constexpr std::size_t kHotStartLegRows = 40;
 constexpr double kHotStartHighC = 340.0, kHotStartLowC = 140.0;
 
+/// The README's table of the true material constants and the list of the
+/// true strain offsets, shared by both synthetic datasets.
+void write_known_parameters(std::ostream& readme, const models::MaterialParameters& m,
+                            const std::vector<SyntheticTest>& tests) {
+  readme << "| E [MPa] | eps_L | Theta [MPa/°C] | M_f | M_s | A_s | A_f [°C] | C_M | C_A [MPa/°C] |\n"
+            "|---|---|---|---|---|---|---|---|---|\n"
+            "| " << general(m.youngs_modulus_mpa) << " | " << general(m.max_recoverable_strain)
+         << " | " << general(m.thermal_coefficient_mpa_per_c) << " | " << general(m.martensite_finish_c)
+         << " | " << general(m.martensite_start_c) << " | " << general(m.austenite_start_c) << " | "
+         << general(m.austenite_finish_c) << " | " << general(m.stress_influence_m_mpa_per_c) << " | "
+         << general(m.stress_influence_a_mpa_per_c) << " |\n\n"
+            "True strain offsets (data strain = model strain + offset):\n\n";
+  for (const SyntheticTest& t : tests)
+    readme << "- " << t.name << " (`" << t.file << "`): " << io::format_float(t.true_offset) << "\n";
+}
+
 }  // namespace
 
 std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir, std::uint64_t seed) {
@@ -176,17 +192,8 @@ std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir,
             "Gaussian numbers: Box–Muller on `std::mt19937_64` seeded with " << seed
          << ", drawn per test\n(50, 150, 200 MPa) in the order: temperature jitter, strain noise, stress noise.\n\n"
             "## The known parameters (`true_parameters.toml`)\n"
-            "MODEL.md §5 defaults for wire and rig (σ_0 = 150 MPa, T_amb = 20 °C), and\n\n"
-            "| E [MPa] | eps_L | Theta [MPa/°C] | M_f | M_s | A_s | A_f [°C] | C_M | C_A [MPa/°C] |\n"
-            "|---|---|---|---|---|---|---|---|---|\n"
-            "| " << general(m.youngs_modulus_mpa) << " | " << general(m.max_recoverable_strain)
-         << " | " << general(m.thermal_coefficient_mpa_per_c) << " | " << general(m.martensite_finish_c)
-         << " | " << general(m.martensite_start_c) << " | " << general(m.austenite_start_c) << " | "
-         << general(m.austenite_finish_c) << " | " << general(m.stress_influence_m_mpa_per_c) << " | "
-         << general(m.stress_influence_a_mpa_per_c) << " |\n\n"
-            "True strain offsets (data strain = model strain + offset):\n\n";
-  for (const SyntheticTest& t : tests)
-    readme << "- " << t.name << " (`" << t.file << "`): " << io::format_float(t.true_offset) << "\n";
+            "MODEL.md §5 defaults for wire and rig (σ_0 = 150 MPa, T_amb = 20 °C), and\n\n";
+  write_known_parameters(readme, m, tests);
   readme << "\n## Use\n\n"
             "    smasim compare data/measured/synthetic_isobaric/dataset.toml "
             "--params data/measured/synthetic_isobaric/true_parameters.toml -o compare.h5\n"
@@ -278,17 +285,8 @@ std::vector<SyntheticTest> write_synthetic_hot_start_dataset(const fs::path& dir
          << kStrainNoise << "), stress column = nominal +\nN(0, " << kStressNoiseMpa
          << " MPa)), with the parameters below and seed " << seed << ".\n\n"
             "## The known parameters (`true_parameters.toml`)\n"
-            "MODEL.md §5 defaults for wire and rig, and a high-temperature (NiTiHf-like) material:\n\n"
-            "| E [MPa] | eps_L | Theta [MPa/°C] | M_f | M_s | A_s | A_f [°C] | C_M | C_A [MPa/°C] |\n"
-            "|---|---|---|---|---|---|---|---|---|\n"
-            "| " << general(m.youngs_modulus_mpa) << " | " << general(m.max_recoverable_strain)
-         << " | " << general(m.thermal_coefficient_mpa_per_c) << " | " << general(m.martensite_finish_c)
-         << " | " << general(m.martensite_start_c) << " | " << general(m.austenite_start_c) << " | "
-         << general(m.austenite_finish_c) << " | " << general(m.stress_influence_m_mpa_per_c) << " | "
-         << general(m.stress_influence_a_mpa_per_c) << " |\n\n"
-            "True strain offsets (data strain = model strain + offset):\n\n";
-  for (const SyntheticTest& t : tests)
-    readme << "- " << t.name << " (`" << t.file << "`): " << io::format_float(t.true_offset) << "\n";
+            "MODEL.md §5 defaults for wire and rig, and a high-temperature (NiTiHf-like) material:\n\n";
+  write_known_parameters(readme, m, tests);
   readme << "\n## Use\n\n"
             "    smasim compare data/measured/synthetic_hot_start/dataset.toml "
             "--params data/measured/synthetic_hot_start/true_parameters.toml -o compare.h5\n"
