@@ -177,3 +177,36 @@ TEST(IdaResume, ClosedLoopStepAgreesWithATightReferenceSampleForSample) {
   EXPECT_LE(st.reinitializations, st.root_stops + st.events + 1);
   EXPECT_LT(st.reinitializations, 40);
 }
+
+TEST(IdaResume, StiffPlantClosedLoopAgreesWithCvodeSampleForSample) {
+  // The stiff plant (data/params/stiff.toml, λ ≈ −5000 s⁻¹ in the
+  // mechanics) under the same 80° TDC step: the resumed IDA against CVODE's
+  // BDF, which restarts at every sample and shares none of IDA's history
+  // repair, so that an error in the repair cannot hide in its own reference.
+  validation::StudyCase c{.label = "step_tdc_stiff/modified",
+                          .scenario = simulation::embedded_scenario("step_tdc"),
+                          .variant = models::KineticsVariant::modified};
+  for (const validation::StudyCase& s : validation::solver_study_cases())
+    if (s.label == "major_loop_stiff/modified") {
+      c.scenario.parameters = s.scenario.parameters;
+      c.scenario.parameters_text = s.scenario.parameters_text;
+      c.scenario.parameters_source = s.scenario.parameters_source;
+    }
+  ASSERT_NE(c.scenario.parameters_source.find("stiff.toml"), std::string::npos);
+  c.scenario.t_end_s = 4.0;
+  simulation::Scenario bdf = c.scenario;
+  bdf.solver = validation::sweep_settings(c.scenario, "cvode", 1e-11);
+  const simulation::ClosedLoopResult reference = validation::run_case(bdf, c.variant);
+  ASSERT_TRUE(reference.trajectory.driver.completed) << reference.trajectory.driver.message;
+  simulation::Scenario s = c.scenario;
+  s.solver = validation::sweep_settings(c.scenario, "ida", 1e-9);
+  const simulation::ClosedLoopResult run = validation::run_case(s, c.variant);
+  ASSERT_TRUE(run.trajectory.driver.completed) << run.trajectory.driver.message;
+  const validation::RunComparison cmp = validation::compare_runs(run, reference, c.scenario.parameters);
+  EXPECT_LE(cmp.max_angle_error_deg, 1e-6) << "reinitializations " << run.trajectory.driver.statistics.reinitializations;
+  EXPECT_EQ(cmp.command_differences, 0);
+  EXPECT_TRUE(cmp.same_events);
+  EXPECT_EQ(cmp.samples_compared, 80u);
+  const auto& st = run.trajectory.driver.statistics;
+  EXPECT_LE(st.reinitializations, st.root_stops + st.events + 1);
+}
