@@ -28,12 +28,21 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of inputs (io/input_
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio>=1.5.17)
 # Optional: `mpirun -n N smasim sweep` (simulation/mpi/). Without it the
-# sweep runs on threads and refuses to run under an MPI launcher.
-find_package(MPI COMPONENTS CXX)
-if(MPI_CXX_FOUND)
-  message(STATUS "MPI found (${MPI_CXX_LIBRARY_VERSION_STRING}): smasim sweep runs under mpirun too")
+# sweep runs on threads and refuses, with a message saying so, to run under
+# an MPI launcher. -DSMASIM_WITH_MPI=OFF builds without MPI where it is
+# installed (what a machine without it gets).
+option(SMASIM_WITH_MPI "Build the MPI sweep (mpirun -n N smasim sweep) when MPI is found" ON)
+set(SMASIM_MPI OFF)
+if(SMASIM_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(SMASIM_MPI ON)
+    message(STATUS "MPI found (${MPI_CXX_LIBRARY_VERSION_STRING}): smasim sweep runs under mpirun too")
+  else()
+    message(STATUS "MPI not found: smasim sweep runs on threads only (install libopenmpi-dev for mpirun)")
+  endif()
 else()
-  message(STATUS "MPI not found: smasim sweep runs on threads only (install libopenmpi-dev for mpirun)")
+  message(STATUS "SMASIM_WITH_MPI=OFF: smasim sweep runs on threads only")
 endif()
 
 # The git revision is baked into the binary for `smasim --version` and the

@@ -192,18 +192,25 @@ int sweep_command(int& argc, char**& argv, const SweepCommand& c, bool& report_e
 #ifdef SMASIM_HAVE_MPI
     simulation::MpiSession mpi(argc, argv);
     report_errors = mpi.rank() == 0;
-    const simulation::SweepDefinition d = simulation::load_sweep(c.sweep);
-    io::check_outputs(sweep_outputs(c.output), sweep_inputs(c.sweep, d));
+    // Collective from here on: an error on any rank ends every rank, never
+    // leaving one waiting for another (simulation/mpi/sweep_mpi.h).
+    const simulation::SweepDefinition d = simulation::load_sweep_on_every_rank(mpi, [&] {
+      simulation::SweepDefinition loaded = simulation::load_sweep(c.sweep);
+      io::check_outputs(sweep_outputs(c.output), sweep_inputs(c.sweep, loaded));
+      return loaded;
+    });
     if (mpi.rank() != 0) options.quiet = true;
     const std::optional<simulation::SweepSummary> s = simulation::run_sweep_mpi(mpi, d, options);
     return s ? report_sweep(c, *s) : 0;
 #else
     (void)argc;
     (void)argv;
-    (void)report_errors;
+    // Every process the launcher started meets this: print it once.
+    report_errors = simulation::launcher_rank() == 0;
     throw io::InputError(
         "smasim sweep: started by an MPI launcher with several processes, but this smasim was built without MPI "
-        "(CMake found none; install libopenmpi-dev and rebuild): run it without mpirun, with --threads N");
+        "(SMASIM_WITH_MPI=OFF, or CMake found no MPI: install libopenmpi-dev and rebuild): run it without mpirun, "
+        "with --threads N");
 #endif
   }
   const simulation::SweepDefinition d = simulation::load_sweep(c.sweep);

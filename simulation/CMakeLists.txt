@@ -28,7 +28,7 @@ target_compile_definitions(smasim_simulation PUBLIC
 
 # The MPI sweep (simulation/mpi/) is a library of its own, linked only into
 # the command line: nothing else depends on MPI.
-if(MPI_CXX_FOUND)
+if(SMASIM_MPI)
   add_library(smasim_sweep_mpi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/mpi/sweep_mpi.cpp)
   target_link_libraries(smasim_sweep_mpi PUBLIC smasim_simulation MPI::MPI_CXX)
   target_compile_definitions(smasim_sweep_mpi PUBLIC SMASIM_HAVE_MPI=1)

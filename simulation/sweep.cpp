@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -20,11 +19,11 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "io/hdf5_file.h"
 #include "io/input_error.h"
 #include "io/output_file.h"
+#include "simulation/parallel_for.h"
 #include "simulation/progress.h"
 #include "simulation/provenance.h"
 #include "simulation/scenario_run.h"
@@ -310,6 +309,9 @@ CaseResult run_case(const SweepDefinition& d, std::size_t index) {
   } catch (const std::exception& e) {
     out.completed = false;
     out.message = e.what();
+  } catch (...) {
+    out.completed = false;
+    out.message = "an exception that is not a std::exception";
   }
   out.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
   return out;
@@ -321,6 +323,12 @@ bool launched_under_mpi() {
     if (v && std::atol(v) > 1) return true;
   }
   return false;
+}
+
+int launcher_rank() {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
+    if (const char* v = std::getenv(name)) return std::atoi(v);
+  return 0;
 }
 
 // ------------------------------------------------------------- session ---
@@ -370,9 +378,13 @@ void SweepSession::State::open_journal() {
   const std::string header = header_text(d);
   struct stat st {};
   if (::fstat(fd, &st) != 0) fail_io(journal, "cannot stat the journal");
-  if (st.st_size > 0 && !options.restart) {
-    std::string found;
-    const bool readable = read_exact(fd, 0, std::min<std::size_t>(header.size(), st.st_size), found);
+  std::string found;
+  const bool readable =
+      read_exact(fd, 0, std::min<std::size_t>(header.size(), static_cast<std::size_t>(st.st_size)), found);
+  // A strict prefix of this definition's header (a kill between the
+  // ftruncate and the fsync below) holds no case: start afresh.
+  const bool torn_header = readable && found.size() < header.size() && header.compare(0, found.size(), found) == 0;
+  if (st.st_size > 0 && !options.restart && !torn_header) {
     if (!readable || found != header) {
       std::string digest = "unknown";
       if (const auto at = found.find("digest "); at != std::string::npos) digest = found.substr(at + 7, 64);
@@ -553,31 +565,10 @@ SweepSummary SweepSession::finish() {
 SweepSummary run_sweep(const SweepDefinition& d, const SweepOptions& options) {
   SweepSession session(d, options);
   const std::vector<std::size_t> pending = session.pending();
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  const auto work = [&] {
-    while (!stop) {
-      const std::size_t i = next++;
-      if (i >= pending.size()) return;
-      const CaseResult r = run_case(d, pending[i]);
-      try {
-        session.record(r);
-      } catch (...) {
-        std::lock_guard lock(error_mutex);
-        if (!error) error = std::current_exception();
-        stop = true;
-      }
-    }
-  };
-  const std::size_t n = std::clamp<std::size_t>(static_cast<std::size_t>(std::max(options.threads, 1)), 1,
-                                                 std::max<std::size_t>(pending.size(), 1));
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < n; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  // run_case never throws; a journal that cannot be written stops the
+  // sweep (no further case starts) and is rethrown here.
+  parallel_for(pending.size(), static_cast<unsigned>(std::max(options.threads, 1)),
+               [&](std::size_t i) { session.record(run_case(d, pending[i])); });
   return session.finish();
 }
 

@@ -117,13 +117,18 @@ class SweepSession {
   std::unique_ptr<State> state_;
 };
 
-/// The whole sweep on `options.threads` threads, each pulling the next
-/// pending case from an atomic counter.
+/// The whole sweep on `options.threads` threads (simulation/parallel_for.h),
+/// each pulling the next pending case.
 SweepSummary run_sweep(const SweepDefinition& d, const SweepOptions& options);
 
 /// True when this process was started by an MPI launcher (mpirun, srun:
-/// OMPI_COMM_WORLD_SIZE, PMI_SIZE or PMIX_RANK in the environment) with
-/// more than one process.
+/// OMPI_COMM_WORLD_SIZE or PMI_SIZE in the environment) with more than one
+/// process.
 bool launched_under_mpi();
+
+/// This process's rank as its MPI launcher set it in the environment
+/// (OMPI_COMM_WORLD_RANK, PMI_RANK or PMIX_RANK), 0 when there is none:
+/// for printing an error once in a binary built without MPI.
+int launcher_rank();
 
 }  // namespace smasim::simulation

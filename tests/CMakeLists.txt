@@ -20,7 +20,7 @@ foreach(name test_mat_file test_actuator_dataset)
   endif()
 endforeach()
 
-# The MPI sweep test (test_sweep: SweepMpi.*) runs `mpirun -n 2` when MPI was found.
-if(MPI_CXX_FOUND AND TARGET test_sweep)
+# The MPI sweep test (test_sweep: SweepMpi.*) run `mpirun -n 2` when the MPI sweep is built.
+if(SMASIM_MPI AND TARGET test_sweep)
   target_compile_definitions(test_sweep PRIVATE SMASIM_TEST_MPI=1 SMASIM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -30,7 +32,8 @@ TEST(ParallelRuns, EveryTaskRunsOnceIntoItsOwnSlot) {
   for (std::size_t i = 0; i < slots.size(); ++i) EXPECT_EQ(slots[i], static_cast<int>(i) + 1);
 }
 
-TEST(ParallelRuns, ATaskExceptionIsRethrownAfterAllFinished) {
+TEST(ParallelRuns, ATaskExceptionStopsFurtherTasksAndTheFirstComesBack) {
+  // Serially: the tasks before the failing one run, none after it.
   std::atomic<int> calls{0};
   std::vector<std::function<void()>> tasks;
   for (int i = 0; i < 6; ++i)
@@ -38,8 +41,24 @@ TEST(ParallelRuns, ATaskExceptionIsRethrownAfterAllFinished) {
       ++calls;
       if (i == 2) throw std::runtime_error("task 2");
     });
-  EXPECT_THROW(validation::run_parallel(tasks, 2), std::runtime_error);
-  EXPECT_EQ(calls.load(), 6);
+  EXPECT_THROW(validation::run_parallel(tasks, 1), std::runtime_error);
+  EXPECT_EQ(calls.load(), 3);
+  // On threads: whichever fails first in time, the exception of the first
+  // failing task by order comes back (every task before it was started).
+  for (int repeat = 0; repeat < 20; ++repeat) {
+    std::vector<std::function<void()>> failing;
+    for (int i = 0; i < 8; ++i)
+      failing.emplace_back([i] {
+        if (i == 3) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        if (i >= 3) throw std::runtime_error("task " + std::to_string(i));
+      });
+    try {
+      validation::run_parallel(failing, 3);
+      ADD_FAILURE() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "task 3");
+    }
+  }
 }
 
 namespace {

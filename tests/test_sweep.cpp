@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -408,6 +409,155 @@ TEST(Sweep, AJournalOfAnotherDefinitionIsRefusedUnlessRestarted) {
   EXPECT_EQ(io::read_file_status(dir / "o.h5"), "complete");
 }
 
+TEST(Sweep, ATornJournalHeaderStartsAfresh) {
+  // A kill between the journal's ftruncate and its fsync leaves a prefix of
+  // the header (or nothing): no case is in it, so the sweep starts afresh
+  // instead of calling it another definition's.
+  const fs::path dir = fresh_dir("torn_header");
+  write(dir / "s.toml", sweep_text("kind = \"grid\"", "[[vary]]\nkey = \"gains.tdc.omega_n\"\nvalues = [3.0]\n", 2.0));
+  const simulation::SweepDefinition d = simulation::load_sweep(dir / "s.toml");
+  const std::string header = "smasim sweep journal 1\ndigest " + d.digest + "\ncases 1\nend\n";
+  for (const std::size_t length : {std::size_t{0}, std::size_t{7}, std::size_t{40}, header.size() - 1}) {
+    const fs::path out = dir / ("o" + std::to_string(length) + ".h5");
+    write(simulation::journal_path(out), header.substr(0, length));
+    ASSERT_EQ(fs::file_size(simulation::journal_path(out)), length);
+    std::string text;
+    EXPECT_EQ(run(sweep_command(dir / "s.toml", out), &text), 0) << "prefix of " << length << " bytes:\n" << text;
+    EXPECT_NE(text.find("1 cases, 0 from the journal, 1 run now"), std::string::npos) << text;
+    EXPECT_EQ(io::read_file_status(out), "complete");
+    EXPECT_FALSE(fs::exists(simulation::journal_path(out)));
+  }
+  // A header that is not a prefix of this definition's is still refused.
+  write(dir / "x.h5.journal", header.substr(0, 30) + "X");
+  std::string text;
+  EXPECT_EQ(run(sweep_command(dir / "s.toml", dir / "x.h5"), &text), 2) << text;
+  EXPECT_NE(text.find("written for another definition"), std::string::npos) << text;
+}
+
+#ifdef SMASIM_TEST_MPI
+/// `mpirun` for two ranks on this machine, bounded by `timeout` so that a
+/// hang fails the test instead of stalling it. As root Open MPI needs
+/// --allow-run-as-root; two ranks on fewer cores need --oversubscribe.
+/// Open MPI leaves its own allocations at MPI_Finalize, which
+/// LeakSanitizer (scripts/sanitize.sh) would report as smasim's: leak
+/// checking is off for the ranks only.
+std::string mpirun(int seconds) {
+  return "ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" timeout -k 5 " + std::to_string(seconds) + " " +
+         std::string(SMASIM_MPIEXEC) + " --allow-run-as-root --oversubscribe ";
+}
+
+/// One rank's program and arguments (an MPMD part: `-n 1 PROGRAM ARGS`).
+std::string rank_part(const std::string& command) { return "-n 1 " + command; }
+
+std::size_t occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+#endif
+
+TEST(SweepMpi, ErrorsBeforeTheCasesEndEveryRankWithoutAHang) {
+#ifndef SMASIM_TEST_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  const fs::path dir = fresh_dir("mpi_errors");
+  const std::string good = sweep_text("kind = \"grid\"", "[[vary]]\nkey = \"gains.tdc.omega_n\"\nvalues = [3.0, 3.5]\n", 1.0);
+  write(dir / "good.toml", good);
+  write(dir / "other.toml", sweep_text("kind = \"grid\"", "[[vary]]\nkey = \"gains.tdc.omega_n\"\nvalues = [3.0, 4.0]\n", 1.0));
+  write(dir / "bad.toml", sweep_text("kind = \"grid\"", "[[vary]]\nkey = \"gains.tdc.omega_nn\"\nvalues = [3.0]\n", 1.0));
+  const std::string bad_key = "names no gain: [tdc] has b_hat, omega_n, zeta";
+  struct Case {
+    std::string name, rank0, rank1;  ///< each rank's sweep file
+    std::string expected;            ///< in the output
+  };
+  for (const Case& c : std::vector<Case>{
+           {"a bad sweep file on every rank", "bad.toml", "bad.toml", bad_key},
+           {"a bad sweep file on rank 0 alone", "bad.toml", "good.toml", bad_key},
+           {"a bad sweep file on rank 1 alone", "good.toml", "bad.toml", "rank 1: "},
+           {"ranks that loaded different definitions", "good.toml", "other.toml", "loaded another sweep definition"},
+       }) {
+    const fs::path out = dir / "out.h5";
+    const auto part = [&](const std::string& sweep) { return rank_part(sweep_command(dir / sweep, out, "-q")); };
+    const auto start = std::chrono::steady_clock::now();
+    std::string text;
+    const int status = run(mpirun(60) + part(c.rank0) + " : " + part(c.rank1) + " 2>&1", &text);
+    const double wall = seconds_since(start);
+    EXPECT_EQ(status, 2) << c.name << " (124: timed out, a rank hung)\n" << text;
+    EXPECT_LT(wall, 30.0) << c.name;
+    EXPECT_NE(text.find(c.expected), std::string::npos) << c.name << "\n" << text;
+    EXPECT_EQ(occurrences(text, "smasim: bad input"), 1u) << c.name << ": printed once, by rank 0\n" << text;
+    EXPECT_FALSE(fs::exists(out)) << c.name;
+    EXPECT_FALSE(fs::exists(simulation::journal_path(out))) << c.name;
+    if (c.rank0 == c.rank1) {
+      EXPECT_EQ(occurrences(text, bad_key), 1u) << c.name << ": the same error once\n" << text;
+    }
+  }
+#endif
+}
+
+TEST(SweepMpi, AFailureOnRankZeroDuringTheCasesAbortsTheJobAndTheJournalResumes) {
+#ifndef SMASIM_TEST_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  // A full disk on rank 0 while the cases run: RLIMIT_FSIZE (ulimit -f, in
+  // 512-byte blocks in sh) stops the journal's growth with EFBIG (SIGXFSZ
+  // ignored). The job must end at once, naming the rank and the case,
+  // leave no output and a journal that a second run completes.
+  const fs::path dir = fresh_dir("mpi_abort");
+  write(dir / "s.toml", sweep_text("kind = \"grid\"", "[[vary]]\nkey = \"gains.tdc.omega_n\"\n"
+                                   "values = [2.0, 2.25, 2.5, 2.75, 3.0, 3.25, 3.5, 3.75, 4.0, 4.25, 4.5, 4.75]\n",
+                                   1.0));
+  const fs::path out = dir / "out.h5";
+  const std::string command = sweep_command(dir / "s.toml", out, "-q");
+  const std::string limited = "sh -c \"trap '' XFSZ; ulimit -f 8; exec " + std::string(SMASIM_BINARY) + " sweep '" +
+                              (dir / "s.toml").string() + "' -o '" + out.string() + "' -q\"";
+  const auto start = std::chrono::steady_clock::now();
+  std::string text;
+  // Open MPI's shared-memory transport sizes its files with ftruncate,
+  // which the limit refuses too: TCP on loopback instead.
+  const int status =
+      run(mpirun(60) + "--mca btl self,tcp " + rank_part(limited) + " : " + rank_part(command) + " 2>&1", &text);
+  EXPECT_NE(status, 0) << text;
+  EXPECT_NE(status, 124) << "timed out: a rank hung\n" << text;
+  EXPECT_LT(seconds_since(start), 30.0);
+  EXPECT_TRUE(std::regex_search(text, std::regex("smasim: sweep: rank 0, case [0-9]+: .*cannot append to the journal")))
+      << text;
+  EXPECT_FALSE(fs::exists(out));
+  ASSERT_TRUE(fs::exists(simulation::journal_path(out)));
+  const auto journaled = fs::file_size(simulation::journal_path(out));
+  EXPECT_GT(journaled, 0u);
+  EXPECT_LE(journaled, 8u * 512u);
+
+  // The same command without the limit continues from the journal.
+  ASSERT_EQ(run(mpirun(120) + "-n 2 " + sweep_command(dir / "s.toml", out), &text), 0) << text;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("12 cases, ([0-9]+) from the journal, ([0-9]+) run now"))) << text;
+  EXPECT_GE(std::stoi(m[1]), 1);
+  EXPECT_EQ(std::stoi(m[1]) + std::stoi(m[2]), 12);
+  EXPECT_EQ(io::read_file_status(out), "complete");
+#endif
+}
+
+TEST(SweepMpi, ACaseThatFailsInTheSimulationIsRecordedNotAborted) {
+#ifndef SMASIM_TEST_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  const fs::path dir = fresh_dir("mpi_failed_case");
+  write(dir / "s.toml", sweep_text("kind = \"grid\"",
+                                   "[[vary]]\nkey = \"scenario.solver.max_evaluations\"\nvalues = [300, 100000000, 300]\n",
+                                   2.0));
+  std::string text;
+  EXPECT_EQ(run(mpirun(120) + "-n 2 " + sweep_command(dir / "s.toml", dir / "o.h5"), &text), 1) << text;
+  EXPECT_NE(text.find("2 of 3 cases failed"), std::string::npos) << text;
+  EXPECT_EQ(text_column(dir / "o.h5", "cases", "status"), (std::vector<std::string>{"failed", "complete", "failed"}));
+  EXPECT_EQ(io::read_file_status(dir / "o.h5"), "complete");
+#endif
+}
+
 TEST(SweepMpi, TwoRanksGiveTheThreadedRunsBits) {
 #ifndef SMASIM_TEST_MPI
   GTEST_SKIP() << "built without MPI";
@@ -419,13 +569,7 @@ TEST(SweepMpi, TwoRanksGiveTheThreadedRunsBits) {
                                    5.0, "scenario.controller.sensor.noise_std = 0.05\n"));
   std::string out;
   ASSERT_EQ(run(sweep_command(dir / "s.toml", dir / "threads.h5", "--threads 1 -q"), &out), 0) << out;
-  // As root Open MPI needs --allow-run-as-root; two ranks on fewer cores
-  // need --oversubscribe. Open MPI leaves its own allocations at
-  // MPI_Finalize, which LeakSanitizer (scripts/sanitize.sh) would report
-  // as smasim's: leak checking is off for the ranks only.
-  const std::string mpirun = "ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" " + std::string(SMASIM_MPIEXEC) +
-                             " --allow-run-as-root --oversubscribe -n 2 ";
-  ASSERT_EQ(run(mpirun + sweep_command(dir / "s.toml", dir / "ranks.h5", "-q"), &out), 0) << out;
+  ASSERT_EQ(run(mpirun(120) + "-n 2 " + sweep_command(dir / "s.toml", dir / "ranks.h5", "-q"), &out), 0) << out;
   expect_same_table(dir / "threads.h5", dir / "ranks.h5");
 #endif
 }

@@ -1,15 +1,29 @@
 #pragma once
 /// `mpirun -n N smasim sweep ...`: the cases of a sweep across the ranks of
 /// MPI_COMM_WORLD with dynamic load balancing (case costs differ tenfold
-/// between control laws). Built only when CMake finds MPI (target
-/// smasim_sweep_mpi, SMASIM_HAVE_MPI); nothing else in smasim depends on it.
+/// between control laws). Built only when CMake finds MPI and
+/// SMASIM_WITH_MPI is on (target smasim_sweep_mpi, SMASIM_HAVE_MPI);
+/// nothing else in smasim depends on it.
 ///
 /// Rank 0 owns the journal and the output (simulation/sweep.h,
 /// SweepSession) and runs cases itself on a second thread; its main thread
 /// hands out case indices: a worker rank sends its last result (empty at
 /// first) and receives the next index, or −1 to stop. Results travel as
 /// encode_case bytes, so the file is bitwise the threaded run's.
+///
+/// Errors never leave a rank waiting for another:
+///  - before the cases start (a bad sweep file, a refused output, a
+///    journal of another definition, ranks that loaded different
+///    definitions), the ranks agree on the outcome collectively: every rank
+///    throws, the error is printed once (rank 0), a rank whose own error
+///    differs prints it naming its rank, and every process exits with the
+///    same code (2 for bad input, else 1);
+///  - once cases run, an error outside a case (a full disk on rank 0, a
+///    result that cannot be decoded, memory) is printed naming the rank and
+///    the case, and the job is ended with MPI_Abort (exit code 1). A case
+///    that fails in the simulation is recorded as failed, as on threads.
 
+#include <functional>
 #include <optional>
 
 #include "simulation/sweep.h"
@@ -31,11 +45,19 @@ class MpiSession {
   int rank_ = 0, size_ = 1;
 };
 
+/// Collective (every rank must call it): runs `load` on every rank (it
+/// loads the sweep file and checks the outputs), then checks that every
+/// rank loaded the definition rank 0 did (same digest). Throws on every
+/// rank when it failed on any: io::InputError when one of the errors is
+/// bad input, std::runtime_error otherwise; rank 0's exception is its own
+/// (or names the rank that failed), the other ranks' are not meant to be
+/// printed.
+SweepDefinition load_sweep_on_every_rank(const MpiSession& mpi, const std::function<SweepDefinition()>& load);
+
 /// Runs the sweep on every rank of `mpi` (each rank has loaded the same
-/// definition). The summary on rank 0, nullopt elsewhere. An error that
-/// stops rank 0 before the cases start (a journal of another definition)
-/// stops every rank: rank 0 rethrows it, the others return nullopt. A
-/// failure on rank 0 later (a full disk) aborts the job (MPI_Abort).
+/// definition, load_sweep_on_every_rank). The summary on rank 0, nullopt
+/// elsewhere. An error opening the journal on rank 0 throws on every rank,
+/// as above; an error once the cases run aborts the job (MPI_Abort).
 std::optional<SweepSummary> run_sweep_mpi(const MpiSession& mpi, const SweepDefinition& d,
                                           const SweepOptions& options);
 
