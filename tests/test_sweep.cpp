@@ -558,6 +558,33 @@ TEST(SweepMpi, ACaseThatFailsInTheSimulationIsRecordedNotAborted) {
 #endif
 }
 
+TEST(SweepWithoutMpi, AnMpiLauncherGetsAClearMessageOnce) {
+#ifdef SMASIM_TEST_MPI
+  GTEST_SKIP() << "built with MPI (configure with -DSMASIM_WITH_MPI=OFF to run this)";
+#else
+  // What mpirun -n 2 sets for each process (simulation::launched_under_mpi):
+  // every process refuses with exit 2, and only rank 0 prints why.
+  const fs::path dir = fresh_dir("no_mpi");
+  write(dir / "s.toml", sweep_text("kind = \"grid\"", "[[vary]]\nkey = \"gains.tdc.omega_n\"\nvalues = [3.0]\n", 1.0));
+  for (const int rank : {0, 1}) {
+    std::string text;
+    EXPECT_EQ(run("OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=" + std::to_string(rank) + " " +
+                      sweep_command(dir / "s.toml", dir / "o.h5"),
+                  &text),
+              2)
+        << text;
+    if (rank == 0) {
+      EXPECT_NE(text.find("built without MPI"), std::string::npos) << text;
+      EXPECT_NE(text.find("--threads N"), std::string::npos) << text;
+    } else {
+      EXPECT_EQ(text, "") << "rank 1 prints nothing";
+    }
+    EXPECT_FALSE(fs::exists(dir / "o.h5"));
+    EXPECT_FALSE(fs::exists(dir / "o.h5.journal"));
+  }
+#endif
+}
+
 TEST(SweepMpi, TwoRanksGiveTheThreadedRunsBits) {
 #ifndef SMASIM_TEST_MPI
   GTEST_SKIP() << "built without MPI";
