@@ -254,6 +254,14 @@ int main(int argc, char** argv) {
   bool paper_no_plots = false;
   paper->add_option("-o,--output", paper_dir, "output directory")->required();
   paper->add_flag("--no-plots", paper_no_plots, "write the HDF5 file and table only");
+  // --threads as for `smasim sweep`: runs at once, one per thread; the
+  // studies default to the machine's cores (0), the sweep to 1.
+  unsigned paper_threads = 0, tune_threads = 0, solvers_threads = 0;
+  const auto add_threads = [](CLI::App* command, unsigned& threads) {
+    command->add_option("--threads", threads, "independent runs at once, one per thread (default: the machine's cores)")
+        ->check(CLI::Range(1, 1024));
+  };
+  add_threads(paper, paper_threads);
 
   auto* tune = app.add_subcommand(
       "tune", "TDC gain map and SMCTE-BL boundary layer (paper 4.2): DIR/tune.h5, gains.toml, PNG");
@@ -261,6 +269,7 @@ int main(int argc, char** argv) {
   bool tune_no_plots = false;
   tune->add_option("-o,--output", tune_dir, "output directory")->required();
   tune->add_flag("--no-plots", tune_no_plots, "write the HDF5 file and gains only");
+  add_threads(tune, tune_threads);
 
   auto* solvers = app.add_subcommand(
       "solvers", "work-precision study of ida, cvode, dopri5, rk4: DIR/solvers.h5 + PNGs; "
@@ -273,6 +282,7 @@ int main(int argc, char** argv) {
   solvers->add_option("--repeats", solvers_repeats, "runs per point (wall time = median)")
       ->check(CLI::PositiveNumber);
   solvers->add_flag("--no-plots", solvers_no_plots, "write the HDF5 file only");
+  add_threads(solvers, solvers_threads);
 
   auto* compare = app.add_subcommand(
       "compare", "simulate measured isobaric tests and report strain errors and transformation "
@@ -362,13 +372,15 @@ int main(int argc, char** argv) {
       io::check_outputs(study_outputs(paper_dir, "paper.h5", {"table1.txt"}, !paper_no_plots,
                                       validation::paper_figure_files()),
                         {}, true);
-      return validation::run_paper_study({.output_directory = paper_dir, .plots = !paper_no_plots},
+      return validation::run_paper_study(
+          {.output_directory = paper_dir, .plots = !paper_no_plots, .threads = paper_threads},
                                          std::cout);
     }
     if (*tune) {
       io::check_outputs(study_outputs(tune_dir, "tune.h5", {"gains.toml"}, !tune_no_plots, {"tune.png"}),
                         {}, true);
-      return validation::run_tuning_study({.output_directory = tune_dir, .plots = !tune_no_plots},
+      return validation::run_tuning_study(
+          {.output_directory = tune_dir, .plots = !tune_no_plots, .threads = tune_threads},
                                           std::cout);
     }
     if (*compare) {
@@ -392,7 +404,8 @@ int main(int argc, char** argv) {
       const validation::SolverStudyOptions options{.output_directory = solvers_dir,
                                                    .plots = !solvers_no_plots,
                                                    .problems = solvers_problems,
-                                                   .repeats = solvers_repeats};
+                                                   .repeats = solvers_repeats,
+                                                   .threads = solvers_threads};
       io::check_outputs(solvers_problems
                             ? study_outputs(solvers_dir, "problems.h5", {}, !solvers_no_plots, {"problems.png"})
                             : study_outputs(solvers_dir, "solvers.h5", {}, !solvers_no_plots,

@@ -1,5 +1,7 @@
 #include "simulation/progress.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 
 namespace smasim::simulation {
@@ -24,12 +26,21 @@ ProgressLine::ProgressLine(std::ostream& out, std::string label, std::size_t tot
 }
 
 void ProgressLine::update(std::size_t done, std::size_t failed) {
+  std::lock_guard lock(mutex_);
   done_ = done;
   failed_ = failed;
   if (std::chrono::steady_clock::now() - last_draw_ >= std::chrono::milliseconds(100)) draw(false);
 }
 
+void ProgressLine::advance(bool failed) {
+  std::lock_guard lock(mutex_);
+  ++done_;
+  failed_ += failed ? 1 : 0;
+  if (std::chrono::steady_clock::now() - last_draw_ >= std::chrono::milliseconds(100)) draw(false);
+}
+
 void ProgressLine::done() {
+  std::lock_guard lock(mutex_);
   if (finished_) return;
   draw(true);
   out_ << "\n" << std::flush;
@@ -53,5 +64,7 @@ void ProgressLine::draw(bool final) {
   // Pad over a longer previous line.
   out_ << "\r" << line << "   " << std::flush;
 }
+
+bool progress_on_terminal() { return ::isatty(STDERR_FILENO) != 0; }
 
 }  // namespace smasim::simulation

@@ -9,7 +9,18 @@
 #include <functional>
 #include <vector>
 
+namespace smasim::simulation {
+class ProgressLine;
+}
+
 namespace smasim::validation {
+
+/// How a study runs its independent runs: on how many threads, and the
+/// progress line it advances per run (none: nullptr).
+struct StudyExecution {
+  unsigned threads = 1;
+  simulation::ProgressLine* progress = nullptr;
+};
 
 /// The worker threads a study uses: the hardware's concurrency, at least 1.
 unsigned default_study_threads();

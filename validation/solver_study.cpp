@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
+#include <iostream>
+#include <optional>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -15,8 +17,11 @@
 #include "solver/integrator_registry.h"
 #include "simulation/embedded_data.h"
 #include "validation/hysteresis_study.h"
+#include "simulation/parallel_for.h"
+#include "simulation/progress.h"
 #include "simulation/provenance.h"
 #include "simulation/scenario_run.h"
+#include "validation/parallel_runs.h"
 
 namespace smasim::validation {
 
@@ -513,24 +518,72 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
     cases = chosen;
   }
   int status = 0;
-  std::vector<CaseResult> results;
   const std::vector<std::string> solvers = study_solvers();
+  const unsigned threads = study_threads(options.threads);
+  // Every run is independent: the references and their CVODE checks, then
+  // every sweep point, each into its own slot on `threads` threads; the log
+  // and the file are written afterwards in the serial order, so both are
+  // the same for any number of threads (but for wall times, which on
+  // several threads are measured beside the other runs).
+  std::vector<CaseResult> results;
+  std::size_t points = 0;
   for (const StudyCase& c : cases) {
-    CaseResult cr{.study_case = c};
-    const simulation::Scenario ref = reference_scenario(c, options.reference_rtol, options.reference_atol);
-    auto start = std::chrono::steady_clock::now();
-    cr.reference = run_case(ref, c.variant);
-    cr.reference_wall_s = seconds_since(start);
+    results.push_back({.study_case = c});
+    results.back().sweeps.resize(solvers.size());
+    for (std::size_t k = 0; k < solvers.size(); ++k) {
+      results.back().sweeps[k].resize(sweep_values(solvers[k]).size());
+      points += results.back().sweeps[k].size();
+    }
+  }
+  std::optional<simulation::ProgressLine> progress;
+  if (options.progress && simulation::progress_on_terminal())
+    progress.emplace(std::cerr, "solvers", 2 * cases.size() + points);
+  std::vector<simulation::ClosedLoopResult> checks(cases.size());
+  simulation::parallel_for(2 * cases.size(), threads, [&](std::size_t k) {
+    const StudyCase& c = cases[k / 2];
+    simulation::Scenario ref = reference_scenario(c, options.reference_rtol, options.reference_atol);
+    if (k % 2 == 0) {
+      const auto start = std::chrono::steady_clock::now();
+      results[k / 2].reference = run_case(ref, c.variant);
+      results[k / 2].reference_wall_s = seconds_since(start);
+    } else {
+      ref.solver.name = kCheckSolver;
+      checks[k / 2] = run_case(ref, c.variant);
+    }
+    if (progress) progress->advance();
+  });
+  struct PointTask {
+    std::size_t c, s, v;
+  };
+  std::vector<PointTask> tasks;
+  for (std::size_t c = 0; c < cases.size(); ++c)
+    for (std::size_t s = 0; s < solvers.size(); ++s)
+      for (std::size_t v = 0; v < results[c].sweeps[s].size(); ++v) tasks.push_back({c, s, v});
+  simulation::parallel_for(tasks.size(), threads, [&](std::size_t k) {
+    const PointTask t = tasks[k];
+    CaseResult& cr = results[t.c];
+    if (cr.reference.trajectory.driver.completed) {
+      const double v = sweep_values(solvers[t.s])[t.v];
+      SweepPoint& p = cr.sweeps[t.s][t.v];
+      p = measure_point(cases[t.c], cr.reference, solvers[t.s], v, options.repeats);
+      p.is_reference = solvers[t.s] == kReferenceSolver && v == options.reference_rtol &&
+                       v / 100.0 == options.reference_atol;
+    }
+    if (progress) progress->advance();
+  });
+  if (progress) progress->done();
+
+  for (CaseResult& cr : results) {
+    const StudyCase& c = cr.study_case;
     log << "\n== " << c.label << ": " << c.scenario.description << "\n";
     if (!cr.reference.trajectory.driver.completed) {
       log << "  reference FAILED: " << cr.reference.trajectory.driver.message << "\n";
       status = 1;
-      results.push_back(std::move(cr));
+      cr.sweeps.clear();
       continue;
     }
-    simulation::Scenario check = ref;
-    check.solver.name = kCheckSolver;
-    cr.cvode_check = compare_runs(run_case(check, c.variant), cr.reference, c.scenario.parameters);
+    cr.cvode_check = compare_runs(checks[static_cast<std::size_t>(&cr - results.data())], cr.reference,
+                                  c.scenario.parameters);
     log << "  reference: ida rtol " << format("%.0e", options.reference_rtol) << " atol "
         << format("%.0e", options.reference_atol) << ", " << cr.reference.trajectory.changes.size()
         << " process changes: " << event_sequence(cr.reference.trajectory) << "\n";
@@ -556,22 +609,17 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
         << "\n";
     if (!cr.cvode_check.same_events) status = 1;
     print_sweep_header(log);
-    for (const std::string& solver : solvers) {
-      std::vector<SweepPoint> sweep;
-      for (const double v : sweep_values(solver)) {
-        sweep.push_back(measure_point(c, cr.reference, solver, v, options.repeats));
-        sweep.back().is_reference = solver == kReferenceSolver && v == options.reference_rtol &&
-                                    v / 100.0 == options.reference_atol;
-        print_point(log, sweep.back());
-        const SweepPoint& p = sweep.back();
-        if (!fixed_step(solver) && v <= 1e-6 && !(p.comparison.completed && p.comparison.same_events) &&
+    for (std::size_t k = 0; k < solvers.size(); ++k) {
+      const std::string& solver = solvers[k];
+      for (const SweepPoint& p : cr.sweeps[k]) {
+        print_point(log, p);
+        if (!fixed_step(solver) && p.rtol_or_h <= 1e-6 && !(p.comparison.completed && p.comparison.same_events) &&
             p.comparison.same_commands()) {
-          log << "  CHECK FAILED: " << solver << " at rtol " << format_value(solver, v)
+          log << "  CHECK FAILED: " << solver << " at rtol " << format_value(solver, p.rtol_or_h)
               << " does not reproduce the reference's process changes\n";
           status = 1;
         }
       }
-      cr.sweeps.push_back(std::move(sweep));
     }
     if (!cr.reference.t_sample.empty()) {
       // The sampled loop's finding: where each solver's command sequence
@@ -593,7 +641,6 @@ int run_solver_study(const SolverStudyOptions& options, std::ostream& log) {
             << (differ.empty() ? "none" : differ) << "\n";
       }
     }
-    results.push_back(std::move(cr));
   }
 
   // The table of the issue.
@@ -745,36 +792,57 @@ int run_problem_study(const SolverStudyOptions& options, std::ostream& log) {
 
   // Computed reference for roberts_dae: IDA at rtol 1e-13, checked with CVODE.
   const ProblemResult dae_ida = solve_problem("roberts_dae", {.name = kReferenceSolver, .relative_tolerance = 1e-13});
-  const ProblemResult dae_cvode =
-      solve_problem("roberts_dae", {.name = kCheckSolver, .relative_tolerance = 1e-13}, dae_ida.y_end);
-  log << "roberts_dae computed reference (ida rtol 1e-13, atol 1e-27 1e-27 1e-15): roots";
-  for (const ProblemRoot& r : dae_ida.roots) log << " " << format("%.10e", r.t);
-  log << "; cvode at rtol 1e-13 agrees to " << format("%.1f", root_digits(dae_cvode.roots, dae_ida.roots))
-      << " digits in the root times and " << format("%.1f", dae_cvode.scd) << " scd in y(4e10)\n";
-
+  // Every point, CVODE's check of the computed reference and dopri5 on
+  // ROBER are independent runs, each into its own slot (see run_solver_study).
   std::vector<ProblemSweep> sweeps;
+  struct PointTask {
+    std::size_t sweep, point;
+    double value;
+  };
+  std::vector<PointTask> tasks;
   for (const std::string& problem : problem_names()) {
     for (const std::string& solver : applicable_solvers(problem)) {
       ProblemSweep sw{.problem = problem, .solver = solver};
       for (const double v : problem_sweep(problem, solver)) {
-        std::vector<double> times;
-        ProblemResult first;
-        for (int k = 0; k < std::max(1, options.repeats); ++k) {
-          ProblemResult r = run_problem_point(problem, solver, v, dae_ida.y_end);
-          times.push_back(r.wall_time_s);
-          if (k == 0) first = std::move(r);
-          if (times.front() > 1.5) break;
-        }
-        sw.points.push_back(std::move(first));
-        sw.wall_median.push_back(median(times));
-        sw.repeats.push_back(static_cast<int>(times.size()));
+        tasks.push_back({sweeps.size(), sw.points.size(), v});
+        sw.points.emplace_back();
       }
+      sw.wall_median.resize(sw.points.size());
+      sw.repeats.resize(sw.points.size());
       sweeps.push_back(std::move(sw));
     }
   }
-  // The explicit methods on ROBER, to show what they do rather than omit them silently.
-  const ProblemResult rober_dopri5 =
-      solve_problem("rober", {.name = "dopri5", .relative_tolerance = 1e-6, .max_steps_per_call = 200000});
+  ProblemResult dae_cvode, rober_dopri5;
+  std::optional<simulation::ProgressLine> progress;
+  if (options.progress && simulation::progress_on_terminal())
+    progress.emplace(std::cerr, "solvers --problems", tasks.size() + 2);
+  simulation::parallel_for(tasks.size() + 2, study_threads(options.threads), [&](std::size_t k) {
+    if (k == tasks.size()) {
+      dae_cvode = solve_problem("roberts_dae", {.name = kCheckSolver, .relative_tolerance = 1e-13}, dae_ida.y_end);
+    } else if (k == tasks.size() + 1) {
+      // The explicit methods on ROBER, to show what they do rather than omit them silently.
+      rober_dopri5 =
+          solve_problem("rober", {.name = "dopri5", .relative_tolerance = 1e-6, .max_steps_per_call = 200000});
+    } else {
+      const PointTask t = tasks[k];
+      ProblemSweep& sw = sweeps[t.sweep];
+      std::vector<double> times;
+      for (int r = 0; r < std::max(1, options.repeats); ++r) {
+        ProblemResult run = run_problem_point(sw.problem, sw.solver, t.value, dae_ida.y_end);
+        times.push_back(run.wall_time_s);
+        if (r == 0) sw.points[t.point] = std::move(run);
+        if (times.front() > 1.5) break;
+      }
+      sw.wall_median[t.point] = median(times);
+      sw.repeats[t.point] = static_cast<int>(times.size());
+    }
+    if (progress) progress->advance();
+  });
+  if (progress) progress->done();
+  log << "roberts_dae computed reference (ida rtol 1e-13, atol 1e-27 1e-27 1e-15): roots";
+  for (const ProblemRoot& r : dae_ida.roots) log << " " << format("%.10e", r.t);
+  log << "; cvode at rtol 1e-13 agrees to " << format("%.1f", root_digits(dae_cvode.roots, dae_ida.roots))
+      << " digits in the root times and " << format("%.1f", dae_cvode.scd) << " scd in y(4e10)\n";
 
   log << "\nStandard stiff problems: scd = -log10(max_i |y_i - ref_i| / (eta + |ref_i|)) at t_end, "
          "solvers run with atol = eta * rtol\n"

@@ -114,6 +114,12 @@ struct SolverStudyOptions {
   /// Case labels to run ("major_loop/modified", …); empty: all of
   /// solver_study_cases().
   std::vector<std::string> cases;
+  /// Runs at once (validation/parallel_runs.h); 0: the machine's cores.
+  /// Every result but the wall times is the same for any number; the wall
+  /// times on several threads are measured beside the other runs (1 gives
+  /// each run the machine to itself).
+  unsigned threads = 0;
+  bool progress = true;  ///< a progress line on stderr when it is a terminal
 };
 
 /// Runs the plant study (or, with `problems`, the problem study), prints

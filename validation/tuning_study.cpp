@@ -5,11 +5,15 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
+#include <optional>
 
 #include "io/hdf5_file.h"
 #include "io/output_file.h"
 #include "simulation/gains_file.h"
 #include "validation/hysteresis_study.h"
+#include "simulation/parallel_for.h"
+#include "simulation/progress.h"
 #include "simulation/provenance.h"
 
 namespace smasim::validation {
@@ -31,26 +35,27 @@ double settle_time(const simulation::ClosedLoopResult& r) {
 }  // namespace
 
 TuningResult tune_gains(const models::PlantParameters& p, const TuningGrid& grid,
-                        std::ostream& log) {
+                        std::ostream& log, const StudyExecution& execution) {
   TuningResult result;
   const double reference = simulation::ClosedLoopSettings{}.reference_deg;
-  for (double b_hat : grid.b_hat) {
-    for (double omega_n : grid.omega_n) {
-      simulation::ControllerGains g;
-      g.b_hat = b_hat;
-      g.zeta = 1.0;
-      g.omega_n = omega_n;
-      const simulation::ClosedLoopResult r = step(p, simulation::ControlLaw::tdc, g);
-      const double peak = *std::max_element(r.theta_true_deg.begin(), r.theta_true_deg.end());
-      result.map.push_back({b_hat, omega_n, r.trajectory.driver.completed,
-                            r.trajectory.driver.completed && r.measured_metrics.settled,
-                            settle_time(r), std::max(0.0, peak - reference)});
-    }
-  }
+  // Every grid point is an independent run into its own slot.
+  const std::size_t nw = grid.omega_n.size();
+  result.map.resize(grid.b_hat.size() * nw);
+  simulation::parallel_for(result.map.size(), execution.threads, [&](std::size_t k) {
+    simulation::ControllerGains g;
+    g.b_hat = grid.b_hat[k / nw];
+    g.zeta = 1.0;
+    g.omega_n = grid.omega_n[k % nw];
+    const simulation::ClosedLoopResult r = step(p, simulation::ControlLaw::tdc, g);
+    const double peak = *std::max_element(r.theta_true_deg.begin(), r.theta_true_deg.end());
+    result.map[k] = {g.b_hat, g.omega_n, r.trajectory.driver.completed,
+                     r.trajectory.driver.completed && r.measured_metrics.settled, settle_time(r),
+                     std::max(0.0, peak - reference)};
+    if (execution.progress) execution.progress->advance(!r.trajectory.driver.completed);
+  });
   // Settling time jumps between neighbouring gains (the inert gap of
   // MODEL.md §6), so a point is scored by the worst settling time of itself
   // and its grid neighbours: the chosen gains must not sit on a knife edge.
-  const std::size_t nw = grid.omega_n.size();
   auto at = [&](std::size_t ib, std::size_t iw) -> const TuningPoint& { return result.map[ib * nw + iw]; };
   const TuningPoint* best = nullptr;
   double best_score = INFINITY;
@@ -82,16 +87,21 @@ TuningResult tune_gains(const models::PlantParameters& p, const TuningGrid& grid
       << " rad/s: T_settle = " << best->t_settle_s << " s (at most " << best_score
       << " s at its grid neighbours), overshoot " << best->overshoot_deg << " deg\n";
 
-  bool phi_found = false;
-  for (double phi : grid.phi) {
+  // All Φ runs (the choice is the first that matches, in grid order).
+  result.phi_t_settle_s.resize(grid.phi.size());
+  simulation::parallel_for(grid.phi.size(), execution.threads, [&](std::size_t k) {
     simulation::ControllerGains g = result.chosen;
-    g.phi = phi;
-    const double t = settle_time(step(p, simulation::ControlLaw::smcte_bl, g));
-    result.phi_t_settle_s.push_back(t);
-    if (!phi_found && t <= (1.0 + grid.phi_match_fraction) * result.chosen_t_settle_s) {
-      result.chosen.phi = phi;
+    g.phi = grid.phi[k];
+    result.phi_t_settle_s[k] = settle_time(step(p, simulation::ControlLaw::smcte_bl, g));
+    if (execution.progress) execution.progress->advance();
+  });
+  bool phi_found = false;
+  for (std::size_t k = 0; k < grid.phi.size() && !phi_found; ++k) {
+    const double t = result.phi_t_settle_s[k];
+    if (t <= (1.0 + grid.phi_match_fraction) * result.chosen_t_settle_s) {
+      result.chosen.phi = grid.phi[k];
       phi_found = true;
-      log << "tune: SMCTE-BL phi = " << phi << " deg/s: T_settle = " << t << " s\n";
+      log << "tune: SMCTE-BL phi = " << grid.phi[k] << " deg/s: T_settle = " << t << " s\n";
     }
   }
   if (!phi_found) {
@@ -105,7 +115,13 @@ int run_tuning_study(const TuningStudyOptions& options, std::ostream& log) {
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(options.output_directory);
   const TuningGrid grid;
-  const TuningResult r = tune_gains(models::PlantParameters{}, grid, log);
+  std::optional<simulation::ProgressLine> progress;
+  if (options.progress && simulation::progress_on_terminal())
+    progress.emplace(std::cerr, "tune", grid.b_hat.size() * grid.omega_n.size() + grid.phi.size());
+  const unsigned threads = study_threads(options.threads);
+  const TuningResult r = tune_gains(models::PlantParameters{}, grid, log, {.threads = threads,
+                                                                        .progress = progress ? &*progress : nullptr});
+  if (progress) progress->done();
 
   const auto file = options.output_directory / "tune.h5";
   io::FileHeader header = simulation::file_header("# tuning study: TDC (b_hat, omega_n) grid at zeta = 1, "
@@ -156,7 +172,8 @@ int run_tuning_study(const TuningStudyOptions& options, std::ostream& log) {
   io::write_text_file(options.output_directory / "gains.toml", simulation::gains_to_toml(r.chosen, provenance));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   log << "wrote " << file.string() << " and gains.toml (" << r.map.size() + grid.phi.size()
-      << " closed-loop runs, " << std::setprecision(3) << wall << " s)\n";
+      << " closed-loop runs on " << threads << (threads == 1 ? " thread, " : " threads, ") << std::setprecision(3)
+      << wall << " s)\n";
   if (options.plots && draw_plots("plot_file.py", {file.string(), "-o", options.output_directory.string()}, log))
     log << "plots: tune.png in " << options.output_directory.string() << "\n";
   return r.found ? 0 : 1;

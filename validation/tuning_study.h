@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "simulation/closed_loop.h"
+#include "validation/parallel_runs.h"
 
 namespace smasim::validation {
 
@@ -42,12 +43,17 @@ struct TuningResult {
   std::vector<double> phi_t_settle_s;  ///< per grid Φ, SMCTE-BL settling time
 };
 
+/// The grid runs and then the Φ runs, each set on `execution.threads`
+/// threads (validation/parallel_runs.h); the result and the log are the
+/// same for any number of threads, bit for bit.
 TuningResult tune_gains(const models::PlantParameters& p, const TuningGrid& grid,
-                        std::ostream& log);
+                        std::ostream& log, const StudyExecution& execution = {});
 
 struct TuningStudyOptions {
   std::filesystem::path output_directory;
   bool plots = true;
+  unsigned threads = 0;   ///< 0: the machine's cores (default_study_threads)
+  bool progress = true;   ///< a progress line on stderr when it is a terminal
 };
 int run_tuning_study(const TuningStudyOptions& options, std::ostream& log);
 
