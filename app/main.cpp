@@ -192,18 +192,25 @@ int sweep_command(int& argc, char**& argv, const SweepCommand& c, bool& report_e
 #ifdef SMASIM_HAVE_MPI
     simulation::MpiSession mpi(argc, argv);
     report_errors = mpi.rank() == 0;
-    const simulation::SweepDefinition d = simulation::load_sweep(c.sweep);
-    io::check_outputs(sweep_outputs(c.output), sweep_inputs(c.sweep, d));
+    // Collective from here on: an error on any rank ends every rank, never
+    // leaving one waiting for another (simulation/mpi/sweep_mpi.h).
+    const simulation::SweepDefinition d = simulation::load_sweep_on_every_rank(mpi, [&] {
+      simulation::SweepDefinition loaded = simulation::load_sweep(c.sweep);
+      io::check_outputs(sweep_outputs(c.output), sweep_inputs(c.sweep, loaded));
+      return loaded;
+    });
     if (mpi.rank() != 0) options.quiet = true;
     const std::optional<simulation::SweepSummary> s = simulation::run_sweep_mpi(mpi, d, options);
     return s ? report_sweep(c, *s) : 0;
 #else
     (void)argc;
     (void)argv;
-    (void)report_errors;
+    // Every process the launcher started meets this: print it once.
+    report_errors = simulation::launcher_rank() == 0;
     throw io::InputError(
         "smasim sweep: started by an MPI launcher with several processes, but this smasim was built without MPI "
-        "(CMake found none; install libopenmpi-dev and rebuild): run it without mpirun, with --threads N");
+        "(SMASIM_WITH_MPI=OFF, or CMake found no MPI: install libopenmpi-dev and rebuild): run it without mpirun, "
+        "with --threads N");
 #endif
   }
   const simulation::SweepDefinition d = simulation::load_sweep(c.sweep);
@@ -247,6 +254,14 @@ int main(int argc, char** argv) {
   bool paper_no_plots = false;
   paper->add_option("-o,--output", paper_dir, "output directory")->required();
   paper->add_flag("--no-plots", paper_no_plots, "write the HDF5 file and table only");
+  // --threads as for `smasim sweep`: runs at once, one per thread; the
+  // studies default to the machine's cores (0), the sweep to 1.
+  unsigned paper_threads = 0, tune_threads = 0, solvers_threads = 0;
+  const auto add_threads = [](CLI::App* command, unsigned& threads) {
+    command->add_option("--threads", threads, "independent runs at once, one per thread (default: the machine's cores)")
+        ->check(CLI::Range(1, 1024));
+  };
+  add_threads(paper, paper_threads);
 
   auto* tune = app.add_subcommand(
       "tune", "TDC gain map and SMCTE-BL boundary layer (paper 4.2): DIR/tune.h5, gains.toml, PNG");
@@ -254,6 +269,7 @@ int main(int argc, char** argv) {
   bool tune_no_plots = false;
   tune->add_option("-o,--output", tune_dir, "output directory")->required();
   tune->add_flag("--no-plots", tune_no_plots, "write the HDF5 file and gains only");
+  add_threads(tune, tune_threads);
 
   auto* solvers = app.add_subcommand(
       "solvers", "work-precision study of ida, cvode, dopri5, rk4: DIR/solvers.h5 + PNGs; "
@@ -266,6 +282,7 @@ int main(int argc, char** argv) {
   solvers->add_option("--repeats", solvers_repeats, "runs per point (wall time = median)")
       ->check(CLI::PositiveNumber);
   solvers->add_flag("--no-plots", solvers_no_plots, "write the HDF5 file only");
+  add_threads(solvers, solvers_threads);
 
   auto* compare = app.add_subcommand(
       "compare", "simulate measured isobaric tests and report strain errors and transformation "
@@ -355,13 +372,15 @@ int main(int argc, char** argv) {
       io::check_outputs(study_outputs(paper_dir, "paper.h5", {"table1.txt"}, !paper_no_plots,
                                       validation::paper_figure_files()),
                         {}, true);
-      return validation::run_paper_study({.output_directory = paper_dir, .plots = !paper_no_plots},
+      return validation::run_paper_study(
+          {.output_directory = paper_dir, .plots = !paper_no_plots, .threads = paper_threads},
                                          std::cout);
     }
     if (*tune) {
       io::check_outputs(study_outputs(tune_dir, "tune.h5", {"gains.toml"}, !tune_no_plots, {"tune.png"}),
                         {}, true);
-      return validation::run_tuning_study({.output_directory = tune_dir, .plots = !tune_no_plots},
+      return validation::run_tuning_study(
+          {.output_directory = tune_dir, .plots = !tune_no_plots, .threads = tune_threads},
                                           std::cout);
     }
     if (*compare) {
@@ -385,7 +404,8 @@ int main(int argc, char** argv) {
       const validation::SolverStudyOptions options{.output_directory = solvers_dir,
                                                    .plots = !solvers_no_plots,
                                                    .problems = solvers_problems,
-                                                   .repeats = solvers_repeats};
+                                                   .repeats = solvers_repeats,
+                                                   .threads = solvers_threads};
       io::check_outputs(solvers_problems
                             ? study_outputs(solvers_dir, "problems.h5", {}, !solvers_no_plots, {"problems.png"})
                             : study_outputs(solvers_dir, "solvers.h5", {}, !solvers_no_plots,
