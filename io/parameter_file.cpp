@@ -27,11 +27,12 @@ struct TableSpec {
   std::string_view comment;
 };
 
-constexpr std::array<TableSpec, 4> kTables{{
+constexpr std::array<TableSpec, 5> kTables{{
     {"material", "Liang-Rogers material constants (paper Eq. 1, MODEL.md 1.2, 1.4)"},
     {"wire", "the wire: geometry, electrical and thermal data (MODEL.md 1.3)"},
     {"rig", "the rig around the wire (MODEL.md 1.1, 2)"},
     {"load", "what the wire pulls (models/README.md, Loads)"},
+    {"brinson", "constants of the brinson kinetics only (Brinson 1993, models/README.md)"},
 }};
 
 /// [load] type: the load's kind by name (models::LoadKind).
@@ -72,7 +73,8 @@ auto fields(Params& p) {
   auto& w = p.wire;
   auto& r = p.rig;
   auto& l = p.load;
-  return std::array<Field, 27>{{
+  auto& b = p.material.brinson;
+  return std::array<Field, 31>{{
       {"material", "E", "MPa", "martensite Young's modulus", &m.youngs_modulus_mpa},
       {"material", "eps_L", "-", "maximum recoverable strain", &m.max_recoverable_strain},
       {"material", "Theta", "MPa/°C", "thermoelastic coefficient", &m.thermal_coefficient_mpa_per_c},
@@ -100,6 +102,10 @@ auto fields(Params& p) {
       {"load", "stiffness", "N/m", "bias spring stiffness k (linear)", &l.stiffness},
       {"load", "preload", "N", "bias spring force F_0 at x = 0 (linear)", &l.preload},
       {"load", "damping", "N s/m", "viscous friction c", &l.damping},
+      {"brinson", "E_A", "MPa", "austenite Young's modulus", &b.austenite_modulus_mpa},
+      {"brinson", "E_M", "MPa", "martensite Young's modulus", &b.martensite_modulus_mpa},
+      {"brinson", "sigma_s_cr", "MPa", "critical detwinning start stress below M_s", &b.critical_stress_start_mpa},
+      {"brinson", "sigma_f_cr", "MPa", "critical detwinning finish stress below M_s", &b.critical_stress_finish_mpa},
   }};
 }
 
@@ -298,8 +304,13 @@ std::string to_toml(const models::PlantParameters& p, const std::string& name,
   // refuses them: they would be unused).
   const bool rotary = p.load.kind == models::LoadKind::rotary;
   const bool write_load = !rotary;
+  // [brinson] likewise only when it differs from the defaults, which a
+  // parser restores for a file without it: every file and output written
+  // before the table existed reads as it always did.
+  const bool write_brinson = p.material.brinson != models::BrinsonParameters{};
   for (const TableSpec& table : kTables) {
     if (table.name == "load" && !write_load) continue;
+    if (table.name == "brinson" && !write_brinson) continue;
     out << "\n# " << table.comment << "\n[" << table.name << "]\n";
     if (table.name == "load") {
       std::string assignment = "type = " + quote(models::to_string(p.load.kind));

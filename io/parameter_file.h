@@ -14,6 +14,9 @@
 ///     [load]      type = "rotary" (default) | "linear" | "dead_weight";
 ///                 linear: mass [kg], stiffness [N/m], preload [N], damping [N s/m];
 ///                 dead_weight: mass [kg], damping [N s/m] (models/README.md, Loads)
+///     [brinson]   E_A, E_M, sigma_s_cr, sigma_f_cr [MPa]: read by the `brinson`
+///                 kinetics only (models/README.md, Brinson); written only
+///                 when they differ from the defaults
 ///
 /// A key of a load other than the chosen one is refused (it would be
 /// unused): [rig] R, K, sigma_0, J, rho with a linear load, [load] keys

@@ -11,6 +11,11 @@ std::string_view to_string(IndicatorId id) {
     case IndicatorId::austenite_direction: return "s_A";
     case IndicatorId::martensite_direction: return "s_M";
     case IndicatorId::free_heating_rate: return "dT0";
+    case IndicatorId::detwinning_start: return "sigma_eff-sigma_s";
+    case IndicatorId::detwinning_finish: return "sigma_eff-sigma_f";
+    case IndicatorId::twinning_start: return "T-M_s";
+    case IndicatorId::twinning_finish: return "T-M_f";
+    case IndicatorId::detwinning_direction: return "s_D";
   }
   return "?";
 }

@@ -22,8 +22,16 @@ enum class IndicatorId : int {
   austenite_direction = 4,   ///< g5 = s_A
   martensite_direction = 5,  ///< g6 = s_M
   free_heating_rate = 6,     ///< g7 = T'_0
+  // Brinson (1993) only (models/README.md "Brinson"): the detwinning band
+  // in the effective stress σ_eff = σ − C_M max(T − M_s, 0), the
+  // temperature band of twinned martensite, and the detwinning direction.
+  detwinning_start = 7,      ///< g8 = σ_eff − σ_s^cr
+  detwinning_finish = 8,     ///< g9 = σ_eff − σ_f^cr
+  twinning_start = 9,        ///< g10 = T − M_s
+  twinning_finish = 10,      ///< g11 = T − M_f
+  detwinning_direction = 11, ///< g12 = s_D, σ_eff' at frozen fractions
 };
-inline constexpr std::size_t kIndicatorCount = 7;
+inline constexpr std::size_t kIndicatorCount = 12;
 using IndicatorValues = std::array<double, kIndicatorCount>;
 
 /// Names as they appear in event tables: "tau_A-A_s", …, "s_A", "s_M", "dT0".

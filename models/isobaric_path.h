@@ -105,6 +105,13 @@ struct IsobaricPath {
   std::size_t crossings = 0;           ///< band-edge crossings located (quiet ones included)
 };
 
+/// Why the closed-form path refuses the `brinson` law (its two fractions
+/// and E(ξ) have no closed form here), with what to use instead; the fit
+/// reports it on `[simulation] path` (validation/regression_fit.cpp).
+inline constexpr std::string_view kIsobaricPathRefusesBrinson =
+    "the closed-form isobaric path (path = \"closed_form\", the default) does not support "
+    "kinetics \"brinson\"; set [simulation] path = \"ida\" to run it through the material-point DAE";
+
 /// The path through `rows` with the material constants `material` (the rest
 /// of the plant — σ_0, T_amb — from `p`; p.material is ignored in favour of
 /// the value parts of `material`), the law `variant` and the initial phase

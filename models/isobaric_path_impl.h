@@ -166,6 +166,11 @@ IsobaricPath<S> isobaric_path_visit(const IsobaricRows& rows, const PlantParamet
     if (!(rows.time_s[k] > rows.time_s[k - 1]))
       throw std::invalid_argument("isobaric_path: times must increase strictly (row " + std::to_string(k) + ")");
 
+  // Brinson's two fractions and its own constitutive law have no closed
+  // form here: the material-point DAE (path "ida") runs it.
+  if (variant == KineticsVariant::brinson)
+    throw std::invalid_argument(std::string(kIsobaricPathRefusesBrinson));
+
   // The law makes every decision, on the value parts.
   PlantParameters pv = p;
   for (std::size_t i = 0; i < kMaterialConstantCount; ++i)

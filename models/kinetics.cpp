@@ -1,5 +1,6 @@
 #include "models/kinetics.h"
 
+#include "models/brinson_kinetics.h"
 #include "models/liang_kinetics.h"
 #include "models/tanaka_kinetics.h"
 
@@ -77,6 +78,16 @@ BranchPartials Kinetics::partial_derivatives(const KineticsState& s, double temp
   return {slope, -slope / stress_influence(s.process)};
 }
 
+FractionValues Kinetics::fractions(const KineticsState& s, double temperature_c,
+                                  double sigma_mpa) const {
+  FractionValues f;
+  f.xi[0] = branch(s, temperature_c, sigma_mpa).xi;
+  const BranchPartials p = partial_derivatives(s, temperature_c, sigma_mpa);
+  f.d_temperature[0] = p.dxi_dtemperature;
+  f.d_sigma[0] = p.dxi_dsigma;
+  return f;
+}
+
 std::shared_ptr<const Kinetics> make_kinetics(const MaterialParameters& material,
                                               KineticsVariant variant) {
   switch (variant) {
@@ -84,6 +95,7 @@ std::shared_ptr<const Kinetics> make_kinetics(const MaterialParameters& material
     case KineticsVariant::original: return std::make_shared<LiangKinetics>(material, variant);
     case KineticsVariant::tanaka:
     case KineticsVariant::tanaka_original: return std::make_shared<TanakaKinetics>(material, variant);
+    case KineticsVariant::brinson: return std::make_shared<BrinsonKinetics>(material);
   }
   throw UnknownKinetics("make_kinetics: no law for kinetics #" +
                         std::to_string(static_cast<int>(variant)));

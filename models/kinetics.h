@@ -10,6 +10,9 @@
 /// |---|---|---|---|
 /// | mode and memory | `KineticsState` (process + branch memory) | none/MA/AM, ξ_M, ξ_A, ξ_hold | the same |
 /// | fractions (algebraic unknowns beside σ) | `fraction_count()` | 1 (ξ) | 1 (ξ) |
+///
+/// (`brinson`, models/brinson_kinetics.h, has 2: ξ and ξ_S, and its own
+/// indicators g8–g12 beside g1, g2, g5, g7.)
 /// | indicators, their names and root directions | `indicator_set()`, `indicator_direction(id)` | g1–g4 + g5, g6 (modified) or g7 (original) | g1, g3 + g5, g6 or g7 |
 /// | the branch ξ(T, σ, memory) and its slope | `branch(state, T, σ)`, `stress_influence(mode)` | cosine | exponential |
 /// | the re-evaluation at a mode change | `reevaluate(state, g, fired, ξ, T, σ)` | MODEL.md §1.5 | models/README.md |
@@ -39,18 +42,20 @@
 /// one row in `kinetics_names` and `make_kinetics` (models/kinetics.cpp),
 /// and its tests. Nothing in the DAEs, the solvers or validation/ changes.
 ///
-/// A law with two fractions (Brinson 1993: ξ = ξ_S + ξ_T) fits as follows:
-/// `fraction_count()` returns 2 and the DAEs size themselves from it (the
-/// algebraic block becomes σ, ξ_S, ξ_T; `actuator_state_size`,
-/// `material_point_state_size`); `branch` then returns one value and slope
-/// per fraction, and since Brinson's branches depend on T and σ separately
-/// (σ_cr(T)), `BranchValue` gains ∂/∂T and ∂/∂σ per fraction in place of
-/// the single τ slope; its memory (ξ_S0, ξ_T0 at the start of a
-/// transformation) are new fields of `KineticsState`, which every law
-/// copies and compares as one value. Today's DAEs refuse a law with more
-/// than one fraction in their constructor, so the extension point is
-/// explicit.
+/// A law with two fractions (Brinson 1993: ξ = ξ_S + ξ_T, models/
+/// brinson_kinetics.h) fits as follows: `fraction_count()` returns 2 and
+/// the DAEs size themselves from it (`actuator_state_size`,
+/// `material_point_state_size`): the algebraic block becomes σ, ξ, ξ_S —
+/// the total ξ stays where every consumer of a run reads it, ξ_T = ξ − ξ_S.
+/// `fractions` returns each fraction with its ∂/∂T and ∂/∂σ (Brinson's
+/// branches depend on T and σ separately, σ_eff(T, σ), so no single τ
+/// slope serves); `branch` returns the total ξ. Its memory (ξ_S0, ξ_T0 at
+/// the start of a transformation, which martensite A→M makes) are fields
+/// of `KineticsState`, which every law copies and compares as one value.
+/// Brinson also brings its own constitutive law (E(ξ), Ω(ξ)ξ_S), which
+/// RotaryActuator and MaterialPointDae apply when fraction_count() is 2.
 
+#include <array>
 #include <initializer_list>
 #include <memory>
 #include <span>
@@ -64,15 +69,15 @@
 namespace smasim::models {
 
 /// The kinetics laws smasim implements (models/README.md).
-enum class KineticsVariant { modified, original, tanaka, tanaka_original };
+enum class KineticsVariant { modified, original, tanaka, tanaka_original, brinson };
 
 /// The names of every law, in KineticsVariant order: what scenario files'
 /// `variants` and dataset descriptions' `kinetics` accept. An
 /// initializer_list so that io::TableReader's choice lists take it as is.
 inline const std::initializer_list<std::string_view> kinetics_names = {
-    "modified", "original", "tanaka", "tanaka_original"};
+    "modified", "original", "tanaka", "tanaka_original", "brinson"};
 
-/// "modified", "original", "tanaka", "tanaka_original".
+/// "modified", "original", "tanaka", "tanaka_original", "brinson".
 std::string_view to_string(KineticsVariant v);
 
 /// The law of a name; throws UnknownKinetics (naming what is allowed and
@@ -105,6 +110,16 @@ struct KineticsState {
   int thermal_direction = 0;
   double xi_at_heating_start = 1.0;
   double xi_at_cooling_start = 1.0;
+  /// Brinson only (models/README.md "Brinson"): which martensite the A→M
+  /// process makes (false: stress-induced, detwinning; true:
+  /// temperature-induced, twinned, below M_s), and the stress- and
+  /// temperature-induced fractions ξ_S0, ξ_T0 when the running process
+  /// began (in `none`: the held ones). The defaults are fully detwinned
+  /// martensite, consistent with ξ_hold = 1; the other laws never change
+  /// them.
+  bool twinned = false;
+  double xi_s0 = 1.0;
+  double xi_t0 = 0.0;
 
   bool operator==(const KineticsState&) const = default;
 };
@@ -162,6 +177,20 @@ struct BranchValue {
   double dxi_dtau;  ///< ξ_br'(τ) ≤ 0 [1/°C]; 0 outside the band (clamped) and in mode none
 };
 
+/// The most fractions a law carries (Brinson: ξ and ξ_S).
+inline constexpr std::size_t kMaxFractions = 2;
+
+/// The fractions a DAE carries as algebraic unknowns after σ, with their
+/// partial derivatives at (T, σ) on the running branch: index 0 is the
+/// total martensite fraction ξ for every law (so every consumer of ξ reads
+/// the same component), index 1 Brinson's stress-induced part ξ_S (its
+/// temperature-induced part is ξ_T = ξ − ξ_S).
+struct FractionValues {
+  std::array<double, kMaxFractions> xi{};
+  std::array<double, kMaxFractions> d_temperature{};  ///< ∂/∂T [1/°C]
+  std::array<double, kMaxFractions> d_sigma{};        ///< ∂/∂σ [1/MPa]
+};
+
 /// ∂ξ/∂T [1/°C] and ∂ξ/∂σ [1/MPa] of the running branch at (T, σ).
 struct BranchPartials {
   double dxi_dtemperature;
@@ -201,8 +230,13 @@ class Kinetics {
   virtual BranchValue branch(const KineticsState& s, double temperature_c,
                              double sigma_mpa) const = 0;
   /// ∂ξ/∂T and ∂ξ/∂σ of `branch` (for the Jacobian): ξ_br' and −ξ_br'/C.
-  BranchPartials partial_derivatives(const KineticsState& s, double temperature_c,
-                                     double sigma_mpa) const;
+  /// Virtual for Brinson, whose total ξ depends on T and σ separately.
+  virtual BranchPartials partial_derivatives(const KineticsState& s, double temperature_c,
+                                             double sigma_mpa) const;
+  /// Every fraction of the law and its partials (FractionValues); for a
+  /// one-fraction law `branch` and `partial_derivatives` in slot 0.
+  virtual FractionValues fractions(const KineticsState& s, double temperature_c,
+                                   double sigma_mpa) const;
 
   /// The re-evaluation at a segment start or a located root: the new mode
   /// and memory from the indicator values `g` (all seven, whichever the

@@ -28,15 +28,17 @@ MaterialPointDae::MaterialPointDae(const PlantParameters& p,
       bounds_(material_point_bounds(temperature_, sigma_)),
       temperature_piece_(temperature_.piece_at(0.0)),
       sigma_piece_(sigma_.piece_at(0.0)),
-      initial_phase_(initial_phase) {
-  if (kinetics_->fraction_count() != 1)
-    throw std::invalid_argument("MaterialPointDae: a kinetics law with " +
-                                std::to_string(kinetics_->fraction_count()) +
-                                " fractions needs a larger algebraic block (models/kinetics.h)");
+      initial_phase_(initial_phase),
+      brinson_(dynamic_cast<const BrinsonKinetics*>(kinetics_.get())),
+      size_(material_point_state_size(*kinetics_)) {
+  if (kinetics_->fraction_count() == 2 && !brinson_)
+    throw std::invalid_argument("MaterialPointDae: a two-fraction kinetics law other than "
+                                "Brinson's has no constitutive law here (models/kinetics.h)");
   for (const IndicatorId id : kinetics_->indicator_set()) {
     const bool rate = id == IndicatorId::austenite_direction ||
                       id == IndicatorId::martensite_direction ||
-                      id == IndicatorId::free_heating_rate;
+                      id == IndicatorId::free_heating_rate ||
+                      id == IndicatorId::detwinning_direction;
     if (!rate) active_indicators_.push_back(id);
   }
 }
@@ -44,6 +46,7 @@ MaterialPointDae::MaterialPointDae(const PlantParameters& p,
 void MaterialPointDae::differential_ids(std::span<double> ids) const {
   ids[ix::temperature] = ids[ix::sigma] = 1.0;
   ids[ix::xi] = 0.0;
+  if (size_ > ix::size) ids[ix::xi_s] = 0.0;
 }
 
 EvaluationStatus MaterialPointDae::residual(double t, std::span<const double> y,
@@ -52,7 +55,13 @@ EvaluationStatus MaterialPointDae::residual(double t, std::span<const double> y,
   (void)t;
   r[0] = yp[ix::temperature] - temperature_piece_.slope;
   r[1] = yp[ix::sigma] - sigma_piece_.slope;
-  r[2] = y[ix::xi] - kinetics_->branch(state_, y[ix::temperature], y[ix::sigma]).xi;
+  if (brinson_) {
+    const FractionValues f = brinson_->fractions(state_, y[ix::temperature], y[ix::sigma]);
+    r[2] = y[ix::xi] - f.xi[0];
+    r[3] = y[ix::xi_s] - f.xi[1];
+  } else {
+    r[2] = y[ix::xi] - kinetics_->branch(state_, y[ix::temperature], y[ix::sigma]).xi;
+  }
   return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); })
              ? EvaluationStatus::ok
              : EvaluationStatus::recoverable;
@@ -63,11 +72,20 @@ EvaluationStatus MaterialPointDae::jacobian(double t, double cj, std::span<const
                                             std::span<double> jac) const {
   (void)t;
   (void)yp;
-  constexpr std::size_t n = ix::size;
+  const std::size_t n = size_;
   std::fill(jac.begin(), jac.end(), 0.0);
   auto at = [&](std::size_t row, std::size_t col) -> double& { return jac[col * n + row]; };
   at(0, ix::temperature) = cj;
   at(1, ix::sigma) = cj;
+  if (brinson_) {
+    const FractionValues f = brinson_->fractions(state_, y[ix::temperature], y[ix::sigma]);
+    for (std::size_t i = 0; i < 2; ++i) {
+      at(ix::xi + i, ix::xi + i) = 1.0;
+      at(ix::xi + i, ix::temperature) = -f.d_temperature[i];
+      at(ix::xi + i, ix::sigma) = -f.d_sigma[i];
+    }
+    return EvaluationStatus::ok;
+  }
   at(2, ix::xi) = 1.0;
   if (state_.process != TransformationProcess::none) {
     const BranchPartials partials =
@@ -89,13 +107,27 @@ IndicatorValues MaterialPointDae::all_indicators(std::span<const double> y) cons
   const double dT = temperature_piece_.slope, dsigma = sigma_piece_.slope;
   // MODEL.md §2: with no mechanics the direction indicators are the exact
   // rates of the effective temperatures.
-  return {tau_a - m.austenite_start_c,
-          tau_a - m.austenite_finish_c,
-          tau_m - m.martensite_start_c,
-          tau_m - m.martensite_finish_c,
-          dT - dsigma / m.stress_influence_a_mpa_per_c,
-          dT - dsigma / m.stress_influence_m_mpa_per_c,
-          dT};
+  IndicatorValues g{tau_a - m.austenite_start_c,
+                    tau_a - m.austenite_finish_c,
+                    tau_m - m.martensite_start_c,
+                    tau_m - m.martensite_finish_c,
+                    dT - dsigma / m.stress_influence_a_mpa_per_c,
+                    dT - dsigma / m.stress_influence_m_mpa_per_c,
+                    dT};
+  if (brinson_) {
+    const double temperature = y[ix::temperature];
+    const double sigma_eff = brinson_->effective_stress(temperature, y[ix::sigma]);
+    const double above_ms = temperature > m.martensite_start_c ? 1.0 : 0.0;
+    g[static_cast<std::size_t>(IndicatorId::detwinning_start)] =
+        sigma_eff - m.brinson.critical_stress_start_mpa;
+    g[static_cast<std::size_t>(IndicatorId::detwinning_finish)] =
+        sigma_eff - m.brinson.critical_stress_finish_mpa;
+    g[static_cast<std::size_t>(IndicatorId::twinning_start)] = temperature - m.martensite_start_c;
+    g[static_cast<std::size_t>(IndicatorId::twinning_finish)] = temperature - m.martensite_finish_c;
+    g[static_cast<std::size_t>(IndicatorId::detwinning_direction)] =
+        dsigma - above_ms * m.stress_influence_m_mpa_per_c * dT;
+  }
+  return g;
 }
 
 EvaluationStatus MaterialPointDae::indicators(double t, std::span<const double> y,
@@ -120,6 +152,7 @@ void MaterialPointDae::initial_state(double t0, std::span<double> y, std::span<d
   initial_ = kinetics_->initial_kinetics(y[ix::temperature], y[ix::sigma], initial_phase_);
   state_ = initial_.state;
   y[ix::xi] = initial_.xi;
+  if (size_ > ix::size) y[ix::xi_s] = initial_.state.xi_s0;
   reevaluate(t0, y, yp, {}, "start");
 }
 
@@ -145,6 +178,17 @@ EvaluationStatus MaterialPointDae::complete_state(double t, std::span<double> y,
   (void)t;
   if (!std::isfinite(y[ix::temperature]) || !std::isfinite(y[ix::sigma]))
     return EvaluationStatus::recoverable;
+  if (brinson_) {
+    const FractionValues f = brinson_->fractions(state_, y[ix::temperature], y[ix::sigma]);
+    const double dT = temperature_piece_.slope, dsigma = sigma_piece_.slope;
+    yp[ix::temperature] = dT;
+    yp[ix::sigma] = dsigma;
+    for (std::size_t i = 0; i < 2; ++i) {
+      y[ix::xi + i] = f.xi[i];
+      yp[ix::xi + i] = f.d_temperature[i] * dT + f.d_sigma[i] * dsigma;
+    }
+    return EvaluationStatus::ok;
+  }
   const BranchValue b = kinetics_->branch(state_, y[ix::temperature], y[ix::sigma]);
   y[ix::xi] = b.xi;
   yp[ix::temperature] = temperature_piece_.slope;
@@ -166,7 +210,17 @@ double MaterialPointDae::next_breakpoint(double t) const {
   return std::min(temperature_.next_breakpoint(t), sigma_.next_breakpoint(t));
 }
 
+double MaterialPointDae::strain(double temperature_c, double sigma_mpa, double xi,
+                                double xi_s) const {
+  if (!brinson_) return strain(temperature_c, sigma_mpa, xi);
+  const BrinsonReference reference{p_.rig.preload_stress_mpa, p_.rig.ambient_temperature_c, 1.0, 1.0};
+  return brinson_->strain_change(reference, sigma_mpa, temperature_c, xi, xi_s);
+}
+
 double MaterialPointDae::strain(double temperature_c, double sigma_mpa, double xi) const {
+  if (brinson_)
+    return strain(temperature_c, sigma_mpa, xi,
+                  brinson_->stress_induced_fraction(state_, temperature_c, sigma_mpa));
   const auto& m = p_.material;
   const double omega = -m.max_recoverable_strain * m.youngs_modulus_mpa;
   return (sigma_mpa - p_.rig.preload_stress_mpa - omega * (xi - 1.0) -

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "models/brinson_kinetics.h"
 #include "models/event_indicators.h"
 #include "models/input_profile.h"
 #include "models/kinetics.h"
@@ -23,8 +24,12 @@ namespace smasim::models {
 
 namespace material_point_index {
 inline constexpr std::size_t temperature = 0, sigma = 1, xi = 2;
-inline constexpr std::size_t size = 3;
+inline constexpr std::size_t xi_s = 3;  ///< Brinson only: ξ_S
+inline constexpr std::size_t size = 3;  ///< of a one-fraction law
 }  // namespace material_point_index
+
+/// T, σ and the law's fractions: 3, or 4 with Brinson (ξ, ξ_S).
+inline std::size_t material_point_state_size(const Kinetics& k) { return 2 + k.fraction_count(); }
 
 class MaterialPointDae {
  public:
@@ -37,7 +42,7 @@ class MaterialPointDae {
                    InputProfile temperature_c, InputProfile sigma_mpa,
                    InitialPhase initial_phase = {});
 
-  std::size_t size() const { return material_point_index::size; }
+  std::size_t size() const { return size_; }
   void differential_ids(std::span<double> ids) const;
   EvaluationStatus residual(double t, std::span<const double> y, std::span<const double> yp,
                             std::span<double> r) const;
@@ -73,7 +78,11 @@ class MaterialPointDae {
   /// reference state (σ_0, T_amb, ξ = 1) of MODEL.md §1.2, ε_0 = 0, whatever
   /// the initial phase: strains of runs that start in different phases (and
   /// a strain offset fitted to measured data) stay on one scale.
+  /// Brinson: Eq. B1 relative to the same reference (ξ = ξ_S = 1), with
+  /// ξ_S of the current branch at (T, σ).
   double strain(double temperature_c, double sigma_mpa, double xi) const;
+  /// Brinson: the same with ξ_S given.
+  double strain(double temperature_c, double sigma_mpa, double xi, double xi_s) const;
 
  private:
   IndicatorValues all_indicators(std::span<const double> y) const;
@@ -92,6 +101,8 @@ class MaterialPointDae {
   KineticsState state_;
   std::vector<IndicatorId> active_indicators_;
   std::vector<ProcessChange> changes_;
+  const BrinsonKinetics* brinson_ = nullptr;  ///< kinetics_ when it is Brinson's
+  std::size_t size_;
 };
 
 }  // namespace smasim::models

@@ -124,6 +124,16 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
   const Entry C_M{"material.C_M", "MPa/°C", m.stress_influence_m_mpa_per_c, kStressInfluence};
   const Entry C_A{"material.C_A", "MPa/°C", m.stress_influence_a_mpa_per_c, kStressInfluence};
 
+  const BrinsonParameters& b = m.brinson;
+  const Entry E_A{"brinson.E_A", "MPa", b.austenite_modulus_mpa,
+                  {100.0, 1e6, false, "polymers to diamond; NiTi austenite: 40e3 to 90e3 MPa"}};
+  const Entry E_M{"brinson.E_M", "MPa", b.martensite_modulus_mpa,
+                  {100.0, 1e6, false, "polymers to diamond; NiTi martensite: 20e3 to 40e3 MPa"}};
+  const Entry sigma_s_cr{"brinson.sigma_s_cr", "MPa", b.critical_stress_start_mpa,
+                  {0.0, 2000.0, false, "above the tensile strength of any SMA wire"}};
+  const Entry sigma_f_cr{"brinson.sigma_f_cr", "MPa", b.critical_stress_finish_mpa,
+                  {0.0, 2000.0, false, "above the tensile strength of any SMA wire"}};
+
   const Entry diameter{"wire.diameter", "m", w.diameter,
                   {1e-6, 0.1, false, "from a 1 µm film to a 10 cm bar"}};
   const Entry length{"wire.length", "m", w.length, {1e-4, 1e3, false, "from 0.1 mm to 1 km"}};
@@ -158,9 +168,9 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
                       {0.0, 1e6, false, "from none to far beyond any viscous damper"}};
 
   Checker check;
-  for (const Entry& e : {E, eps_L, Theta, M_f, M_s, A_s, A_f, C_M, C_A, diameter, length, density,
-                         c_p, r_e, h, H, R, K, sigma_0, J, rho, T_amb, V_max, mass, stiffness,
-                         preload, damping}) {
+  for (const Entry& e : {E, eps_L, Theta, M_f, M_s, A_s, A_f, C_M, C_A, E_A, E_M, sigma_s_cr,
+                         sigma_f_cr, diameter, length, density, c_p, r_e, h, H, R, K, sigma_0, J,
+                         rho, T_amb, V_max, mass, stiffness, preload, damping}) {
     check.finite(e);
   }
 
@@ -182,6 +192,13 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
   check.greater_than(C_M, Theta);
   // M_s ≤ A_f is not required: the bands may overlap at high stress (§6).
 
+  // Brinson: E(ξ) = E_A + ξ(E_M − E_A) must stay positive (both moduli
+  // are), and the detwinning cosine divides by σ_f^cr − σ_s^cr.
+  check.greater_than_zero(E_A);
+  check.greater_than_zero(E_M);
+  check.at_least_zero(sigma_s_cr);
+  check.greater_than(sigma_f_cr, sigma_s_cr);
+
   for (const Entry& e : {diameter, length, density, c_p, r_e, h}) {
     check.greater_than_zero(e);
   }
@@ -202,9 +219,9 @@ std::vector<ParameterViolation> validate(const PlantParameters& p) {
   // data/params/default.toml): outside them the model describes no
   // material, and the solvers meet overflow (E = 1e300) or underflow
   // (d = 1e-300) instead of physics.
-  for (const Entry& e : {E, eps_L, Theta, M_f, M_s, A_s, A_f, C_M, C_A, diameter, length, density,
-                         c_p, r_e, h, H, R, K, sigma_0, J, rho, T_amb, V_max, mass, stiffness,
-                         preload, damping}) {
+  for (const Entry& e : {E, eps_L, Theta, M_f, M_s, A_s, A_f, C_M, C_A, E_A, E_M, sigma_s_cr,
+                         sigma_f_cr, diameter, length, density, c_p, r_e, h, H, R, K, sigma_0, J,
+                         rho, T_amb, V_max, mass, stiffness, preload, damping}) {
     check.within(e);
   }
   std::vector<ParameterViolation> violations = check.take();

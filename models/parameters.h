@@ -16,6 +16,18 @@ namespace smasim::models {
 inline constexpr double kNiTiMeltingTemperatureC = 1310.0;
 inline constexpr double kAbsoluteZeroC = -273.15;
 
+/// The constants only Brinson's (1993) law uses beside the Liang–Rogers
+/// ones (models/README.md "Brinson"; the parameter file's [brinson]
+/// table). Defaults: Brinson (1993), Table 1.
+struct BrinsonParameters {
+  double austenite_modulus_mpa = 67e3;     ///< E_A [MPa]
+  double martensite_modulus_mpa = 26.3e3;  ///< E_M [MPa]
+  double critical_stress_start_mpa = 100.0;   ///< σ_s^cr, detwinning start below M_s [MPa]
+  double critical_stress_finish_mpa = 170.0;  ///< σ_f^cr, detwinning finish below M_s [MPa]
+
+  bool operator==(const BrinsonParameters&) const = default;
+};
+
 /// Liang–Rogers material constants (paper Eq. 1, MODEL.md §1.2, §1.4).
 struct MaterialParameters {
   double youngs_modulus_mpa = 26.3e3;        ///< E, martensite modulus [MPa]
@@ -27,6 +39,7 @@ struct MaterialParameters {
   double austenite_finish_c = 49.0;          ///< A_f [°C]
   double stress_influence_m_mpa_per_c = 8.0;   ///< C_M [MPa/°C]
   double stress_influence_a_mpa_per_c = 13.8;  ///< C_A [MPa/°C]
+  BrinsonParameters brinson;  ///< used by the `brinson` law only
 };
 
 /// The wire: geometry, electrical and thermal data (MODEL.md §1.3).

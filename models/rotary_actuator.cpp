@@ -33,7 +33,11 @@ RotaryActuator::RotaryActuator(const PlantParameters& p, std::shared_ptr<const K
       // σ = σ_0 at the initial equilibrium by the choice of reference, so
       // the phase follows from (T_0, σ_0) without a circular solve.
       initial_(kinetics_->initial_kinetics(initial_temperature_c_, load_.preload_stress_mpa,
-                                          start.phase)) {}
+                                          start.phase)) {
+  brinson_ = dynamic_cast<const BrinsonKinetics*>(kinetics_.get());
+  brinson_reference_ = {load_.preload_stress_mpa, initial_temperature_c_, initial_.xi,
+                        initial_.state.xi_s0};
+}
 
 double RotaryActuator::wire_strain_rate(double omega) const {
   return -load_.transmission * omega / p_.wire.length;
@@ -60,6 +64,7 @@ double RotaryActuator::constitutive_stress(double theta, double temperature_c, d
 std::optional<AlgebraicState> RotaryActuator::solve_algebraic(double theta, double temperature_c,
                                                               const KineticsState& k) const {
   if (!std::isfinite(theta) || !std::isfinite(temperature_c)) return std::nullopt;
+  if (brinson_) return solve_brinson(theta, temperature_c, k);
   if (k.process == TransformationProcess::none) {
     return AlgebraicState{constitutive_stress(theta, temperature_c, k.xi_hold), k.xi_hold, 0.0};
   }
@@ -93,6 +98,111 @@ std::optional<AlgebraicState> RotaryActuator::solve_algebraic(double theta, doub
   // (σ, ξ_br(σ)) satisfies F5 exactly and F4 to the tolerance above.
   const BranchValue b = kinetics_->branch(k, temperature_c, sigma);
   return AlgebraicState{sigma, b.xi, b.dxi_dtau};
+}
+
+BrinsonStress RotaryActuator::brinson_stress(double theta, double temperature_c, double xi,
+                                            double xi_s) const {
+  // ε − ε_0 = −Gq/L_w (MODEL.md §1.1, models/load.h).
+  return brinson_->stress(brinson_reference_, -load_.transmission * theta / p_.wire.length,
+                          temperature_c, xi, xi_s);
+}
+
+std::optional<AlgebraicState> RotaryActuator::solve_brinson(double theta, double temperature_c,
+                                                            const KineticsState& k) const {
+  if (k.process == TransformationProcess::none) {
+    return AlgebraicState{brinson_stress(theta, temperature_c, k.xi_hold, k.xi_s0).sigma, k.xi_hold,
+                          0.0, k.xi_s0};
+  }
+  // g(σ) = σ − σ_B1(θ, T, ξ(T, σ), ξ_S(T, σ)). σ_B1 is bilinear in (ξ, ξ_S)
+  // and both fractions lie in [0, 1], so its values at the four corners
+  // bracket every value g's second term can take: g(lo) ≤ 0 ≤ g(hi). In
+  // tension g' = 1 − σ_ξ ∂ξ/∂σ − σ_ξS ∂ξ_S/∂σ ≥ 1 (E_M ≤ E_A, both
+  // fractions rise with σ); Newton is used where g' > 0, bisection else.
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const double xi : {0.0, 1.0})
+    for (const double xi_s : {0.0, 1.0}) {
+      const double corner = brinson_stress(theta, temperature_c, xi, xi_s).sigma;
+      lo = std::min(lo, corner);
+      hi = std::max(hi, corner);
+    }
+  auto g = [&](double sigma) {
+    const FractionValues f = brinson_->fractions(k, temperature_c, sigma);
+    const BrinsonStress b = brinson_stress(theta, temperature_c, f.xi[0], f.xi[1]);
+    return std::pair{sigma - b.sigma, 1.0 - b.d_xi * f.d_sigma[0] - b.d_xi_s * f.d_sigma[1]};
+  };
+  const double tolerance = 8.0 * std::numeric_limits<double>::epsilon() *
+                           (std::abs(hi) + std::abs(lo) + std::abs(d_.omega_mpa));
+  double sigma = 0.5 * (lo + hi);
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    const auto [value, slope] = g(sigma);
+    if (std::abs(value) <= tolerance) break;
+    (value > 0.0 ? hi : lo) = sigma;
+    if (hi - lo <= tolerance) break;
+    const double newton = slope > 0.0 ? sigma - value / slope : lo - 1.0;
+    sigma = newton > lo && newton < hi ? newton : 0.5 * (lo + hi);
+  }
+  const FractionValues f = brinson_->fractions(k, temperature_c, sigma);
+  return AlgebraicState{sigma, f.xi[0], 0.0, f.xi[1]};
+}
+
+IndicatorValues RotaryActuator::brinson_indicators(double omega, double temperature_c,
+                                                   double sigma_mpa, double xi,
+                                                   double free_heating_rate) const {
+  const auto& m = p_.material;
+  const auto& b = m.brinson;
+  const double tau_a = kinetics_->tau_austenite(temperature_c, sigma_mpa);
+  const double tau_m = kinetics_->tau_martensite(temperature_c, sigma_mpa);
+  // The rates at frozen fractions: σ' = E(ξ)ε' + ΘT'_0 (Eq. B1).
+  const double elastic_rate = brinson_->modulus(xi) * wire_strain_rate(omega);
+  const double sigma_rate = elastic_rate + m.thermal_coefficient_mpa_per_c * free_heating_rate;
+  const double sigma_eff = brinson_->effective_stress(temperature_c, sigma_mpa);
+  const double above_ms = temperature_c > m.martensite_start_c ? 1.0 : 0.0;
+  return {tau_a - m.austenite_start_c,
+          tau_a - m.austenite_finish_c,
+          tau_m - m.martensite_start_c,
+          tau_m - m.martensite_finish_c,
+          m.stress_influence_a_mpa_per_c * free_heating_rate - sigma_rate,  // C_A τ_A'
+          m.stress_influence_m_mpa_per_c * free_heating_rate - sigma_rate,  // C_M τ_M'
+          free_heating_rate,
+          sigma_eff - b.critical_stress_start_mpa,
+          sigma_eff - b.critical_stress_finish_mpa,
+          temperature_c - m.martensite_start_c,
+          temperature_c - m.martensite_finish_c,
+          sigma_rate - above_ms * m.stress_influence_m_mpa_per_c * free_heating_rate};
+}
+
+StateRates RotaryActuator::brinson_rates(double theta, double omega, double temperature_c,
+                                         double sigma_mpa, double xi, double xi_s,
+                                         const KineticsState& k, double free_heating_rate,
+                                         bool latent_heat_active) const {
+  const MechanicalLoad& load = load_;
+  const double strain_rate = wire_strain_rate(omega);
+  const double latent = latent_heat_active ? p_.wire.latent_heat / p_.wire.specific_heat : 0.0;
+  const BrinsonStress s = brinson_stress(theta, temperature_c, xi, xi_s);
+  StateRates r{};
+  if (k.process == TransformationProcess::none) {
+    r.temperature = free_heating_rate;
+    r.sigma = s.d_strain * strain_rate + s.d_temperature * r.temperature;
+  } else {
+    // Differentiating σ = σ_B1(ε, T, ξ, ξ_S) with ξ = ξ(T, σ), ξ_S = ξ_S(T, σ):
+    // σ' D = E ε' + P T', D = 1 − σ_ξ ξ_σ − σ_ξS ξ_S,σ, P = Θ + σ_ξ ξ_T + σ_ξS ξ_S,T;
+    // ξ' = ξ_T T' + ξ_σ σ' = α + β T'; T' = T'_0 + (H/c_p) ξ'.
+    const FractionValues f = brinson_->fractions(k, temperature_c, sigma_mpa);
+    const double d = 1.0 - s.d_xi * f.d_sigma[0] - s.d_xi_s * f.d_sigma[1];
+    const double pt = s.d_temperature + s.d_xi * f.d_temperature[0] + s.d_xi_s * f.d_temperature[1];
+    const double alpha = f.d_sigma[0] * s.d_strain * strain_rate / d;
+    const double beta = f.d_temperature[0] + f.d_sigma[0] * pt / d;
+    r.temperature = (free_heating_rate + latent * alpha) / (1.0 - latent * beta);
+    r.sigma = (s.d_strain * strain_rate + pt * r.temperature) / d;
+    r.xi = f.d_temperature[0] * r.temperature + f.d_sigma[0] * r.sigma;
+    r.xi_s = f.d_temperature[1] * r.temperature + f.d_sigma[1] * r.sigma;
+  }
+  r.theta = omega;
+  r.omega = (load.transmission * d_.wire_area * (sigma_mpa - load.preload_stress_mpa) *
+                 kPascalPerMegapascal -
+             load.damping * omega - load.stiffness * theta) /
+            load.inertia;
+  return r;
 }
 
 double RotaryActuator::direction_indicator(double free_heating_rate, double strain_rate,
@@ -157,11 +267,11 @@ ActuatorDae::ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputP
       drive_(drive),
       input_(std::move(input)),
       electrical_(electrical),
-      piece_(input_.piece_at(0.0)) {
-  if (plant_.kinetics().fraction_count() != 1)
-    throw std::invalid_argument("ActuatorDae: a kinetics law with " +
-                                std::to_string(plant_.kinetics().fraction_count()) +
-                                " fractions needs a larger algebraic block (models/kinetics.h)");
+      piece_(input_.piece_at(0.0)),
+      size_(actuator_state_size(plant.kinetics())) {
+  if (plant_.kinetics().fraction_count() == 2 && !plant_.brinson())
+    throw std::invalid_argument("ActuatorDae: a two-fraction kinetics law other than Brinson's "
+                                "has no constitutive law here (models/kinetics.h)");
   for (const IndicatorId id : plant_.kinetics().indicator_set()) {
     // Under a prescribed temperature T'_0 = T_p' is constant on a segment and
     // changes sign only at breakpoints, where the process is re-evaluated
@@ -182,6 +292,16 @@ ActuatorDae ActuatorDae::with_held_voltage(const RotaryActuator& plant) {
 void ActuatorDae::differential_ids(std::span<double> ids) const {
   ids[ix::theta] = ids[ix::omega] = ids[ix::temperature] = 1.0;
   ids[ix::sigma] = ids[ix::xi] = 0.0;
+  if (size_ > ix::size) ids[ix::xi_s] = 0.0;
+}
+
+IndicatorValues ActuatorDae::all_indicators(double t, std::span<const double> y) const {
+  const double temperature = y[ix::temperature];
+  if (plant_.brinson())
+    return plant_.brinson_indicators(y[ix::omega], temperature, y[ix::sigma], y[ix::xi],
+                                     free_heating_rate(t, temperature));
+  return plant_.indicators(y[ix::omega], temperature, y[ix::sigma],
+                           free_heating_rate(t, temperature));
 }
 
 double ActuatorDae::free_heating_rate(double t, double temperature_c) const {
@@ -206,6 +326,31 @@ EvaluationStatus ActuatorDae::residual(double t, std::span<const double> y,
   const double sigma = y[ix::sigma], xi = y[ix::xi];
   const auto& rig = p.rig;
   const MechanicalLoad& load = plant_.load();
+
+  if (const BrinsonKinetics* brinson = plant_.brinson()) {
+    const double xi_s = y[ix::xi_s];
+    r[0] = yp[ix::theta] - omega;
+    r[1] = load.inertia * yp[ix::omega] + load.damping * omega + load.stiffness * theta -
+           load.transmission * d.wire_area * (sigma - load.preload_stress_mpa) * kPascalPerMegapascal;
+    if (drive_ == ThermalDrive::prescribed_temperature) {
+      r[2] = yp[ix::temperature] - piece_.slope;
+    } else {
+      double latent_term = 0.0;
+      if (p.wire.latent_heat != 0.0 && state_.process != TransformationProcess::none) {
+        const StateRates rates = plant_.brinson_rates(theta, omega, temperature, sigma, xi, xi_s,
+                                                      state_, free_heating_rate(t, temperature), true);
+        latent_term = d.wire_mass * p.wire.latent_heat * rates.xi;
+      }
+      r[2] = d.heat_capacity * yp[ix::temperature] - joule_power(t) +
+             d.conductance * (temperature - rig.ambient_temperature_c) - latent_term;
+    }
+    r[3] = sigma - plant_.brinson_stress(theta, temperature, xi, xi_s).sigma;
+    const FractionValues f = brinson->fractions(state_, temperature, sigma);
+    r[4] = xi - f.xi[0];
+    r[5] = xi_s - f.xi[1];
+    return all_finite(std::span<const double>(r.data(), r.size())) ? EvaluationStatus::ok
+                                                                   : EvaluationStatus::recoverable;
+  }
 
   r[0] = yp[ix::theta] - omega;
   r[1] = load.inertia * yp[ix::omega] + load.damping * omega + load.stiffness * theta -
@@ -245,7 +390,7 @@ EvaluationStatus ActuatorDae::jacobian(double t, double cj, std::span<const doub
   const auto& d = plant_.derived();
   const auto& m = p.material;
   const MechanicalLoad& load = plant_.load();
-  constexpr std::size_t n = ix::size;
+  const std::size_t n = size_;
   std::fill(jac.begin(), jac.end(), 0.0);
   auto at = [&](std::size_t row, std::size_t col) -> double& { return jac[col * n + row]; };
 
@@ -256,6 +401,26 @@ EvaluationStatus ActuatorDae::jacobian(double t, double cj, std::span<const doub
   at(1, ix::sigma) = -load.transmission * d.wire_area * kPascalPerMegapascal;
   at(2, ix::temperature) =
       drive_ == ThermalDrive::prescribed_temperature ? cj : cj * d.heat_capacity + d.conductance;
+  if (const BrinsonKinetics* brinson = plant_.brinson()) {
+    // F4 = σ − σ_B1(θ, T, ξ, ξ_S); F5 = ξ − ξ_br(T, σ); F6 = ξ_S − ξ_S,br(T, σ).
+    const BrinsonStress s =
+        plant_.brinson_stress(y[ix::theta], y[ix::temperature], y[ix::xi], y[ix::xi_s]);
+    at(3, ix::theta) = s.d_strain * load.transmission / p.wire.length;
+    at(3, ix::temperature) = -s.d_temperature;
+    at(3, ix::sigma) = 1.0;
+    at(3, ix::xi) = -s.d_xi;
+    at(3, ix::xi_s) = -s.d_xi_s;
+    const FractionValues f = brinson->fractions(state_, y[ix::temperature], y[ix::sigma]);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const std::size_t row = 4 + i;
+      at(row, row) = 1.0;
+      at(row, ix::temperature) = -f.d_temperature[i];
+      at(row, ix::sigma) = -f.d_sigma[i];
+    }
+    return all_finite(std::span<const double>(jac.data(), jac.size()))
+               ? EvaluationStatus::ok
+               : EvaluationStatus::recoverable;
+  }
   at(3, ix::theta) = m.youngs_modulus_mpa * load.transmission / p.wire.length;
   at(3, ix::temperature) = -m.thermal_coefficient_mpa_per_c;
   at(3, ix::sigma) = 1.0;
@@ -279,9 +444,7 @@ std::string ActuatorDae::indicator_name(std::size_t i) const {
 EvaluationStatus ActuatorDae::indicators(double t, std::span<const double> y,
                                          std::span<const double> yp, std::span<double> g) const {
   (void)yp;
-  const IndicatorValues all =
-      plant_.indicators(y[ix::omega], y[ix::temperature], y[ix::sigma],
-                        free_heating_rate(t, y[ix::temperature]));
+  const IndicatorValues all = all_indicators(t, y);
   for (std::size_t i = 0; i < active_indicators_.size(); ++i)
     g[i] = all[static_cast<std::size_t>(active_indicators_[i])];
   // A NaN in a root function makes SUNDIALS' root finder loop forever
@@ -292,6 +455,18 @@ EvaluationStatus ActuatorDae::indicators(double t, std::span<const double> y,
 
 void ActuatorDae::consistent_rates(double t, std::span<const double> y,
                                    std::span<double> yp) const {
+  if (plant_.brinson()) {
+    const StateRates r = plant_.brinson_rates(
+        y[ix::theta], y[ix::omega], y[ix::temperature], y[ix::sigma], y[ix::xi], y[ix::xi_s], state_,
+        free_heating_rate(t, y[ix::temperature]), drive_ == ThermalDrive::voltage);
+    yp[ix::theta] = r.theta;
+    yp[ix::omega] = r.omega;
+    yp[ix::temperature] = r.temperature;
+    yp[ix::sigma] = r.sigma;
+    yp[ix::xi] = r.xi;
+    yp[ix::xi_s] = r.xi_s;
+    return;
+  }
   const BranchValue b = plant_.kinetics().branch(state_, y[ix::temperature], y[ix::sigma]);
   const AlgebraicState a{y[ix::sigma], y[ix::xi], b.dxi_dtau};
   const StateRates r = plant_.rates(y[ix::theta], y[ix::omega], a, state_,
@@ -310,6 +485,7 @@ EvaluationStatus ActuatorDae::complete_state(double t, std::span<double> y,
   if (!a || !std::isfinite(y[ix::omega])) return EvaluationStatus::recoverable;
   y[ix::sigma] = a->sigma_mpa;
   y[ix::xi] = a->xi;
+  if (size_ > ix::size) y[ix::xi_s] = a->xi_s;
   consistent_rates(t, y, yp);
   return all_finite(std::span<const double>(yp.data(), yp.size())) ? EvaluationStatus::ok
                                                                    : EvaluationStatus::recoverable;
@@ -338,7 +514,12 @@ void ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double
         " degC but the plant's initial state is at T_0 = " +
         format_number(plant_.initial_temperature_c()) + " degC (ActuatorStart)");
   y[ix::xi] = initial.xi;
-  y[ix::sigma] = plant_.constitutive_stress(0.0, y[ix::temperature], initial.xi);
+  if (plant_.brinson()) {
+    y[ix::xi_s] = initial.state.xi_s0;
+    y[ix::sigma] = plant_.brinson_stress(0.0, y[ix::temperature], initial.xi, initial.state.xi_s0).sigma;
+  } else {
+    y[ix::sigma] = plant_.constitutive_stress(0.0, y[ix::temperature], initial.xi);
+  }
   reevaluate(t0, y, yp, {}, "start");
 }
 
@@ -377,9 +558,9 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
   if (!projected) return failed_solve("before the re-evaluation");
   y[ix::sigma] = projected->sigma_mpa;
   y[ix::xi] = projected->xi;
+  if (size_ > ix::size) y[ix::xi_s] = projected->xi_s;
   const double xi_before = y[ix::xi];
-  const IndicatorValues g = plant_.indicators(y[ix::omega], temperature, y[ix::sigma],
-                                              free_heating_rate(t, temperature));
+  const IndicatorValues g = all_indicators(t, y);
   const KineticsState before = state_;
   state_ = kinetics.reevaluate(before, g, fired, xi_before, temperature, y[ix::sigma]);
 
@@ -392,6 +573,7 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
   }
   y[ix::sigma] = solved->sigma_mpa;
   y[ix::xi] = solved->xi;
+  if (size_ > ix::size) y[ix::xi_s] = solved->xi_s;
   consistent_rates(t, y, yp);
 
   return note_reevaluation(changes_, t, std::move(cause), before, state_, xi_before, y[ix::xi],

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "models/brinson_kinetics.h"
 #include "models/event_indicators.h"
 #include "models/input_profile.h"
 #include "models/kinetics.h"
@@ -38,7 +39,8 @@ enum class EvaluationStatus : int { ok = 0, recoverable = 1, fatal = -1 };
 struct AlgebraicState {
   double sigma_mpa;
   double xi;
-  double dxi_dtau;  ///< ξ_br'(τ) of the running process, 0 for none [1/°C]
+  double dxi_dtau;  ///< ξ_br'(τ) of the running process, 0 for none [1/°C]; Brinson: unused
+  double xi_s = 0.0;  ///< Brinson only: the stress-induced part ξ_S
 };
 
 /// Time derivatives of the full state (MODEL.md §1.6 "Rates").
@@ -48,6 +50,7 @@ struct StateRates {
   double temperature;///< T' [°C/s]
   double sigma;      ///< σ' [MPa/s]
   double xi;         ///< ξ' [1/s]
+  double xi_s = 0.0; ///< Brinson only: ξ_S' [1/s]
 };
 
 /// Where an actuator run starts, which is also the state the constitutive
@@ -108,13 +111,32 @@ class RotaryActuator {
   IndicatorValues indicators(double omega, double temperature_c, double sigma_mpa,
                              double free_heating_rate) const;
 
+  // --- Brinson's law (fraction_count() = 2, models/README.md "Brinson") ---
+  /// The Brinson law when the plant has it, else null.
+  const BrinsonKinetics* brinson() const { return brinson_; }
+  /// Eq. B1 at (θ, T, ξ, ξ_S) relative to the initial state, with partials.
+  BrinsonStress brinson_stress(double theta, double temperature_c, double xi, double xi_s) const;
+  /// The indicators of Brinson's set at (ω, T, σ, ξ) given T'_0: g1, g2, g5
+  /// and g7 as above with E(ξ) in place of E, g8–g12 (event_indicators.h).
+  IndicatorValues brinson_indicators(double omega, double temperature_c, double sigma_mpa,
+                                     double xi, double free_heating_rate) const;
+  /// All rates at a consistent state (θ, ω, T, σ, ξ, ξ_S): the algebraic
+  /// block differentiated along the branch (models/README.md "Brinson").
+  StateRates brinson_rates(double theta, double omega, double temperature_c, double sigma_mpa,
+                           double xi, double xi_s, const KineticsState& k,
+                           double free_heating_rate, bool latent_heat_active) const;
+
  private:
   PlantParameters p_;
   DerivedQuantities d_;
   MechanicalLoad load_;
   std::shared_ptr<const Kinetics> kinetics_;  ///< shared by copies of the plant (immutable)
+  const BrinsonKinetics* brinson_ = nullptr;  ///< kinetics_ when it is Brinson's
   double initial_temperature_c_;
   InitialKinetics initial_;
+  BrinsonReference brinson_reference_{};
+  std::optional<AlgebraicState> solve_brinson(double theta, double temperature_c,
+                                              const KineticsState& k) const;
 };
 
 /// How the wire is heated (MODEL.md §2).
@@ -124,12 +146,16 @@ enum class ThermalDrive {
 };
 
 /// Indices into the DAE state vector: the mechanics and the thermal state,
-/// then σ, then the kinetics' fractions (ξ; a law with more fractions
-/// would extend the block after σ, models/kinetics.h).
+/// then σ, then the kinetics' fractions (ξ; Brinson adds ξ_S after it,
+/// models/kinetics.h). `size` is that of a one-fraction law.
 namespace actuator_index {
 inline constexpr std::size_t theta = 0, omega = 1, temperature = 2, sigma = 3, xi = 4;
+inline constexpr std::size_t xi_s = 5;  ///< Brinson only
 inline constexpr std::size_t size = 5;
 }  // namespace actuator_index
+
+/// θ, ω, T, σ and the law's fractions: 5, or 6 with Brinson.
+inline std::size_t actuator_state_size(const Kinetics& k) { return 4 + k.fraction_count(); }
 
 
 /// A run asked to start somewhere else than the state its plant was built
@@ -151,8 +177,8 @@ class ActuatorDae {
   static ActuatorDae with_held_voltage(const RotaryActuator& plant);
 
   // --- what a solver uses (see solver/hybrid_system.h) ---
-  std::size_t size() const { return actuator_index::size; }
-  /// 1 for θ, ω, T (differential), 0 for σ, ξ (algebraic).
+  std::size_t size() const { return size_; }
+  /// 1 for θ, ω, T (differential), 0 for σ, ξ (and ξ_S) (algebraic).
   void differential_ids(std::span<double> ids) const;
   EvaluationStatus residual(double t, std::span<const double> y, std::span<const double> yp,
                             std::span<double> r) const;
@@ -219,6 +245,8 @@ class ActuatorDae {
   KineticsState state_;
   std::vector<IndicatorId> active_indicators_;
   std::vector<ProcessChange> changes_;
+  std::size_t size_;
+  IndicatorValues all_indicators(double t, std::span<const double> y) const;
 };
 
 }  // namespace smasim::models

@@ -43,6 +43,9 @@ const fs::path kSynthetic = fs::path(SMASIM_SOURCE_DIR) / "data/measured/synthet
 const std::vector<KineticsVariant> kVariants = [] {
   std::vector<KineticsVariant> v;
   for (const std::string_view name : models::kinetics_names) v.push_back(models::kinetics_from_string(name));
+  // Brinson has no closed form there; the path refuses it
+  // (tests/test_brinson_kinetics.cpp).
+  std::erase(v, KineticsVariant::brinson);
   return v;
 }();
 

@@ -73,7 +73,7 @@ TEST(KineticsNames, RoundTripAndUnknownNamesAreRefused) {
     EXPECT_EQ(kinetics_from_string(to_string(v)), v);
     EXPECT_EQ(make_kinetics(MaterialParameters{}, v)->variant(), v);
   }
-  for (const char* bad : {"", "Modified", "liang", "original ", "brinson"}) {
+  for (const char* bad : {"", "Modified", "liang", "original ", "brinson1993"}) {
     try {
       (void)kinetics_from_string(bad);
       ADD_FAILURE() << "accepted \"" << bad << "\"";
@@ -210,7 +210,10 @@ TEST(KineticsJacobian, DaeJacobiansMatchDifferenceQuotientsForEveryLaw) {
   const Ramp ramps[] = {{52.0, 60.0, InitialPhaseRule::from_cold, TransformationProcess::martensite_to_austenite},
                         {32.0, 25.0, InitialPhaseRule::from_hot, TransformationProcess::austenite_to_martensite}};
   for (const KineticsVariant v : all_laws()) {
-    for (const Ramp& ramp : ramps) {
+    for (Ramp ramp : ramps) {
+      // Brinson's A→M above M_s starts where σ_eff = σ − C_M(T − M_s)
+      // reaches σ_s^cr (24.6 °C at 150 MPa), not at τ_M = M_s.
+      if (v == KineticsVariant::brinson && ramp.rule == InitialPhaseRule::from_hot) ramp = {24.0, 19.0, ramp.rule, ramp.expected};
       const std::string what = std::string(to_string(v)) + " " + std::to_string(ramp.from_c);
       InitialPhase phase;
       phase.rule = ramp.rule;

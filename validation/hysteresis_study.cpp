@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <limits>
 #include <numbers>
+#include <optional>
+#include <tuple>
 #include <stdexcept>
 
 #include "io/hdf5_file.h"
@@ -52,6 +54,15 @@ double temperature_at_fraction(const simulation::SimulationResult& r, Transforma
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
+
+/// The last row after t_from at which `mode` runs, or none.
+std::optional<std::size_t> last_row_of(const simulation::SimulationResult& r, TransformationProcess mode,
+                                       double t_from) {
+  std::optional<std::size_t> last;
+  for (std::size_t i = 0; i < r.t.size(); ++i)
+    if (r.t[i] >= t_from && r.process[i] == static_cast<int>(mode)) last = i;
+  return last;
+}
 }  // namespace
 
 MajorLoopSummary summarize_major_loop(const simulation::SimulationResult& r) {
@@ -90,6 +101,17 @@ MajorLoopSummary summarize_major_loop(const simulation::SimulationResult& r) {
   if ((found & 4) && !am_complete) {
     s.am_end_c = temperature_at_fraction(r, TransformationProcess::austenite_to_martensite, am_start_t, 0.99);
     if (std::isfinite(s.am_end_c)) found |= 8;
+  }
+  // Neither complete nor at 99 %: where the process was last seen running.
+  for (const auto& [bit, mode, start_t, end_c, end_xi] :
+       {std::tuple{2, TransformationProcess::martensite_to_austenite, ma_start_t, &s.ma_end_c, &s.ma_end_xi},
+        std::tuple{8, TransformationProcess::austenite_to_martensite, am_start_t, &s.am_end_c, &s.am_end_xi}}) {
+    if (!(found & (bit >> 1)) || (found & bit)) continue;
+    if (const auto last = last_row_of(r, mode, start_t)) {
+      *end_c = r.temperature[*last];
+      *end_xi = r.xi[*last];
+      found |= bit;
+    }
   }
   if (found != 15)
     throw std::runtime_error("the run does not hold a complete major loop (both transformations "
@@ -176,9 +198,16 @@ int write_hysteresis_runs(io::Hdf5Writer& writer, const std::vector<HysteresisRu
       record.metrics = {{"ma_start_T", s.ma_start_c, "degC"}, {"ma_end_T", s.ma_end_c, "degC"},
                         {"am_start_T", s.am_start_c, "degC"}, {"am_end_T", s.am_end_c, "degC"},
                         {"stroke", s.stroke_deg, "deg"}};
+      // Only for a transformation left incomplete: the other laws' metrics
+      // read as they always did.
+      if (std::isfinite(s.ma_end_xi)) record.metrics.push_back({"ma_end_xi", s.ma_end_xi, "1"});
+      if (std::isfinite(s.am_end_xi)) record.metrics.push_back({"am_end_xi", s.am_end_xi, "1"});
       log << std::fixed << std::setprecision(2) << "  M->A " << s.ma_start_c << " -> "
-          << s.ma_end_c << " degC, A->M " << s.am_start_c << " -> " << s.am_end_c
-          << " degC, stroke " << s.stroke_deg << " deg\n";
+          << s.ma_end_c << " degC";
+      if (std::isfinite(s.ma_end_xi)) log << " (incomplete, xi = " << s.ma_end_xi << ")";
+      log << ", A->M " << s.am_start_c << " -> " << s.am_end_c << " degC";
+      if (std::isfinite(s.am_end_xi)) log << " (incomplete, xi = " << s.am_end_xi << ")";
+      log << ", stroke " << s.stroke_deg << " deg\n";
       log.unsetf(std::ios::fixed);
     }
     const std::vector<double> jumps = xi_jumps(r);

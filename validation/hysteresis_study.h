@@ -6,6 +6,7 @@
 /// when Debian's Python with matplotlib and h5py is present, PNG figures.
 
 #include <filesystem>
+#include <limits>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -20,10 +21,18 @@ namespace smasim::validation {
 /// change that completes it (ξ = 0 or 1: Liang's finish edges); one that
 /// never completes (Tanaka's exponentials) ends where ξ passes 0.01 (M→A)
 /// or 0.99 (A→M), its nominal A_f, M_f.
+///
+/// A transformation that neither completes nor reaches 99 % before the run
+/// ends or the process stops (Brinson's detwinning on the default plant:
+/// σ_eff stays below σ_f^cr at T_amb, models/README.md "Brinson") ends at
+/// the last row of that process; `*_end_xi` then holds the ξ reached there
+/// (NaN for a transformation that completed or reached 99 %).
 struct MajorLoopSummary {
   double ma_start_c = 0, ma_end_c = 0;  ///< M→A begins / ends [°C]
   double am_start_c = 0, am_end_c = 0;  ///< A→M begins / ends [°C]
   double stroke_deg = 0;                ///< max θ − min θ [deg]
+  double ma_end_xi = std::numeric_limits<double>::quiet_NaN();  ///< incomplete M→A only
+  double am_end_xi = std::numeric_limits<double>::quiet_NaN();  ///< incomplete A→M only
 };
 
 /// Reads the summary from a run; throws std::runtime_error if the run does

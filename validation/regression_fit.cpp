@@ -426,6 +426,9 @@ FitSpecification parse_fit_specification(const std::string& text, const std::str
       r.problem("variant", "is the older spelling of `kinetics`: give one of them, not both");
     else if (const auto v = r.choice(r.has("variant") ? "variant" : "kinetics", models::kinetics_names, false))
       spec.regression.variant = models::kinetics_from_string(*v);
+    if (spec.regression.variant == models::KineticsVariant::brinson &&
+        spec.regression.fit_path == FitModelPath::closed_form)
+      r.problem("path", std::string(models::kIsobaricPathRefusesBrinson));
   }
   if (const io::TomlValue* s = sub("solver")) {
     io::TableReader r(*s, "solver", source_name, problems);
