@@ -184,15 +184,17 @@ KineticsState BrinsonKinetics::reevaluate(const KineticsState& s, const Indicato
   const bool a_band = sg(I::austenite_start) >= 0 && sg(I::austenite_finish) < 0;
   const bool d_band = sg(I::detwinning_start) >= 0 && sg(I::detwinning_finish) < 0;
   const bool t_band = sg(I::twinning_finish) > 0 && sg(I::twinning_start) <= 0;
+  // In the dual region (below M_s, σ_s^cr ≤ σ_eff < σ_f^cr) cooling twins
+  // the austenite left before a rising σ_eff detwins it: the two do not
+  // run at once, and ξ = 1 is reached at M_f whatever the stress
+  // (models/README.md "Brinson").
+  const bool twinning = t_band && sg(I::free_heating_rate) < 0 && xi < 1.0;
   auto admissible = [&](Mode m) {
     switch (m) {
       case Mode::austenite: return a_band && sg(I::austenite_direction) > 0 && xi > 0.0;
       case Mode::detwinning:
-        return d_band && sg(I::detwinning_direction) > 0 && xi_s < 1.0;
-      case Mode::twinning:
-        // Below σ_s^cr only: at higher σ_eff detwinning takes the whole
-        // austenite (the dual region, models/README.md "Brinson").
-        return t_band && sg(I::free_heating_rate) < 0 && sg(I::detwinning_start) < 0 && xi < 1.0;
+        return d_band && sg(I::detwinning_direction) > 0 && xi_s < 1.0 && !twinning;
+      case Mode::twinning: return twinning;
       case Mode::none: return true;
     }
     return false;

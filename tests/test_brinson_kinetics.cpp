@@ -167,30 +167,40 @@ std::set<int> check_jacobian_along(Dae& dae, double t_end, double output_interva
 }  // namespace
 
 TEST(BrinsonJacobian, ActuatorDaeMatchesDifferenceQuotientsInEveryMode) {
-  // A cold room (T_amb = 5 °C, below M_s) so that cooling reaches the
-  // twinned case as well: heat, then cool to ambient.
-  models::PlantParameters p;
-  p.rig.ambient_temperature_c = 5.0;
-  const models::RotaryActuator plant(p, KineticsVariant::brinson);
-  models::ActuatorDae dae(plant, models::ThermalDrive::voltage,
-                          models::InputProfile({0.0, 60.0, 61.0, 200.0}, {4.0, 4.0, 0.0, 0.0},
-                                               models::Interpolation::linear));
-  ASSERT_EQ(dae.size(), 6u);
-  ASSERT_TRUE(dae.provides_jacobian());
-  const std::set<int> modes = check_jacobian_along(dae, 200.0, 2.0);
+  // A cold room (T_amb = 5 °C, below M_s): heat for 60 s, then cool to
+  // ambient. At the default 150 MPa preload the cooling detwins (σ_eff
+  // reaches σ_s^cr above M_s); at 60 MPa it stays below σ_s^cr and the
+  // austenite twins below M_s.
+  std::set<int> modes;
+  for (const double preload : {150.0, 60.0}) {
+    models::PlantParameters p;
+    p.rig.ambient_temperature_c = 5.0;
+    p.rig.preload_stress_mpa = preload;
+    const models::RotaryActuator plant(p, KineticsVariant::brinson);
+    models::ActuatorDae dae(plant, models::ThermalDrive::voltage,
+                            models::InputProfile({0.0, 60.0, 61.0, 200.0}, {4.0, 4.0, 0.0, 0.0},
+                                                 models::Interpolation::linear));
+    ASSERT_EQ(dae.size(), 6u);
+    ASSERT_TRUE(dae.provides_jacobian());
+    modes.merge(check_jacobian_along(dae, 200.0, 0.3));
+  }
   EXPECT_TRUE(modes.count(1)) << "M->A never ran";
   EXPECT_TRUE(modes.count(2)) << "detwinning never ran";
+  EXPECT_TRUE(modes.count(3)) << "twinning never ran";
 }
 
 TEST(BrinsonJacobian, MaterialPointDaeMatchesDifferenceQuotientsInEveryMode) {
-  // 150 MPa: cool from 80 °C through the detwinning band above M_s (where
-  // σ_eff = σ − C_M(T − M_s) rises through σ_s^cr) into the twinned band
-  // below M_s, then heat back through the A band.
+  // 130 MPa: cool from 80 °C through the detwinning band above M_s (where
+  // σ_eff = σ − C_M(T − M_s) rises through σ_s^cr, up to 130 MPa at M_s),
+  // then below M_s twin the austenite left, then heat back through the
+  // A band.
   models::MaterialPointDae dae(models::PlantParameters{}, KineticsVariant::brinson,
                                models::InputProfile({0.0, 100.0, 200.0}, {80.0, 0.0, 80.0}, models::Interpolation::linear),
                                models::InputProfile::constant(130.0), {.rule = models::InitialPhaseRule::from_hot});
   ASSERT_EQ(dae.size(), 4u);
-  const std::set<int> modes = check_jacobian_along(dae, 200.0, 1.0);
+  // Output rows every 0.9 s: none lands on T = M_s (the kink of σ_eff,
+  // where a central difference straddles two slopes).
+  const std::set<int> modes = check_jacobian_along(dae, 200.0, 0.9);
   EXPECT_TRUE(modes.count(1)) << "M->A never ran";
   EXPECT_TRUE(modes.count(2)) << "detwinning never ran";
   EXPECT_TRUE(modes.count(3)) << "twinning never ran";
@@ -281,7 +291,8 @@ TEST(BrinsonFitPath, FitSpecificationRefusesTheClosedFormPathWithBrinson) {
 }
 
 TEST(BrinsonFitPath, ClosedFormPathRefusesBrinsonNamingTheKey) {
-  const models::IsobaricRows rows{{0.0, 1.0}, {20.0, 30.0}, {150.0, 150.0}};
+  const std::vector<double> t{0.0, 1.0}, temperature{20.0, 30.0}, sigma{150.0, 150.0};
+  const models::IsobaricRows rows{t, temperature, sigma};
   try {
     (void)models::isobaric_path(rows, models::PlantParameters{}, KineticsVariant::brinson);
     ADD_FAILURE() << "no refusal";
