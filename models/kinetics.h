@@ -25,8 +25,9 @@
 /// which crossings can change a mode at all; the root finder ignores the
 /// others.
 ///
-/// The Jacobian needs ∂ξ/∂T and ∂ξ/∂σ of the branch; every law here is a
-/// function of one effective temperature τ = T − σ/C of its mode, so
+/// The Jacobian needs ∂ξ/∂T and ∂ξ/∂σ of the branch; every one-fraction
+/// law here is a function of one effective temperature τ = T − σ/C of its
+/// mode, so
 /// `BranchValue::dxi_dtau` and `stress_influence(mode)` = C give both:
 /// ∂ξ/∂T = ξ_br', ∂ξ/∂σ = −ξ_br'/C (`partial_derivatives`).
 ///

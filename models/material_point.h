@@ -2,7 +2,7 @@
 /// A material point with prescribed temperature and stress histories and
 /// no mechanics (MODEL.md §2 "Material point"): isobaric and other
 /// constitutive tests, and regression against measured wire data.
-/// State y = (T, σ, ξ): T and σ follow their prescribed rates exactly
+/// State y = (T, σ, ξ), with Brinson's law (T, σ, ξ, ξ_S): T and σ follow their prescribed rates exactly
 /// (piecewise constant, so every integrator reproduces them), ξ is
 /// algebraic, ξ = ξ_br(τ) (MODEL.md §1.4).
 

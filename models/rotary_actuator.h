@@ -1,6 +1,7 @@
 #pragma once
 /// The bias-spring SMA actuator (paper Fig. 1 and Eq. 2, MODEL.md
-/// §1.1–1.3, §1.6) as an index-1 hybrid DAE, y = (q, q', T, σ, ξ), with the
+/// §1.1–1.3, §1.6) as an index-1 hybrid DAE, y = (q, q', T, σ, ξ) — with
+/// Brinson's law (q, q', T, σ, ξ, ξ_S) and its Eq. B1 (models/README.md) —, with the
 /// load the parameters choose (models/load.h): the rotary pulley of the
 /// paper (q = θ, the name the class keeps), a linear slider against a bias
 /// spring or a dead weight (q = x [m]).

@@ -79,7 +79,7 @@ KINETICS_STYLES = (
     ("original", "--", "Liang original"),
     ("tanaka", "-.", "Tanaka continuous"),
     ("tanaka_original", ":", "Tanaka original"),
-    ("brinson", (0, (5, 1, 1, 1, 1, 1)), "Brinson (1993)"),
+    ("brinson", "k-", "Brinson (1993)"),
 )
 
 
