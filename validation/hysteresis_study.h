@@ -1,8 +1,8 @@
 #pragma once
 /// The hysteresis study (paper Figs. 3 and 4, MODEL.md §6): the major loop
 /// under an open-loop voltage triangle and the two minor-loop sequences,
-/// each with the kinetics laws its scenario lists (the major loop with the
-/// continuous ones, the minor loops with all four, models/README.md). Writes DIR/hysteresis.h5 and,
+/// each with the kinetics laws its scenario lists (every law,
+/// models/README.md). Writes DIR/hysteresis.h5 and,
 /// when Debian's Python with matplotlib and h5py is present, PNG figures.
 
 #include <filesystem>
