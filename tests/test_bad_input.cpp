@@ -264,7 +264,7 @@ std::vector<Case> cases() {
   add("params_unknown_key", kWithParams, {"{params}: material.Ms: unknown key; [material] allows E, eps_L, Theta"},
       "[material]\nMs = 18.4\n");
   add("params_unknown_table", kWithParams,
-      {"{params}: thermal: unknown table; allowed at the top level: [material], [wire], [rig], [load], name, description"},
+      {"{params}: thermal: unknown table; allowed at the top level: [material], [wire], [rig], [load], [brinson], name, description"},
       "[thermal]\nh = 100\n");
   add("params_table_not_a_table", kWithParams, {"{params}: material: must be a table, got an integer 5"},
       "material = 5\n");

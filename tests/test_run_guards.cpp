@@ -585,10 +585,12 @@ TEST(ShippedScenarios, CompleteWithTheirProcessChanges) {
   // The counts `smasim run` printed before the guards (README: 4 events in
   // the major loop), in the variants' order modified, original, tanaka,
   // tanaka_original: Tanaka's transformation completes only asymptotically,
-  // so its major loop has no "A->M complete" event (models/README.md).
-  const std::vector<Expected> expected = {{"major_loop.toml", {4, 4, 3, 3}},
-                                          {"minor_isobaric.toml", {8, 8, 8, 8}},
-                                          {"minor_actuator.toml", {10, 8, 10, 8}}};
+  // so its major loop has no "A->M complete" event (models/README.md);
+  // brinson last: its detwinning does not complete on this plant, and its
+  // switches between detwinning and twinning are no process change.
+  const std::vector<Expected> expected = {{"major_loop.toml", {4, 4, 3, 3, 3}},
+                                          {"minor_isobaric.toml", {8, 8, 8, 8, 6}},
+                                          {"minor_actuator.toml", {10, 8, 10, 8, 8}}};
   for (const Expected& e : expected) {
     const auto s = simulation::load_scenario(fs::path(SMASIM_SOURCE_DIR) / "data/scenarios" / e.file);
     ASSERT_EQ(s.variants.size(), e.changes.size()) << e.file;

@@ -121,7 +121,8 @@ TEST(ShippedScenario, MajorLoopIsTheVoltageTriangleOfFig3) {
   EXPECT_EQ(s.kind, ScenarioKind::actuator);
   EXPECT_EQ(s.drive, models::ThermalDrive::voltage);
   EXPECT_EQ(s.variants, (std::vector<KineticsVariant>{KineticsVariant::modified, KineticsVariant::original,
-                                                      KineticsVariant::tanaka, KineticsVariant::tanaka_original}));
+                                                      KineticsVariant::tanaka, KineticsVariant::tanaka_original,
+                                                      KineticsVariant::brinson}));
   EXPECT_EQ(s.t_end_s, 200.0);
   EXPECT_EQ(s.voltage.times(), (std::vector<double>{0.0, 100.0, 200.0}));
   EXPECT_EQ(s.voltage.values(), (std::vector<double>{0.0, 4.0, 0.0}));
@@ -144,7 +145,8 @@ TEST(ShippedScenario, MinorActuatorIsSequenceBOfFig4) {
   EXPECT_EQ(s.drive, models::ThermalDrive::prescribed_temperature);
   EXPECT_EQ(s.variants,
             (std::vector<KineticsVariant>{KineticsVariant::modified, KineticsVariant::original,
-                                          KineticsVariant::tanaka, KineticsVariant::tanaka_original}));
+                                          KineticsVariant::tanaka, KineticsVariant::tanaka_original,
+                                                      KineticsVariant::brinson}));
   EXPECT_EQ(s.t_end_s, 70.0);
   EXPECT_EQ(s.temperature_c.times(),
             (std::vector<double>{0, 10, 20, 30, 40, 50, 60, 70}));
@@ -161,7 +163,8 @@ TEST(ShippedScenario, MinorIsobaricIsSequenceAOfFig4) {
   EXPECT_EQ(s.kind, ScenarioKind::material_point);
   EXPECT_EQ(s.variants,
             (std::vector<KineticsVariant>{KineticsVariant::modified, KineticsVariant::original,
-                                          KineticsVariant::tanaka, KineticsVariant::tanaka_original}));
+                                          KineticsVariant::tanaka, KineticsVariant::tanaka_original,
+                                                      KineticsVariant::brinson}));
   EXPECT_EQ(s.t_end_s, 80.0);
   EXPECT_EQ(s.temperature_c.times(),
             (std::vector<double>{0, 10, 20, 30, 40, 50, 60, 70, 80}));
@@ -441,7 +444,7 @@ const BadScenario kBadScenarios[] = {
     {"events_max_zero",       kHead + kVoltage + "[events]\nmax_events_in_window = 0\n", "events.max_events_in_window", {"in [1, 1000000]"}},
     // choices and lists
     {"kind_not_allowed",      kHead + "kind = \"beam\"\n" + kVoltage, "kind", {"must be one of \"actuator\", \"material_point\", got \"beam\""}},
-    {"variants_unknown",      kHead + "variants = [\"modified\", \"brinson\"]\n" + kVoltage, "variants", {"entries must be strings from \"modified\", \"original\", \"tanaka\", \"tanaka_original\", got a string \"brinson\""}},
+    {"variants_unknown",      kHead + "variants = [\"modified\", \"brinson1993\"]\n" + kVoltage, "variants", {"entries must be strings from \"modified\", \"original\", \"tanaka\", \"tanaka_original\", \"brinson\", got a string \"brinson1993\""}},
     {"variants_not_strings",  kHead + "variants = [1]\n" + kVoltage, "variants", {"got an integer 1"}},
     {"variants_duplicate",    kHead + "variants = [\"original\", \"modified\", \"original\"]\n" + kVoltage, "variants", {"lists \"original\" twice"}},
     {"variants_empty",        kHead + "variants = []\n" + kVoltage, "variants", {"non-empty array"}},
