@@ -79,6 +79,7 @@ KINETICS_STYLES = (
     ("original", "--", "Liang original"),
     ("tanaka", "-.", "Tanaka continuous"),
     ("tanaka_original", ":", "Tanaka original"),
+    ("brinson", "k-", "Brinson (1993)"),
 )
 
 
