@@ -120,9 +120,10 @@ int write_run_file(const simulation::Scenario& scenario, const std::filesystem::
   int status = 0;
   for (const models::KineticsVariant variant : scenario.variants) {
     const std::string path = scenario.name + "/" + std::string(models::to_string(variant));
+    // Streamed: the rows go to the file as they are produced, so a long
+    // run's memory does not grow with t_end.
     const simulation::ScenarioRunResult r =
-        simulation::run_scenario(scenario, variant, path, quiet ? null_log() : std::cout);
-    writer.write_run(r.record);
+        simulation::stream_scenario(writer, scenario, variant, path, quiet ? null_log() : std::cout);
     for (const std::string& w : r.warnings) std::cerr << "smasim: " << path << ": warning: " << w << "\n";
     if (!r.completed) {
       std::cerr << "smasim: " << path << " failed: " << r.message << "\n";

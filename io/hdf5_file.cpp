@@ -33,6 +33,7 @@ constexpr const char* kComplete = "complete";
 constexpr const char* kFailed = "failed";
 constexpr const char* kIncomplete = "incomplete";
 constexpr const char* kAbandoned = "abandoned: run did not finish";
+constexpr const char* kRunDidNotFinish = "run did not finish";
 constexpr const char* kInputs = "inputs";
 constexpr const char* kFullText = "full text";
 constexpr const char* kDigestOnly = "size and sha256 only";
@@ -632,6 +633,19 @@ void write_events(hid_t run_group, const Place& run_place, const std::vector<Eve
   dataset.close(p, "cannot close dataset");
 }
 
+/// Everything of a run after its channels (write_run, RunStream::finish):
+/// events, stats, metrics, attributes, and last the status; closes the group.
+void write_run_rest(Handle& group, const Place& p, const RunRecord& run) {
+  write_events(group.get(), p, run.events);
+  write_scalars(group.get(), p, kStats, run.stats);
+  write_scalars(group.get(), p, kMetrics, run.metrics);
+  for (const auto& [key, value] : run.attributes) set_string_attribute(group.get(), p, key, value);
+  for (const Scalar& m : run.metrics) set_double_attribute(group.get(), p, m.name, m.value);
+  if (run.failed) set_string_attribute(group.get(), p, kFailureMessage, run.failure_message);
+  set_string_attribute(group.get(), p, kStatus, run.failed ? kFailed : kComplete);
+  group.close(p, "cannot close group");
+}
+
 /// Refuses, before anything is created, a run path that is taken or runs
 /// through something that is not a group.
 void require_free_run_path(hid_t file, const std::vector<std::string>& parts, const Place& run_place) {
@@ -853,14 +867,27 @@ struct Hdf5Writer::State {
   /// readable HDF5 file, so it is removed rather than kept.
   bool close_failed = false;
 
+  /// The open streamed run (begin_run), if any: nothing else may be
+  /// written meanwhile, and abandon() ends it first.
+  RunStream::Impl* stream = nullptr;
+  std::string stream_path;  ///< its run path, for messages
+
   /// What the destructor does without finish(): keep the data, make the
   /// name and the status say it is not a finished study. Never throws.
   void abandon() noexcept;
+  /// Writing run `path` failed with `e`: the file and the group say so
+  /// (best effort). Never throws.
+  void note_write_failure(const Handle& group, const Place& p, const std::string& path,
+                          const std::exception& e) noexcept;
 };
+
+/// RunStream::Impl::end_unfinished (defined with it, below).
+static void end_unfinished_stream(RunStream::Impl& stream) noexcept;
 
 void Hdf5Writer::State::abandon() noexcept {
   State& s = *this;
   if (s.spent) return;
+  if (s.stream) end_unfinished_stream(*s.stream);
   s.spent = true;
   try {
     const QuietHdf5 quiet;
@@ -913,6 +940,9 @@ Hdf5Writer::State& Hdf5Writer::live(std::string_view operation) {
   if (!state_) throw Hdf5Error("Hdf5Writer::" + std::string(operation) + ": the writer was moved from");
   if (state_->spent)
     refuse(state_->root, "Hdf5Writer::" + std::string(operation) + ": the file is already finished");
+  if (state_->stream)
+    refuse(state_->root, "Hdf5Writer::" + std::string(operation) + ": the streamed run '" +
+                             state_->stream_path + "' is still open (RunStream::finish first)");
   return *state_;
 }
 
@@ -1034,26 +1064,245 @@ void Hdf5Writer::write_run_keeping_file_status(const RunRecord& run) {
     // that says it is unfinished.
     set_string_attribute(group.get(), p, kStatus, kIncomplete);
     for (const Channel& c : run.channels) write_channel(group.get(), p, c);
-    write_events(group.get(), p, run.events);
-    write_scalars(group.get(), p, kStats, run.stats);
-    write_scalars(group.get(), p, kMetrics, run.metrics);
-    for (const auto& [key, value] : run.attributes) set_string_attribute(group.get(), p, key, value);
-    for (const Scalar& m : run.metrics) set_double_attribute(group.get(), p, m.name, m.value);
-    if (run.failed) set_string_attribute(group.get(), p, kFailureMessage, run.failure_message);
-    set_string_attribute(group.get(), p, kStatus, run.failed ? kFailed : kComplete);
-    group.close(p, "cannot close group");
+    write_run_rest(group, p, run);
   } catch (const std::exception& e) {
-    if (!s.first_failure) s.first_failure = path + ": writing the run failed: " + e.what();
-    if (group.valid()) {
-      try {
-        set_string_attribute(group.get(), p, kFailureMessage, std::string("writing the run failed: ") + e.what());
-        set_string_attribute(group.get(), p, kStatus, kFailed);
-      } catch (...) {
-        // Best effort: the group still says "incomplete", which is true.
-      }
-    }
+    s.note_write_failure(group, p, path, e);
     throw;
   }
+}
+
+void Hdf5Writer::State::note_write_failure(const Handle& group, const Place& p, const std::string& path,
+                                           const std::exception& e) noexcept {
+  try {
+    if (!first_failure) first_failure = path + ": writing the run failed: " + e.what();
+    if (group.valid()) {
+      set_string_attribute(group.get(), p, kFailureMessage, std::string("writing the run failed: ") + e.what());
+      set_string_attribute(group.get(), p, kStatus, kFailed);
+    }
+  } catch (...) {
+    // Best effort: the group still says "incomplete", which is true.
+  }
+}
+
+// ---------------------------------------------------------- run streams ---
+
+struct RunStream::Impl {
+  struct Table {
+    std::vector<ChannelSpec> specs;
+    std::vector<std::vector<double>> buffers;  ///< one per channel, at most a chunk
+    std::vector<Handle> datasets;              ///< once created
+    std::size_t rows = 0;                      ///< appended
+    std::size_t written = 0;                   ///< of them in the file
+  };
+
+  Hdf5Writer::State* writer = nullptr;  ///< null once finished or ended
+  std::string path;
+  Place p;
+  Handle group;
+  bool keep_file_status = false;
+  bool created = false;  ///< the datasets exist (a chunk was written)
+  std::vector<Table> tables;
+
+  Table& table_at(std::size_t index, std::string_view operation) {
+    if (!writer) refuse(p, "RunStream::" + std::string(operation) + ": the run is already finished");
+    if (index >= tables.size())
+      refuse(p, "RunStream::" + std::string(operation) + ": no table " + std::to_string(index) + " (the run has " +
+                    std::to_string(tables.size()) + ")");
+    return tables[index];
+  }
+
+  /// Every table's datasets, in begin_run's order, extensible and chunked
+  /// as write_channel makes them (a chunk of kChannelChunkElements).
+  void create_datasets() {
+    for (Table& table : tables) {
+      for (const ChannelSpec& spec : table.specs) {
+        const Place cp = p.at(spec.name);
+        const hsize_t length = 0, max_length = H5S_UNLIMITED, chunk = kChannelChunkElements;
+        Handle space = own(H5Screate_simple(1, &length, &max_length), H5Sclose, cp, "cannot create dataspace");
+        Handle dcpl = own(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, cp, "cannot create a dataset-creation list");
+        check(H5Pset_chunk(dcpl.get(), 1, &chunk), cp, "cannot set chunking");
+        check(H5Pset_shuffle(dcpl.get()), cp, "cannot set the shuffle filter");
+        check(H5Pset_deflate(dcpl.get(), kChannelDeflateLevel), cp, "cannot set deflate compression");
+        Handle dataset = own(H5Dcreate2(group.get(), spec.name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                        dcpl.get(), H5P_DEFAULT),
+                             H5Dclose, cp, "cannot create dataset");
+        set_string_attribute(dataset.get(), cp, kUnits, spec.units);
+        table.datasets.push_back(std::move(dataset));
+      }
+    }
+    created = true;
+  }
+
+  /// Appends the buffered rows of `table` to its datasets.
+  void write_buffered(Table& table) {
+    const std::size_t n = table.buffers.empty() ? 0 : table.buffers.front().size();
+    if (n == 0) return;
+    if (!created) create_datasets();
+    const hsize_t start = table.written, count = n, extent = table.written + n;
+    for (std::size_t c = 0; c < table.specs.size(); ++c) {
+      const Place cp = p.at(table.specs[c].name);
+      const hid_t dataset = table.datasets[c].get();
+      check(H5Dset_extent(dataset, &extent), cp, "cannot extend dataset");
+      Handle file_space = own(H5Dget_space(dataset), H5Sclose, cp, "cannot get dataspace");
+      check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr), cp,
+            "cannot select the rows to write");
+      Handle memory_space = own(H5Screate_simple(1, &count, nullptr), H5Sclose, cp, "cannot create dataspace");
+      check(H5Dwrite(dataset, H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT,
+                     table.buffers[c].data()),
+            cp, "cannot write dataset");
+      table.buffers[c].clear();
+    }
+    table.written += n;
+  }
+
+  /// The channels as write_run leaves them: written, closed, and an empty
+  /// table's channels that are not kept when empty absent.
+  void write_channels() {
+    if (!created) {
+      // A short run: exactly write_run's datasets (one chunk of their length).
+      for (Table& table : tables)
+        for (std::size_t c = 0; c < table.specs.size(); ++c) {
+          const ChannelSpec& spec = table.specs[c];
+          if (table.rows == 0 && !spec.kept_when_empty) continue;
+          write_channel(group.get(), p, Channel{spec.name, spec.units, std::move(table.buffers[c])});
+        }
+      return;
+    }
+    for (Table& table : tables) {
+      write_buffered(table);
+      for (std::size_t c = 0; c < table.specs.size(); ++c) {
+        const Place cp = p.at(table.specs[c].name);
+        table.datasets[c].close(cp, "cannot close dataset");
+        if (table.rows == 0 && !table.specs[c].kept_when_empty)
+          check(H5Ldelete(group.get(), table.specs[c].name.c_str(), H5P_DEFAULT), cp, "cannot remove empty dataset");
+      }
+    }
+  }
+
+  void failed(const std::exception& e) noexcept {
+    if (writer) writer->note_write_failure(group, p, path, e);
+  }
+
+  void detach() noexcept {
+    if (writer) writer->stream = nullptr;
+    writer = nullptr;
+  }
+
+  /// Without finish(): keep the rows, say the run did not finish. Never throws.
+  void end_unfinished() noexcept {
+    if (!writer) return;
+    const QuietHdf5 quiet;
+    try {
+      if (writer->file.valid() && group.valid()) {
+        for (Table& table : tables) write_buffered(table);
+        set_string_attribute(group.get(), p, kFailureMessage, kRunDidNotFinish);
+        set_string_attribute(group.get(), p, kStatus, kFailed);
+      }
+    } catch (...) {
+      // Best effort: the group says "incomplete" (or failed), which is true.
+    }
+    try {
+      if (!writer->first_failure) writer->first_failure = path + ": " + kRunDidNotFinish;
+    } catch (...) {
+    }
+    for (Table& table : tables) table.datasets.clear();
+    group = Handle();
+    detach();
+  }
+};
+
+static void end_unfinished_stream(RunStream::Impl& stream) noexcept { stream.end_unfinished(); }
+
+RunStream::RunStream(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RunStream::RunStream(RunStream&&) noexcept = default;
+RunStream::~RunStream() {
+  if (impl_) impl_->end_unfinished();
+}
+
+RunStream Hdf5Writer::begin_run(std::string_view run_path, std::vector<std::vector<ChannelSpec>> tables,
+                                bool keep_file_status) {
+  const QuietHdf5 quiet;
+  State& s = live("begin_run");
+  const std::vector<std::string> parts = split_run_path(run_path, s.root.file);
+  auto impl = std::make_unique<RunStream::Impl>();
+  impl->path = join(parts);
+  impl->p = s.root.at(impl->path);
+  impl->keep_file_status = keep_file_status;
+  RunRecord names;  // the channel rules of write_run, on every table's names
+  for (std::vector<ChannelSpec>& specs : tables) {
+    for (const ChannelSpec& spec : specs) names.channels.push_back({spec.name, spec.units, {}});
+    RunStream::Impl::Table table;
+    table.buffers.resize(specs.size());
+    for (auto& buffer : table.buffers) buffer.reserve(kChannelChunkElements);
+    table.specs = std::move(specs);
+    impl->tables.push_back(std::move(table));
+  }
+  validate_run(names, impl->p);
+  require_free_run_path(s.file.get(), parts, impl->p);
+  impl->group = create_run_group(s.file.get(), parts, impl->p);
+  try {
+    set_string_attribute(impl->group.get(), impl->p, kStatus, kIncomplete);
+  } catch (const std::exception& e) {
+    s.note_write_failure(impl->group, impl->p, impl->path, e);
+    throw;
+  }
+  impl->writer = &s;
+  s.stream = impl.get();
+  s.stream_path = impl->path;
+  return RunStream(std::move(impl));
+}
+
+void RunStream::append(std::size_t table_index, std::span<const double> row) {
+  if (!impl_) throw Hdf5Error("RunStream::append: the stream was moved from");
+  const QuietHdf5 quiet;
+  Impl::Table& table = impl_->table_at(table_index, "append");
+  if (row.size() != table.specs.size())
+    refuse(impl_->p, "RunStream::append: a row of table " + std::to_string(table_index) + " has " +
+                         std::to_string(table.specs.size()) + " values, got " + std::to_string(row.size()));
+  for (std::size_t c = 0; c < row.size(); ++c) table.buffers[c].push_back(row[c]);
+  ++table.rows;
+  if (table.rows - table.written < kChannelChunkElements) return;
+  try {
+    impl_->write_buffered(table);
+  } catch (const std::exception& e) {
+    impl_->failed(e);
+    throw;
+  }
+}
+
+std::size_t RunStream::rows(std::size_t table) const {
+  if (!impl_ || table >= impl_->tables.size()) return 0;
+  return impl_->tables[table].rows;
+}
+
+std::size_t RunStream::buffered_rows(std::size_t table) const {
+  if (!impl_ || table >= impl_->tables.size()) return 0;
+  const Impl::Table& t = impl_->tables[table];
+  return t.buffers.empty() ? 0 : t.buffers.front().size();
+}
+
+void RunStream::finish(const RunRecord& rest) {
+  if (!impl_) throw Hdf5Error("RunStream::finish: the stream was moved from");
+  const QuietHdf5 quiet;
+  Impl& s = *impl_;
+  if (!s.writer) refuse(s.p, "RunStream::finish: the run is already finished");
+  if (!rest.channels.empty()) refuse(s.p, "RunStream::finish: the channels are streamed, the rest has none");
+  if (!rest.path.empty() && join(split_run_path(rest.path, s.p.file)) != s.path)
+    refuse(s.p, "RunStream::finish: the rest is of run '" + rest.path + "'");
+  validate_run(rest, s.p);
+  try {
+    s.write_channels();
+    write_run_rest(s.group, s.p, rest);
+  } catch (const std::exception& e) {
+    s.failed(e);
+    for (Impl::Table& table : s.tables) table.datasets.clear();
+    s.group = Handle();
+    s.detach();
+    throw;
+  }
+  if (rest.failed && !s.keep_file_status && !s.writer->first_failure)
+    s.writer->first_failure = s.path + ": " + rest.failure_message;
+  s.detach();
 }
 
 void Hdf5Writer::flush() {

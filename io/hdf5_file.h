@@ -61,6 +61,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <span>
 #include <map>
 #include <memory>
 #include <utility>
@@ -96,6 +97,17 @@ struct TextColumn {
   std::string name;
   std::vector<std::string> values;
 };
+
+/// One column of a streamed table (Hdf5Writer::begin_run).
+struct ChannelSpec {
+  std::string name;   ///< dataset name, as Channel::name
+  std::string units;  ///< as Channel::units
+  /// false: the dataset is left out when its table got no row (as
+  /// simulation::to_record leaves out an empty trajectory channel).
+  bool kept_when_empty = true;
+};
+
+class RunStream;
 
 /// Writes one study file. Move-only; owns the open file.
 ///
@@ -164,6 +176,19 @@ class Hdf5Writer {
                      const std::vector<TextColumn>& text,
                      const std::map<std::string, std::string>& attributes = {});
 
+  /// Starts the run group `run_path` whose channels are written as rows
+  /// arrive (RunStream::append), so that a long run needs memory for one
+  /// chunk per channel, not for its whole record. `tables` are groups of
+  /// channels of equal length (a closed loop: the trajectory's rows and the
+  /// samples' rows); their datasets are created in the order given, as
+  /// write_run creates a record's channels. The preconditions on the path
+  /// and the channel names are write_run's, checked before anything is
+  /// written. While the stream is open the writer accepts nothing else
+  /// (write_run, write_columns, flush, finish throw). `keep_file_status`:
+  /// as write_run_keeping_file_status.
+  RunStream begin_run(std::string_view run_path, std::vector<std::vector<ChannelSpec>> tables,
+                      bool keep_file_status = false);
+
   /// Pushes everything written so far from HDF5's buffers to the operating
   /// system, so that a reader (or a post-mortem) sees it.
   void flush();
@@ -183,11 +208,64 @@ class Hdf5Writer {
   /// The path the file has while being written.
   const std::filesystem::path& temporary_path() const;
 
+ 
+  struct State;  ///< opaque (hdf5_file.cpp)
+
  private:
-  struct State;
   explicit Hdf5Writer(std::unique_ptr<State> state);
   State& live(std::string_view operation);
   std::unique_ptr<State> state_;
+};
+
+/// A run group being written row by row (Hdf5Writer::begin_run). The
+/// datasets are those write_run writes, with the same content, names,
+/// units, types, filters and, for a run of at most kChannelChunkElements
+/// rows per table, the same chunking: each table's rows are buffered until
+/// a chunk is full, and the datasets are created when the first chunk is
+/// written (with chunks of kChannelChunkElements) or, for a short run, by
+/// finish() exactly as write_run would. A longer table's last chunk is
+/// partial, as write_run's is. So at most kChannelChunkElements rows per
+/// table are ever held (buffered_rows()).
+///
+/// Crash safety is the writer's: the group says "incomplete" while rows
+/// arrive; finish() writes the rest of the record and the status. A stream
+/// destroyed without finish() (an exception unwinding through the run)
+/// writes its buffered rows, marks the group "failed" with failure_message
+/// "run did not finish" and makes the file "failed"; the writer, if it is
+/// then abandoned too, keeps the file as `<final>.failed.h5`. Move-only;
+/// it must not outlive its writer (a writer destroyed first ends the
+/// stream as above before it closes the file).
+class RunStream {
+ public:
+  RunStream(RunStream&&) noexcept;
+  RunStream& operator=(RunStream&&) = delete;
+  RunStream(const RunStream&) = delete;
+  RunStream& operator=(const RunStream&) = delete;
+  ~RunStream();
+
+  /// Appends one row to table `table`: one value per channel, in the order
+  /// of begin_run's specs. Throws Hdf5Error for a wrong table or width, or
+  /// when HDF5 fails (the group is then marked failed).
+  void append(std::size_t table, std::span<const double> row);
+  /// Rows appended to `table` so far (written or buffered).
+  std::size_t rows(std::size_t table) const;
+  /// Rows of `table` held in memory, not yet written: at most
+  /// kChannelChunkElements.
+  std::size_t buffered_rows(std::size_t table) const;
+
+  /// Writes the buffered rows and the rest of the record as write_run
+  /// would: `rest.events`, `stats`, `metrics`, `attributes`, `failed` and
+  /// `failure_message` (`rest.channels` must be empty, `rest.path` empty or
+  /// the stream's path), then the status. Afterwards the stream is spent
+  /// and the writer accepts other runs.
+  void finish(const RunRecord& rest);
+
+  struct Impl;  ///< opaque (hdf5_file.cpp)
+
+ private:
+  friend class Hdf5Writer;
+  explicit RunStream(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Reads study files, smasim's own and any with the same layout. Holds the

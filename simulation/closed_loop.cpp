@@ -90,20 +90,23 @@ ClosedLoopParts make_closed_loop_parts(const models::PlantParameters& p, const C
           .u_max = u_max};
 }
 
-ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
-                                      models::KineticsVariant variant,
-                                      const ClosedLoopSettings& s) {
+namespace {
+
+/// The loop with its rows given to `rows`; fills everything of `out` but the rows.
+void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant variant,
+                     const ClosedLoopSettings& s, RowSink& rows, ClosedLoopResult& out) {
   namespace ix = models::actuator_index;
   const models::RotaryActuator plant(p, variant, {.phase = s.initial_phase});
   models::ActuatorDae system = models::ActuatorDae::with_held_voltage(plant);
 
-  ClosedLoopResult out;
   const double initial_temperature = p.rig.ambient_temperature_c;
   ClosedLoopParts parts = make_closed_loop_parts(p, s);
   out.u_max = parts.u_max;
   const auto& controller = parts.controller;
   controllers::AngleSensor& sensor = parts.sensor;
   controllers::InnerTemperatureLoop& inner = parts.inner;
+  // MODEL.md §4 on every sample, decimated or not, without keeping them.
+  StepMetricsAccumulator measured_metrics(s.reference_deg), true_metrics(s.reference_deg);
 
   auto on_sample = [&](double t, std::span<const double> y) {
     const double theta_deg = y[ix::theta] * kDegreesPerRadian;
@@ -113,12 +116,14 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
     // loop closes on temperature).
     const double voltage = inner.voltage(initial_temperature + u, y[ix::temperature]);
     system.hold_input({t, voltage, 0.0});
-    out.t_sample.push_back(t);
-    out.theta_true_deg.push_back(theta_deg);
-    out.measured_deg.push_back(measured);
-    out.u.push_back(u);
-    out.voltage.push_back(voltage);
-    out.temperature_c.push_back(y[ix::temperature]);
+    measured_metrics.add(t, s.reference_deg - measured, u);
+    true_metrics.add(t, s.reference_deg - theta_deg, u);
+    rows.sample_row({.t = t,
+                     .theta_true_deg = theta_deg,
+                     .measured_deg = measured,
+                     .u = u,
+                     .voltage = voltage,
+                     .temperature_c = y[ix::temperature]});
   };
 
   SimulationResult& r = out.trajectory;
@@ -127,10 +132,19 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
   r.drive = models::ThermalDrive::voltage;
   r.initial_phase = s.initial_phase;
   r.initial = plant.initial_kinetics();
+  r.output_every = s.output_every;
   auto observe = [&](double t, std::span<const double> y, std::span<const double>,
                      const models::KineticsState& k, solver::RowKind kind) {
-    r.append_actuator_row(t, y, k, kind);
-    r.voltage.push_back(system.input_value(t));
+    rows.trajectory_row({.t = t,
+                         .theta = y[ix::theta],
+                         .omega = y[ix::omega],
+                         .temperature = y[ix::temperature],
+                         .sigma = y[ix::sigma],
+                         .xi = y[ix::xi],
+                         .voltage = system.input_value(t),
+                         .process = static_cast<int>(k.process),
+                         .memory = models::active_memory(k),
+                         .kind = kind});
   };
 
   // The scenario's integrator (simulation/integrator_choice.h). Every sample
@@ -143,15 +157,60 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
                               observe, on_sample);
   });
   r.changes = system.process_changes();
+  out.measured_metrics = measured_metrics.result();
+  out.true_metrics = true_metrics.result();
+}
 
-  std::vector<double> e_measured(out.t_sample.size()), e_true(out.t_sample.size());
-  for (std::size_t i = 0; i < out.t_sample.size(); ++i) {
-    e_measured[i] = s.reference_deg - out.measured_deg[i];
-    e_true[i] = s.reference_deg - out.theta_true_deg[i];
+/// Keeps the rows in a ClosedLoopResult.
+class KeptLoopRows final : public RowSink {
+ public:
+  explicit KeptLoopRows(ClosedLoopResult& r) : r_(r), channels_(closed_loop_channels()) {}
+  void trajectory_row(const TrajectoryRow& row) override { r_.trajectory.append(row, channels_); }
+  void sample_row(const SampleRow& row) override {
+    r_.t_sample.push_back(row.t);
+    r_.theta_true_deg.push_back(row.theta_true_deg);
+    r_.measured_deg.push_back(row.measured_deg);
+    r_.u.push_back(row.u);
+    r_.voltage.push_back(row.voltage);
+    r_.temperature_c.push_back(row.temperature_c);
   }
-  out.measured_metrics = step_metrics(out.t_sample, e_measured, out.u, s.reference_deg);
-  out.true_metrics = step_metrics(out.t_sample, e_true, out.u, s.reference_deg);
+
+ private:
+  ClosedLoopResult& r_;
+  TrajectoryChannels channels_;
+};
+
+}  // namespace
+
+TrajectoryChannels closed_loop_channels() { return {.mechanics = true, .voltage = true}; }
+
+ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
+                                      models::KineticsVariant variant,
+                                      const ClosedLoopSettings& s) {
+  ClosedLoopResult out;
+  KeptLoopRows kept(out);
+  DecimatingSink rows(kept, s.output_every);
+  run_closed_loop(p, variant, s, rows, out);
+  rows.close();
   return out;
+}
+
+ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p, models::KineticsVariant variant,
+                                      const ClosedLoopSettings& s, RowSink& rows) {
+  ClosedLoopResult out;
+  run_closed_loop(p, variant, s, rows, out);
+  return out;
+}
+
+std::vector<ChannelLayout> sample_layout() {
+  return {{"t_sample", "s", true},        {"theta_sample_deg", "deg", true},
+          {"measured", "deg", true},      {"u", "degC (temperature increment)", true},
+          {"V_sample", "V", true},        {"T_sample", "degC", true},
+          {"reference", "deg", true}};
+}
+
+void sample_values(const SampleRow& row, double reference_deg, std::vector<double>& out) {
+  out.assign({row.t, row.theta_true_deg, row.measured_deg, row.u, row.voltage, row.temperature_c, reference_deg});
 }
 
 io::RunRecord to_record(const ClosedLoopResult& r, const ClosedLoopSettings& s,
@@ -164,6 +223,11 @@ io::RunRecord to_record(const ClosedLoopResult& r, const ClosedLoopSettings& s,
   rec.channels.push_back({"V_sample", "V", r.voltage});
   rec.channels.push_back({"T_sample", "degC", r.temperature_c});
   rec.channels.push_back({"reference", "deg", std::vector<double>(r.t_sample.size(), s.reference_deg)});
+  add_closed_loop_details(r, s, rec);
+  return rec;
+}
+
+void add_closed_loop_details(const ClosedLoopResult& r, const ClosedLoopSettings& s, io::RunRecord& rec) {
   auto add = [&rec](const std::string& prefix, const StepMetrics& m) {
     rec.metrics.push_back({prefix + "t_settle", m.settled ? m.t_settle_s : INFINITY, "s"});
     rec.metrics.push_back({prefix + "mean_error", m.mean_error_deg, "deg"});
@@ -176,7 +240,6 @@ io::RunRecord to_record(const ClosedLoopResult& r, const ClosedLoopSettings& s,
   rec.attributes["controller"] = std::string(to_string(s.law));
   rec.attributes["sensor_seed"] = std::to_string(s.sensor.seed);
   rec.attributes["anti_windup"] = s.anti_windup ? "on" : "off";
-  return rec;
 }
 
 }  // namespace smasim::simulation

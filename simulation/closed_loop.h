@@ -70,6 +70,9 @@ struct ClosedLoopSettings {
   solver::ChatteringGuard chattering;
   /// The initial phase at (T_amb, σ_0) (scenario [initial]); the plant starts there.
   models::InitialPhase initial_phase;
+  /// Scenario `[output] every`: the rows kept (DecimatingSink, simulation.h);
+  /// the metrics always see every sample.
+  std::size_t output_every = 1;
 };
 
 /// Per-sample record (t_k = kL) beside the solver's rows.
@@ -105,9 +108,27 @@ struct ClosedLoopParts {
 /// settings no run could use.
 ClosedLoopParts make_closed_loop_parts(const models::PlantParameters& p, const ClosedLoopSettings& s);
 
+/// The loop, its rows kept in the result (decimated by settings.output_every).
 ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
                                       models::KineticsVariant variant,
                                       const ClosedLoopSettings& settings);
+/// The loop, its trajectory rows and samples given to `rows` as they are
+/// produced (undecimated: the caller decimates); the result holds
+/// everything but the rows, the metrics included (computed as the samples
+/// arrive, StepMetricsAccumulator, in memory bounded by the window).
+ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
+                                      models::KineticsVariant variant,
+                                      const ClosedLoopSettings& settings, RowSink& rows);
+
+/// The trajectory channels of a closed loop (θ, ω, V).
+TrajectoryChannels closed_loop_channels();
+/// The sample-grid channels of to_record, in its order (all kept when empty).
+std::vector<ChannelLayout> sample_layout();
+/// `row`'s values in sample_layout's order (`out` is cleared first).
+void sample_values(const SampleRow& row, double reference_deg, std::vector<double>& out);
+/// What to_record adds to the trajectory's record besides the sample
+/// channels: the metrics and the controller's attributes.
+void add_closed_loop_details(const ClosedLoopResult& r, const ClosedLoopSettings& s, io::RunRecord& rec);
 
 /// The run as an HDF5 group: the trajectory's channels, the sample-grid
 /// channels (t_sample, theta_sample_deg, measured, u, V_sample, T_sample,

@@ -18,6 +18,7 @@
 ///   stretch between a rise and a fall therefore counts once.
 
 #include <cstddef>
+#include <deque>
 #include <span>
 
 namespace smasim::simulation {
@@ -30,6 +31,37 @@ struct StepMetrics {
   double delta_error_dot_deg_per_s = 0.0;  ///< max ė − min ė over the window [deg/s]
   std::size_t chattering = 0;     ///< sign reversals of u_k − u_{k−1} in the window
   std::size_t window_samples = 0; ///< samples in the window
+};
+
+/// The same metrics computed as the samples arrive, in memory bounded by
+/// the window (the samples of the last W seconds and the one before them),
+/// not by the run's length: step_metrics() is this fed with every sample,
+/// so both give the same numbers bit for bit. A long run (10⁶ s at 20 Hz)
+/// keeps W/L + 1 samples.
+class StepMetricsAccumulator {
+ public:
+  /// Throws std::invalid_argument for r = 0 or not finite, or window_s ≤ 0.
+  explicit StepMetricsAccumulator(double reference_deg, double window_s = 20.0);
+  /// The next sample (t_k, e_k, u_k). A t that does not increase strictly
+  /// is remembered and reported by result() (add never throws, so that a
+  /// sample hook may call it mid-run).
+  void add(double t, double error_deg, double u);
+  std::size_t samples() const { return count_; }
+  /// The metrics of the samples so far. Throws std::invalid_argument when
+  /// there is none or t did not increase strictly.
+  StepMetrics result() const;
+
+ private:
+  struct Sample {
+    double t, error_deg, u;
+  };
+  double reference_deg_, window_s_, band_;
+  std::size_t count_ = 0;
+  std::size_t first_non_increasing_ = 0;  ///< index of the first bad t; 0: none
+  bool inside_ = false;                   ///< the last sample is inside the band
+  double t_entered_ = 0.0;                ///< t of the first sample of the last run inside
+  std::deque<Sample> recent_;             ///< the window and the sample before it
+  bool front_is_first_ = true;            ///< recent_.front() is sample 0
 };
 
 /// The metrics above for a step of `reference_deg` (r ≠ 0). Throws

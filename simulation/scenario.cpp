@@ -438,11 +438,14 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   }
   if (const TomlValue* t = sub_table("output")) {
     TableReader r(*t, "output", source_name, problems);
-    r.reject_unknown({"interval"});
+    r.reject_unknown({"interval", "every"});
     // Checked against t_end only when t_end itself was read.
     const auto interval = r.number("interval", "s", 0.0, t_end ? s.t_end_s : 1e9, false, true);
     if (interval) s.output_interval_s = *interval;
     interval_origin = origin(r, "interval", interval);
+    // Decimation of the stored rows (simulation::DecimatingSink): a count, so
+    // an integer; 1e9 is more rows than any run may have.
+    if (auto every = r.integer("every", 1, 1000000000L, false)) s.output_every = static_cast<std::size_t>(*every);
   } else if (t_end) {
     s.output_interval_s = std::min(s.output_interval_s, s.t_end_s);
   }

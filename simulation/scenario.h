@@ -26,9 +26,13 @@ enum class ScenarioKind {
 
 /// Limits on the work a scenario may ask for, so that a tiny interval, period
 /// or step (1e-300) is refused instead of starting a run that never ends.
-/// Output rows: each costs about 180 bytes in memory until the run is
-/// written (measured: 1e6 rows, 180 MB), so 1e7 rows is about 1.8 GB.
-inline constexpr double kMaxOutputRows = 1e7;
+/// Output rows (samples of a closed loop): `smasim run` streams them to its
+/// file as they are produced (simulation/scenario_run.h, stream_scenario),
+/// so they cost file space, not memory; 1e8 rows are a file of a few GB
+/// (data/scenarios/README.md, "Work limits"). Paths that keep a run in
+/// memory (the Python package, a sweep's trajectories) hold about 180
+/// bytes per stored row: `[output] every` divides that.
+inline constexpr double kMaxOutputRows = 1e8;
 /// Integrator steps forced by a step size (rk4's `step`, ida's and cvode's
 /// `max_step`): rk4 takes about 0.25 µs a step on this model (measured), so
 /// 1e9 steps is a few minutes; an adaptive step is dearer, but then
@@ -100,6 +104,9 @@ struct Scenario {
   models::InputProfile sigma_mpa = models::InputProfile::constant(150.0);    ///< [MPa]
   double t_end_s = 1.0;
   double output_interval_s = 0.05;
+  /// [output] every: keep every this-many-th regular row (and every event
+  /// row, the first and the last); 1 keeps all (simulation::DecimatingSink).
+  std::size_t output_every = 1;
   SolverSettings solver;
   solver::ChatteringGuard chattering;
   /// [initial]: how ξ and the kinetics history at t = 0 follow from the

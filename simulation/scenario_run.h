@@ -5,6 +5,7 @@
 #include <ostream>
 #include <string>
 
+#include "io/hdf5_file.h"
 #include "io/run_record.h"
 #include "solver/integrator_statistics.h"
 #include "simulation/closed_loop.h"
@@ -33,8 +34,20 @@ ClosedLoopSettings closed_loop_settings(const Scenario& s);
 void check_runnable(const Scenario& s);
 
 /// Simulates the scenario with one variant; `pid_zn` runs its ultimate-gain
-/// search first (reported on `log`).
+/// search first (reported on `log`). The rows are kept in memory (every
+/// `[output] every`-th, the event rows and the last).
 ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant variant,
                                const std::string& group_path, std::ostream& log);
+
+/// As run_scenario, but the run is written into `writer` as the group
+/// `group_path` while it goes on: each row goes to an io::RunStream as the
+/// driver produces it (decimated by `[output] every`), so memory does not
+/// grow with t_end (one chunk per channel, the event table, and the
+/// metrics' window). The file's content is what write_run(run_scenario(…)
+/// .record) writes. The result's `record` holds everything but the
+/// channels (they are in the file). An exception (an HDF5 failure) leaves
+/// the group marked failed with the rows written so far.
+ScenarioRunResult stream_scenario(io::Hdf5Writer& writer, const Scenario& s, models::KineticsVariant variant,
+                                  const std::string& group_path, std::ostream& log);
 
 }  // namespace smasim::simulation

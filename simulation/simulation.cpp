@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 
 #include "io/toml_support.h"
 #include "models/material_point.h"
@@ -55,12 +56,89 @@ void SimulationResult::append_actuator_row(double time, std::span<const double> 
   omega.push_back(y[ix::omega]);
 }
 
-SimulationResult simulate(const Scenario& scenario, models::KineticsVariant variant) {
-  SimulationResult r;
+void SimulationResult::append(const TrajectoryRow& row, const TrajectoryChannels& channels) {
+  t.push_back(row.t);
+  temperature.push_back(row.temperature);
+  sigma.push_back(row.sigma);
+  xi.push_back(row.xi);
+  process.push_back(row.process);
+  memory.push_back(row.memory);
+  row_kind.push_back(static_cast<int>(row.kind));
+  if (channels.mechanics) {
+    theta.push_back(row.theta);
+    omega.push_back(row.omega);
+  }
+  if (channels.voltage) voltage.push_back(row.voltage);
+  if (channels.input) input.push_back(row.input);
+  if (channels.strain) strain.push_back(row.strain);
+}
+
+// ------------------------------------------------------------ decimation ---
+
+DecimatingSink::DecimatingSink(RowSink& next, std::size_t every) : next_(next), every_(every) {
+  if (every_ == 0) throw std::invalid_argument("DecimatingSink: every must be at least 1");
+}
+
+void DecimatingSink::trajectory_row(const TrajectoryRow& row) {
+  const bool event = row.kind != solver::RowKind::output;
+  const bool kept = event || output_rows_ % every_ == 0;
+  if (!event) ++output_rows_;
+  if (!kept) {
+    held_row_ = row;  // the last row, should no kept one follow
+    return;
+  }
+  held_row_.reset();
+  next_.trajectory_row(row);
+}
+
+void DecimatingSink::sample_row(const SampleRow& row) {
+  const bool kept = samples_++ % every_ == 0;
+  if (!kept) {
+    held_sample_ = row;
+    return;
+  }
+  held_sample_.reset();
+  next_.sample_row(row);
+}
+
+void DecimatingSink::close() {
+  if (held_row_) next_.trajectory_row(*std::exchange(held_row_, std::nullopt));
+  if (held_sample_) next_.sample_row(*std::exchange(held_sample_, std::nullopt));
+  next_.close();
+}
+
+// ------------------------------------------------------------------ runs ---
+
+TrajectoryChannels trajectory_channels(const Scenario& scenario) {
+  TrajectoryChannels c;
+  if (scenario.kind == ScenarioKind::material_point) {
+    c.strain = true;
+    return c;
+  }
+  c.mechanics = true;
+  c.load = scenario.parameters.load.kind;
+  const bool voltage_drive = scenario.drive == models::ThermalDrive::voltage;
+  c.voltage = voltage_drive;
+  c.input = voltage_drive && scenario.electrical.quantity != models::ElectricalQuantity::voltage;
+  if (c.input) {
+    const bool current = scenario.electrical.quantity == models::ElectricalQuantity::current;
+    c.input_name = current ? "I" : "duty";
+    c.input_unit = current ? "A" : "1";
+  }
+  return c;
+}
+
+namespace {
+
+/// The run with its rows given to `rows`; fills everything of `r` but the rows.
+void simulate_into(const Scenario& scenario, models::KineticsVariant variant, RowSink& rows,
+                   SimulationResult& r) {
   r.variant = variant;
   r.kind = scenario.kind;
   r.drive = scenario.drive;
   r.initial_phase = scenario.initial;
+  r.output_every = scenario.output_every;
+  const TrajectoryChannels channels = trajectory_channels(scenario);
   if (scenario.kind == ScenarioKind::material_point) {
     namespace ix = models::material_point_index;
     models::MaterialPointDae system(scenario.parameters, variant, scenario.temperature_c,
@@ -68,13 +146,19 @@ SimulationResult simulate(const Scenario& scenario, models::KineticsVariant vari
     r.driver = integrate(system, scenario,
                          [&](double t, std::span<const double> y, std::span<const double>,
                              const models::KineticsState& k, solver::RowKind kind) {
-                           r.append_row(t, y[ix::temperature], y[ix::sigma], y[ix::xi], k, kind);
-                           r.strain.push_back(
-                               system.strain(y[ix::temperature], y[ix::sigma], y[ix::xi]));
+                           TrajectoryRow row{.t = t,
+                                             .temperature = y[ix::temperature],
+                                             .sigma = y[ix::sigma],
+                                             .xi = y[ix::xi],
+                                             .strain = system.strain(y[ix::temperature], y[ix::sigma], y[ix::xi]),
+                                             .process = static_cast<int>(k.process),
+                                             .memory = models::active_memory(k),
+                                             .kind = kind};
+                           rows.trajectory_row(row);
                          });
     r.changes = system.process_changes();
     r.initial = system.initial_kinetics();
-    return r;
+    return;
   }
 
   namespace ix = models::actuator_index;
@@ -82,26 +166,104 @@ SimulationResult simulate(const Scenario& scenario, models::KineticsVariant vari
                                      {.temperature_c = initial_temperature_c(scenario),
                                       .phase = scenario.initial});
   r.initial = plant.initial_kinetics();
-  r.load = scenario.parameters.load.kind;
-  const bool voltage_drive = scenario.drive == models::ThermalDrive::voltage;
-  const bool own_input = voltage_drive && scenario.electrical.quantity != models::ElectricalQuantity::voltage;
-  if (own_input) {
-    const bool current = scenario.electrical.quantity == models::ElectricalQuantity::current;
-    r.input_name = current ? "I" : "duty";
-    r.input_unit = current ? "A" : "1";
-  }
+  r.load = channels.load;
+  r.input_name = channels.input_name;
+  r.input_unit = channels.input_unit;
   models::ActuatorDae system(plant, scenario.drive,
-                             voltage_drive ? scenario.voltage : scenario.temperature_c,
+                             channels.voltage ? scenario.voltage : scenario.temperature_c,
                              scenario.electrical);
   r.driver = integrate(system, scenario,
                        [&](double t, std::span<const double> y, std::span<const double>,
                            const models::KineticsState& k, solver::RowKind kind) {
-                         r.append_actuator_row(t, y, k, kind);
-                         if (voltage_drive) r.voltage.push_back(system.wire_voltage(t));
-                         if (own_input) r.input.push_back(system.input_value(t));
+                         TrajectoryRow row{.t = t,
+                                           .theta = y[ix::theta],
+                                           .omega = y[ix::omega],
+                                           .temperature = y[ix::temperature],
+                                           .sigma = y[ix::sigma],
+                                           .xi = y[ix::xi],
+                                           .process = static_cast<int>(k.process),
+                                           .memory = models::active_memory(k),
+                                           .kind = kind};
+                         if (channels.voltage) row.voltage = system.wire_voltage(t);
+                         if (channels.input) row.input = system.input_value(t);
+                         rows.trajectory_row(row);
                        });
   r.changes = system.process_changes();
+}
+
+/// Keeps the rows in a SimulationResult.
+class KeptRows final : public RowSink {
+ public:
+  KeptRows(SimulationResult& r, const TrajectoryChannels& channels) : r_(r), channels_(channels) {}
+  void trajectory_row(const TrajectoryRow& row) override { r_.append(row, channels_); }
+  void sample_row(const SampleRow&) override {}
+
+ private:
+  SimulationResult& r_;
+  TrajectoryChannels channels_;
+};
+
+}  // namespace
+
+SimulationResult simulate(const Scenario& scenario, models::KineticsVariant variant) {
+  SimulationResult r;
+  KeptRows kept(r, trajectory_channels(scenario));
+  DecimatingSink rows(kept, scenario.output_every);
+  simulate_into(scenario, variant, rows, r);
+  rows.close();
   return r;
+}
+
+SimulationResult simulate(const Scenario& scenario, models::KineticsVariant variant, RowSink& rows) {
+  SimulationResult r;
+  simulate_into(scenario, variant, rows, r);
+  return r;
+}
+
+std::vector<ChannelLayout> trajectory_layout(const TrajectoryChannels& c) {
+  // to_record's channels, in its order.
+  std::vector<ChannelLayout> out{{"t", "s", true}};
+  const bool rotary = c.load == models::LoadKind::rotary;
+  if (c.mechanics) {
+    if (!rotary) {
+      out.push_back({"x", "m"});
+      out.push_back({"x_dot", "m/s"});
+    } else {
+      out.push_back({"theta", "rad"});
+      out.push_back({"theta_deg", "deg"});
+      out.push_back({"omega", "rad/s"});
+    }
+  }
+  out.push_back({"T", "degC"});
+  out.push_back({"sigma", "MPa"});
+  out.push_back({"xi", "1"});
+  if (c.voltage) out.push_back({"V", "V"});
+  if (c.input) out.push_back({c.input_name, c.input_unit});
+  if (c.strain) out.push_back({"strain", "1"});
+  out.push_back({"process", "1 (0 none, 1 MA, 2 AM)"});
+  out.push_back({"memory", "1 (xi_M in MA, xi_A in AM, xi_hold in none)"});
+  out.push_back({"row_kind", "1 (0 output, 1 before event, 2 after event)"});
+  return out;
+}
+
+void trajectory_values(const TrajectoryRow& row, const TrajectoryChannels& c, std::vector<double>& out) {
+  out.clear();
+  out.push_back(row.t);
+  if (c.mechanics) {
+    out.push_back(row.theta);
+    // The same expression as to_record's, so the same bits.
+    if (c.load == models::LoadKind::rotary) out.push_back(row.theta * 180.0 / std::numbers::pi);
+    out.push_back(row.omega);
+  }
+  out.push_back(row.temperature);
+  out.push_back(row.sigma);
+  out.push_back(row.xi);
+  if (c.voltage) out.push_back(row.voltage);
+  if (c.input) out.push_back(row.input);
+  if (c.strain) out.push_back(row.strain);
+  out.push_back(static_cast<double>(row.process));
+  out.push_back(row.memory);
+  out.push_back(static_cast<double>(static_cast<int>(row.kind)));
 }
 
 io::RunRecord to_record(const SimulationResult& r, const std::string& group_path) {
@@ -133,7 +295,11 @@ io::RunRecord to_record(const SimulationResult& r, const std::string& group_path
   channel("process", "1 (0 none, 1 MA, 2 AM)", as_double(r.process));
   channel("memory", "1 (xi_M in MA, xi_A in AM, xi_hold in none)", r.memory);
   channel("row_kind", "1 (0 output, 1 before event, 2 after event)", as_double(r.row_kind));
+  add_run_details(r, rec);
+  return rec;
+}
 
+void add_run_details(const SimulationResult& r, io::RunRecord& rec) {
   for (const models::ProcessChange& c : r.changes)
     rec.events.push_back({c.t, c.cause, std::string(models::to_string(c.from)),
                           std::string(models::to_string(c.to)), c.xi_before, c.xi_after,
@@ -146,10 +312,11 @@ io::RunRecord to_record(const SimulationResult& r, const std::string& group_path
   if (r.kind == ScenarioKind::actuator && r.load != models::LoadKind::rotary)
     rec.attributes["load"] = models::to_string(r.load);
   if (!r.driver.warnings.empty()) rec.attributes["warnings"] = io::join(r.driver.warnings);
+  // Only when rows were dropped: an undecimated run's group reads as it always did.
+  if (r.output_every > 1) rec.attributes["output_every"] = std::to_string(r.output_every);
   rec.attributes.merge(initial_state_attributes(r));
   rec.failed = !r.driver.completed;
   rec.failure_message = r.driver.message;
-  return rec;
 }
 
 std::map<std::string, std::string> initial_state_attributes(const SimulationResult& r) {

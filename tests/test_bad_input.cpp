@@ -203,16 +203,16 @@ std::vector<Case> cases() {
       {"{scenario}: output.interval: must be in (0.0, 0.2] s, got 1.0"});
   // --- work limits: a tiny interval, period or step would start a run that never ends
   add("output_interval_tiny", kActuator + "[output]\ninterval = 1e-300\n",
-      {"{scenario}: output.interval: must be at least t_end/1e7 = 2e-08 s (at most 1e7 output rows), got 1e-300"});
+      {"{scenario}: output.interval: must be at least t_end/1e8 = 2e-09 s (at most 1e8 output rows), got 1e-300"});
   add("output_interval_default_for_huge_t_end", kName + "t_end = 1e9\n" + kVoltage,
-      {"{scenario}: output.interval: must be at least t_end/1e7 = 100.0 s (at most 1e7 output rows), "
+      {"{scenario}: output.interval: must be at least t_end/1e8 = 10.0 s (at most 1e8 output rows), "
        "got 0.05 (the default, too small for t_end = 1e+09 s)"});
   add("rk4_step_tiny", kActuator + "[solver]\nname = \"rk4\"\nstep = 1e-300\n",
       {"{scenario}: solver.step: must be at least t_end/1e9 = 2e-10 s (at most 1e9 rk4 steps), got 1e-300"});
   add("max_step_tiny", kActuator + "[solver]\nname = \"cvode\"\nmax_step = 1e-300\n",
       {"{scenario}: solver.max_step: must be 0 (no limit) or at least t_end/1e9 = 2e-10 s (at most 1e9 steps), got 1e-300"});
   add("controller_period_tiny", kName + kTend + "[controller]\nlaw = \"tdc\"\nperiod = 1e-300\n",
-      {"{scenario}: controller.period: must be at least t_end/1e7 = 2e-08 s (at most 1e7 samples, one output row each), "
+      {"{scenario}: controller.period: must be at least t_end/1e8 = 2e-09 s (at most 1e8 samples, one output row each), "
        "got 1e-300"});
   add("guard_zero_events", kActuator + "[events]\nmax_events_in_window = 0\n",
       {"{scenario}: events.max_events_in_window: must be an integer in [1, 1000000], got an integer 0"});

@@ -114,7 +114,7 @@ std::string scenario_with(const DocumentedRange& r, const std::string& value) {
   std::string top = "name = \"ranges\"\n";
   std::string tables = closed_loop ? "[controller]\nlaw = \"tdc\"\n" : "[voltage]\ntimes = [0]\nvalues = [1.0]\n";
   if (r.path() == "t_end") {
-    // The work limits of a long run (at most 1e7 output rows).
+    // The work limits of a long run (at most 1e8 output rows).
     top += "t_end = " + value + "\n";
     tables += "[output]\ninterval = " + value + "\n";
   } else {
