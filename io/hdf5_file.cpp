@@ -1101,10 +1101,14 @@ struct RunStream::Impl {
   Handle group;
   bool keep_file_status = false;
   bool created = false;  ///< the datasets exist (a chunk was written)
+  /// A write failed: the tables may be out of step, so nothing more is
+  /// written (the group says failed; end_unfinished keeps what is there).
+  bool broken = false;
   std::vector<Table> tables;
 
   Table& table_at(std::size_t index, std::string_view operation) {
     if (!writer) refuse(p, "RunStream::" + std::string(operation) + ": the run is already finished");
+    if (broken) refuse(p, "RunStream::" + std::string(operation) + ": an earlier write of this run failed");
     if (index >= tables.size())
       refuse(p, "RunStream::" + std::string(operation) + ": no table " + std::to_string(index) + " (the run has " +
                     std::to_string(tables.size()) + ")");
@@ -1123,8 +1127,15 @@ struct RunStream::Impl {
         check(H5Pset_chunk(dcpl.get(), 1, &chunk), cp, "cannot set chunking");
         check(H5Pset_shuffle(dcpl.get()), cp, "cannot set the shuffle filter");
         check(H5Pset_deflate(dcpl.get(), kChannelDeflateLevel), cp, "cannot set deflate compression");
+        // No chunk cache: every chunk is written once, whole (the last one
+        // at finish), so caching would only hold up to 1 MiB per dataset
+        // (HDF5's default) of chunks already written, memory that grows
+        // with the run up to that bound.
+        Handle dapl = own(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose, cp, "cannot create a dataset-access list");
+        check(H5Pset_chunk_cache(dapl.get(), H5D_CHUNK_CACHE_NSLOTS_DEFAULT, 0, H5D_CHUNK_CACHE_W0_DEFAULT), cp,
+              "cannot turn the chunk cache off");
         Handle dataset = own(H5Dcreate2(group.get(), spec.name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
-                                        dcpl.get(), H5P_DEFAULT),
+                                        dcpl.get(), dapl.get()),
                              H5Dclose, cp, "cannot create dataset");
         set_string_attribute(dataset.get(), cp, kUnits, spec.units);
         table.datasets.push_back(std::move(dataset));
@@ -1180,6 +1191,7 @@ struct RunStream::Impl {
   }
 
   void failed(const std::exception& e) noexcept {
+    broken = true;
     if (writer) writer->note_write_failure(group, p, path, e);
   }
 
@@ -1193,7 +1205,7 @@ struct RunStream::Impl {
     if (!writer) return;
     const QuietHdf5 quiet;
     try {
-      if (writer->file.valid() && group.valid()) {
+      if (writer->file.valid() && group.valid() && !broken) {
         for (Table& table : tables) write_buffered(table);
         set_string_attribute(group.get(), p, kFailureMessage, kRunDidNotFinish);
         set_string_attribute(group.get(), p, kStatus, kFailed);
@@ -1286,6 +1298,7 @@ void RunStream::finish(const RunRecord& rest) {
   const QuietHdf5 quiet;
   Impl& s = *impl_;
   if (!s.writer) refuse(s.p, "RunStream::finish: the run is already finished");
+  if (s.broken) refuse(s.p, "RunStream::finish: an earlier write of this run failed");
   if (!rest.channels.empty()) refuse(s.p, "RunStream::finish: the channels are streamed, the rest has none");
   if (!rest.path.empty() && join(split_run_path(rest.path, s.p.file)) != s.path)
     refuse(s.p, "RunStream::finish: the rest is of run '" + rest.path + "'");

@@ -267,14 +267,14 @@ TEST(Scenario, RangeEndsAreAllowed) {
 }
 
 TEST(Scenario, WorkLimitsAcceptTheirBoundsAndIgnoreWhatTheRunDoesNotUse) {
-  // The printed bounds themselves are accepted (t_end/1e7 and t_end/1e9),
+  // The printed bounds themselves are accepted (t_end/1e8 and t_end/1e9),
   // with the evaluation limit that 1e9 rk4 steps need (4 per step).
   const Scenario s = parse_scenario(
       "name = \"w\"\nt_end = 10.0\n[voltage]\ntimes = [0.0]\nvalues = [1.0]\n"
-      "[output]\ninterval = 1e-06\n[solver]\nname = \"rk4\"\nstep = 1e-08\nmax_step = 1e-08\n"
+      "[output]\ninterval = 1e-07\n[solver]\nname = \"rk4\"\nstep = 1e-08\nmax_step = 1e-08\n"
       "max_evaluations = 4000000000\n",
       "w.toml", "/nowhere");
-  EXPECT_EQ(s.output_interval_s, 1e-6);
+  EXPECT_EQ(s.output_interval_s, 1e-7);
   EXPECT_EQ(s.solver.fixed_step_s, 1e-8);
   EXPECT_EQ(s.solver.max_step_s, 1e-8);
   // rk4's step is not used by ida; [output] is not used by a closed loop.
@@ -427,10 +427,10 @@ const BadScenario kBadScenarios[] = {
     {"rk4_step_zero",         kHead + kVoltage + "[solver]\nname = \"rk4\"\nstep = 0.0\n", "solver.step", {"must be in (0.0, 10.0] s"}},
     {"output_interval_above_t_end", kHead + kVoltage + "[output]\ninterval = 20.0\n", "output.interval", {"must be in (0.0, 10.0] s, got 20.0"}},
     {"output_interval_zero",  kHead + kVoltage + "[output]\ninterval = 0\n", "output.interval", {"got 0.0"}},
-    // work limits: at most 1e7 output rows or samples, 1e9 forced steps (scenario.h)
+    // work limits: at most 1e8 output rows or samples, 1e9 forced steps (scenario.h)
     {"output_interval_tiny",  kHead + kVoltage + "[output]\ninterval = 1e-300\n", "output.interval", {"must be at least t_end/1e8 = 1e-07 s (at most 1e8 output rows), got 1e-300"}},
-    {"output_interval_just_below", kHead + kVoltage + "[output]\ninterval = 9.99e-7\n", "output.interval", {"got 9.99e-07"}},
-    {"output_interval_default_for_huge_t_end", "name = \"x\"\nt_end = 1e9\n" + kVoltage, "output.interval", {"must be at least t_end/1e7 = 100.0 s", "got 0.05 (the default, too small for t_end = 1e+09 s)"}},
+    {"output_interval_just_below", kHead + kVoltage + "[output]\ninterval = 9.99e-8\n", "output.interval", {"got 9.99e-08"}},
+    {"output_interval_default_for_huge_t_end", "name = \"x\"\nt_end = 1e9\n" + kVoltage, "output.interval", {"must be at least t_end/1e8 = 10.0 s", "got 0.05 (the default, too small for t_end = 1e+09 s)"}},
     {"output_interval_invalid_reported_once", "name = \"x\"\nt_end = 1e9\n" + kVoltage + "[output]\ninterval = 0\n", "output.interval", {"must be in (0.0, 1e+09] s, got 0.0"}},
     {"rk4_step_tiny",         kHead + kVoltage + "[solver]\nname = \"rk4\"\nstep = 1e-300\n", "solver.step", {"must be at least t_end/1e9 = 1e-08 s (at most 1e9 rk4 steps), got 1e-300"}},
     {"rk4_step_default_for_huge_t_end", "name = \"x\"\nt_end = 1e9\n" + kVoltage + "[output]\ninterval = 1e6\n[solver]\nname = \"rk4\"\n", "solver.step", {"must be at least t_end/1e9 = 1.0 s", "got 0.05 (the default"}},
