@@ -7,6 +7,11 @@
 ///   step_tdc/<solver>/rtol=…        the 100 s closed-loop TDC step (20 Hz),
 ///   step_tdc_stiff/<solver>/rtol=…  … on data/params/stiff.toml
 ///   paper/no_plots                  run_paper_study without plots (`smasim paper --no-plots`)
+///   streamed/step_tdc/t_end=…/every=…  `smasim run` of the closed-loop TDC
+///                                   step (dopri5, rtol 1e-6) at 1e3 and 1e4 s,
+///                                   rows streamed to a file, all or every
+///                                   20th kept (issue 13 §5: time linear in
+///                                   t_end); counters rows and file_bytes
 ///
 /// Every integrator of the registry (solver::integrator_labels) at rtol 1e-6
 /// and 1e-8 (atol = rtol/100, validation::sweep_settings); the fixed-step
@@ -29,6 +34,8 @@
 #include "solver/hybrid_system.h"
 #include "solver/ida_integrator.h"
 #include "solver/integrator_registry.h"
+#include "io/hdf5_file.h"
+#include "simulation/scenario_run.h"
 #include "validation/paper_study.h"
 
 namespace {
@@ -107,6 +114,24 @@ void paper_no_plots(benchmark::State& state) {
   std::filesystem::remove_all(dir);
 }
 
+/// `smasim run`'s streamed write of `scenario` into a temporary file.
+void streamed_run(benchmark::State& state, const simulation::Scenario& scenario) {
+  const auto file = std::filesystem::temp_directory_path() / ("smasim-bench-stream-" + std::to_string(::getpid()) + ".h5");
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    io::Hdf5Writer writer = io::Hdf5Writer::create(file, simulation::file_header(scenario.text, scenario.solver));
+    std::ostringstream log;
+    const simulation::ScenarioRunResult r =
+        simulation::stream_scenario(writer, scenario, scenario.variants.front(), "r", log);
+    writer.finish();
+    if (!r.completed) state.SkipWithError("the run failed");
+    rows = r.rows;
+  }
+  state.counters["rows"] = static_cast<double>(rows);
+  state.counters["file_bytes"] = static_cast<double>(std::filesystem::file_size(file));
+  std::filesystem::remove(file);
+}
+
 std::string tolerance_name(const std::string& solver, double value) {
   std::ostringstream s;
   s << (solver == "rk4" ? "h=" : "rtol=") << value;
@@ -148,6 +173,19 @@ int main(int argc, char** argv) {
             ->MeasureProcessCPUTime()
             ->UseRealTime();
       }
+    }
+  }
+  for (const double t_end : {1e3, 1e4}) {
+    for (const std::size_t every : {std::size_t{1}, std::size_t{20}}) {
+      simulation::Scenario s = bench::with_solver(bench::bench_case("step_tdc", false), "dopri5", 1e-6).scenario;
+      s.t_end_s = t_end;
+      s.output_every = every;
+      std::ostringstream name;
+      name << "streamed/step_tdc/t_end=" << t_end << "/every=" << every;
+      benchmark::RegisterBenchmark(name.str().c_str(), [s](benchmark::State& st) { streamed_run(st, s); })
+          ->Unit(benchmark::kMillisecond)
+          ->MeasureProcessCPUTime()
+          ->UseRealTime();
     }
   }
   benchmark::RegisterBenchmark("paper/no_plots", paper_no_plots)
