@@ -30,11 +30,24 @@ using namespace smasim;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("smasim_streaming_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+fs::path scratch_directory() {
+  return fs::temp_directory_path() / ("smasim_streaming_" + std::to_string(::getpid()));
 }
+
+fs::path scratch(const std::string& name) {
+  fs::create_directories(scratch_directory());
+  return scratch_directory() / name;
+}
+
+/// Removes the scratch directory when the tests end.
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(scratch_directory(), ec);
+  }
+};
+const auto* const cleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p);
