@@ -90,6 +90,21 @@ std::vector<fs::path> regression_inputs(const std::vector<fs::path>& data, const
   return inputs;
 }
 
+/// The one actuator dataset among compare's or fit's data paths, if any;
+/// io::InputError when an actuator dataset comes with other data (its tests
+/// are simulated as the full plant, the others as material points).
+std::optional<fs::path> actuator_dataset_of(const std::vector<fs::path>& data) {
+  std::optional<fs::path> actuator;
+  for (const fs::path& p : data)
+    if (validation::is_actuator_dataset(p)) actuator = p;
+  if (actuator && data.size() > 1)
+    throw io::InputError(io::input_problem(actuator->string(), "kind",
+                                           "an actuator dataset (kind = \"actuator\") is compared or fitted on "
+                                           "its own: give it as the only data path (got " +
+                                               std::to_string(data.size()) + " paths)"));
+  return actuator;
+}
+
 int write_run_file(const simulation::Scenario& scenario, const std::filesystem::path& out, bool quiet);
 
 int run_scenario(const std::filesystem::path& scenario_path, const std::filesystem::path& out,
@@ -268,8 +283,8 @@ int main(int argc, char** argv) {
   solvers->add_flag("--no-plots", solvers_no_plots, "write the HDF5 file only");
 
   auto* compare = app.add_subcommand(
-      "compare", "simulate measured isobaric tests and report strain errors and transformation "
-                 "temperatures: OUT.h5 + PNGs");
+      "compare", "simulate measured isobaric tests (strain errors, transformation temperatures) or "
+                 "actuator tests (output RMSE): OUT.h5 + PNGs");
   std::vector<std::filesystem::path> compare_data;
   std::filesystem::path compare_params, compare_out;
   std::string compare_stress = "nominal";
@@ -284,9 +299,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(std::vector<std::string>(models::kinetics_names.begin(),
                                                      models::kinetics_names.end())));
   compare->add_flag("--no-plots", compare_no_plots, "write the HDF5 file only");
+  double compare_input_tolerance = validation::ActuatorOptions{}.input_tolerance;
+  compare->add_option("--input-tolerance", compare_input_tolerance,
+                      "actuator datasets: merge input samples within this fraction of the largest input "
+                      "into one piece (0: a breakpoint at every change; validation/regression_actuator.h)")
+      ->check(CLI::Range(0.0, 1.0));
 
   auto* fit = app.add_subcommand(
-      "fit", "identify parameters from measured isobaric tests (Ceres, bounded Levenberg-Marquardt)");
+      "fit", "identify parameters from measured isobaric or actuator tests (Ceres, bounded Levenberg-Marquardt)");
   std::vector<std::filesystem::path> fit_data;
   std::filesystem::path fit_spec, fit_params, fit_out, fit_params_out;
   bool fit_no_plots = false;
@@ -367,6 +387,13 @@ int main(int argc, char** argv) {
     if (*compare) {
       io::check_outputs(regression_outputs(compare_out, !compare_no_plots),
                         regression_inputs(compare_data, compare_params));
+      if (const auto actuator = actuator_dataset_of(compare_data)) {
+        validation::ActuatorOptions options;
+        options.variant = models::kinetics_from_string(compare_kinetics);
+        options.input_tolerance = compare_input_tolerance;
+        return validation::run_compare_actuator(*actuator, compare_params, compare_out, options,
+                                                !compare_no_plots, std::cout);
+      }
       validation::CompareOptions options;
       options.regression.variant = models::kinetics_from_string(compare_kinetics);
       options.regression.stress = compare_stress == "measured" ? validation::StressInput::measured
@@ -378,6 +405,9 @@ int main(int argc, char** argv) {
       std::vector<fs::path> outputs = regression_outputs(fit_out, !fit_no_plots);
       outputs.push_back(fit_params_out);
       io::check_outputs(outputs, regression_inputs(fit_data, fit_params, fit_spec));
+      if (const auto actuator = actuator_dataset_of(fit_data))
+        return validation::run_fit_actuator(*actuator, fit_spec, fit_params, fit_out, fit_params_out,
+                                            !fit_no_plots, std::cout);
       return validation::run_fit(fit_data, fit_spec, fit_params, fit_out, fit_params_out,
                                  {.plots = !fit_no_plots}, std::cout);
     }

@@ -262,6 +262,36 @@ SignalDescription read_signal_description(const TomlValue* own_table, const Toml
   return s;
 }
 
+/// A test's start: its own `start` table over the top-level [start].
+StartDescription read_start(const TomlValue* own_table, const TomlValue* default_table, const std::string& prefix,
+                            const std::string& source, std::vector<std::string>& problems) {
+  static const TomlValue empty_table = TomlValue(toml::table{});
+  TableReader own(own_table ? *own_table : empty_table, prefix, source, problems);
+  std::optional<TableReader> defaults;
+  if (default_table) defaults.emplace(*default_table, "start", source, problems);
+  own.reject_unknown({"phase", "xi", "temperature_c"});
+  if (defaults) defaults->reject_unknown({"phase", "xi", "temperature_c"});
+  LayeredReader r(own, defaults ? &*defaults : nullptr, own_table, default_table);
+  StartDescription s;
+  if (r.holder("phase")) {
+    s.source = r.path_of("phase");
+    if (const auto p = r.choice("phase", {"from_cold", "from_hot", "given"})) {
+      s.phase = *p == "from_hot" ? StartPhase::from_hot : *p == "given" ? StartPhase::given : StartPhase::from_cold;
+      s.phase_given = true;
+    }
+  }
+  if (r.holder("xi")) {
+    if (const auto xi = r.number("xi", "1", 0.0, 1.0, false)) s.xi = *xi;
+    if (s.phase != StartPhase::given)
+      r.holder("xi")->problem("xi", "is for phase = \"given\" only (from_cold and from_hot follow from the "
+                                   "start temperature and stress)");
+  } else if (s.phase_given && s.phase == StartPhase::given) {
+    own.problem("xi", "is required with phase = \"given\" (the martensite fraction at the start, 0 ... 1)");
+  }
+  if (r.holder("temperature_c")) s.temperature_c = r.number("temperature_c", "degC", -273.15, 1300.0, false);
+  return s;
+}
+
 std::string format_value(double x) { return format_float(x); }
 
 /// InputError unless `t` is finite and strictly increasing.
@@ -294,6 +324,15 @@ std::string to_string(ActuatorQuantity q) {
   return "?";
 }
 
+std::string to_string(StartPhase p) {
+  switch (p) {
+    case StartPhase::from_cold: return "from_cold";
+    case StartPhase::from_hot: return "from_hot";
+    case StartPhase::given: return "given";
+  }
+  return "?";
+}
+
 std::string si_unit(ActuatorQuantity q) {
   switch (q) {
     case ActuatorQuantity::voltage: return "V";
@@ -321,7 +360,7 @@ ActuatorDatasetDescription parse_actuator_dataset_description(const std::string&
   std::vector<std::string> problems;
   TableReader top(root, "", source_name, problems);
   top.reject_unknown({"kind", "name", "description", "data_directory", "shared_data_subfolder",
-                      "time_base", "input", "output", "temperature", "tests"});
+                      "time_base", "input", "output", "temperature", "start", "tests"});
   ActuatorDatasetDescription d;
   d.source = source_name;
   d.text = text;
@@ -371,6 +410,11 @@ ActuatorDatasetDescription parse_actuator_dataset_description(const std::string&
   const TomlValue* default_input = default_of("input");
   const TomlValue* default_output = default_of("output");
   const TomlValue* default_temperature = default_of("temperature");
+  const TomlValue* default_start = nullptr;
+  if (const auto it = table.find("start"); it != table.end()) {
+    if (it->second.is_table()) default_start = &it->second;
+    else top.problem("start", "must be a table { phase, xi, temperature_c }, got " + describe(it->second));
+  }
 
   const auto tests = table.find("tests");
   if (tests == table.end() || !tests->second.is_array() || tests->second.as_array().empty()) {
@@ -385,7 +429,7 @@ ActuatorDatasetDescription parse_actuator_dataset_description(const std::string&
         continue;
       }
       TableReader r(entry, prefix, source_name, problems);
-      r.reject_unknown({"name", "description", "file", "input", "output", "temperature"});
+      r.reject_unknown({"name", "description", "file", "input", "output", "temperature", "start"});
       ActuatorTestDescription t;
       t.name = r.text("name", true).value_or("");
       if (r.has("name") && !valid_test_name(t.name))
@@ -416,6 +460,12 @@ ActuatorDatasetDescription parse_actuator_dataset_description(const std::string&
         t.temperature = read_signal_description(temp, default_temperature, prefix + ".temperature",
                                                 "temperature", Role::temperature, test_file,
                                                 d.data_directory, source_name, problems);
+      const TomlValue* own_start = nullptr;
+      if (const auto it = entry.as_table().find("start"); it != entry.as_table().end()) {
+        if (it->second.is_table()) own_start = &it->second;
+        else r.problem("start", "must be a table { phase, xi, temperature_c }, got " + describe(it->second));
+      }
+      t.start = read_start(own_start, default_start, prefix + ".start", source_name, problems);
       d.tests.push_back(std::move(t));
     }
   }

@@ -21,6 +21,7 @@
 ///     [input]                            # defaults for every test's input (any key below)
 ///     [output]                           # defaults for every test's output
 ///     [temperature]                      # defaults; its presence gives every test a temperature
+///     [start]                            # defaults of every test's start (keys below)
 ///     [[tests]]
 ///     name = "Step01"                    # letters, digits, '_', '-', '.'; unique; required
 ///     description = "..."                # optional
@@ -28,6 +29,12 @@
 ///     input = { ... }                    # signal keys below, over the [input] defaults
 ///     output = { ... }
 ///     temperature = { ... }              # optional
+///     start = { phase = "from_cold" }    # optional, over a top-level [start] table:
+///                                        #   phase = "from_cold" (default) | "from_hot" |
+///                                        #   "given" (with xi = 0 … 1); temperature_c = the
+///                                        #   test's start (= ambient) temperature [°C]
+///                                        #   (default: the first measured temperature, else
+///                                        #   the parameter file's or the fit's T_amb)
 ///
 /// Signal keys (in a test's table or the top-level default table):
 ///
@@ -105,12 +112,26 @@ struct SignalDescription {
   std::optional<double> supply_voltage_v;  ///< pwm_duty only [V]
 };
 
+/// How a test starts (validation/regression_actuator.h, "The start").
+enum class StartPhase { from_cold, from_hot, given };
+/// "from_cold", "from_hot", "given".
+std::string to_string(StartPhase p);
+
+struct StartDescription {
+  StartPhase phase = StartPhase::from_cold;
+  bool phase_given = false;              ///< the description named the phase
+  double xi = 1.0;                       ///< `given` only [-]
+  std::optional<double> temperature_c;   ///< start (= ambient) temperature [°C]
+  std::string source;                    ///< where it was said ("tests[1].start", "[start]", "")
+};
+
 struct ActuatorTestDescription {
   std::string name;
   std::string description;
   SignalDescription input;
   SignalDescription output;
   std::optional<SignalDescription> temperature;
+  StartDescription start;
 };
 
 struct ActuatorDatasetDescription {

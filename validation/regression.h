@@ -75,6 +75,8 @@
 /// Error metrics (per test, and per branch): RMSE and max |ε_sim − ε_data|,
 /// and NRMSE = RMSE / (max − min of the test's measured strain).
 
+#include "validation/regression_actuator.h"
+#include "validation/regression_actuator_fit.h"
 #include "validation/regression_compare.h"
 #include "validation/regression_fit.h"
 #include "validation/regression_import.h"

@@ -16,7 +16,10 @@ namespace smasim::validation {
 
 /// One parameter to identify, in physical units (MODEL.md §0).
 struct FitParameter {
-  std::string name;  ///< "E", "eps_L", "Theta", "M_f", "M_s", "A_s", "A_f", "C_M", "C_A"
+  /// "E", "eps_L", "Theta", "M_f", "M_s", "A_s", "A_f", "C_M", "C_A"; for
+  /// actuator datasets also "h", "c_p", "r_e", "T_amb" and the load's
+  /// "stiffness", "preload", "damping" (linear) or "K", "sigma_0", "rho" (rotary)
+  std::string name;
   double initial = 0.0;
   bool initial_given = false;  ///< `initial` was in the file (else: the parameter file's value)
   double lower = 0.0;
@@ -34,6 +37,7 @@ struct FitParameter {
 ///     [simulation] stress = "nominal" | "measured", kinetics = one of models::kinetics_names
 ///                  (older spelling: variant),
 ///                  rtol = 1e-6, atol = 1e-8 (IDA),
+///                  input_tolerance = 0.005 (actuator datasets: regression_actuator.h),
 ///                  path = "closed_form" (default: the closed-form path and its
 ///                  exact Jacobian, validation/isobaric_fast.h) | "ida" (IDA with
 ///                  central differences, the reference); the comparison a fit
@@ -73,6 +77,9 @@ struct FitSpecification {
   int threads = 0;  ///< simulations in parallel for the numeric Jacobian; 0: hardware threads
   double min_band_width_c = 0.5;          ///< A_f − A_s and M_s − M_f at least this [°C]
   double min_stress_influence_margin = 0.05;  ///< C_A − Θ, C_M − Θ at least this [MPa/°C]
+  /// Actuator datasets only: the input reduction's tolerance
+  /// (`[simulation] input_tolerance`, ActuatorOptions::input_tolerance).
+  double input_tolerance = 0.005;
 };
 
 /// Initial values from the data (`[start] from_data`), by the model's own

@@ -9,6 +9,7 @@
 #include "io/toml_support.h"
 #include "simulation/provenance.h"
 #include "validation/hysteresis_study.h"
+#include "validation/regression_actuator.h"
 #include "validation/regression_support.h"
 
 namespace smasim::validation {
@@ -74,6 +75,15 @@ std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
   std::vector<fs::path> files;
   for (const fs::path& p : data) {
     files.push_back(p);
+    if (is_actuator_dataset(p)) {
+      for (const io::ActuatorTestDescription& t :
+           io::load_actuator_dataset_description(p, io::actuator_dataset_options_from_environment()).tests) {
+        files.push_back(t.input.file);
+        files.push_back(t.output.file);
+        if (t.temperature) files.push_back(t.temperature->file);
+      }
+      continue;
+    }
     if (!io::is_dataset_description(p)) continue;
     for (const io::TestDescription& t : io::load_dataset_description(p).tests) files.push_back(t.file);
   }
@@ -117,6 +127,22 @@ std::vector<io::InputFile> regression_inputs(const io::MeasuredData& data, const
     if (io::is_dataset_description(d.source))
       inputs.add_text("dataset_description", "dataset_description", d.source, d.text);
   for (const io::MeasuredTest& t : data.tests) inputs.add_digest("measured_data", "measured_data", t.source);
+  inputs.add_resolved_parameters(params.values, fit_spec.empty() ? "every test" : "the start of the fit");
+  return inputs.files();
+}
+
+std::vector<io::InputFile> actuator_regression_inputs(const io::ActuatorDataset& data,
+                                                      const StartParameters& params, const fs::path& fit_spec,
+                                                      const std::string& fit_text) {
+  simulation::InputList inputs;
+  if (!params.path.empty()) inputs.add_text("parameters", "parameters", params.path.string(), params.text);
+  if (!fit_spec.empty()) inputs.add_text("fit_specification", "fit_specification", fit_spec.string(), fit_text);
+  inputs.add_text("dataset_description", "dataset_description", data.description.source, data.description.text);
+  for (const io::ActuatorTest& t : data.tests) {
+    inputs.add_digest("measured_data", "measured_data", t.source.input.file);
+    inputs.add_digest("measured_data", "measured_data", t.source.output.file);
+    if (t.source.temperature) inputs.add_digest("measured_data", "measured_data", t.source.temperature->file);
+  }
   inputs.add_resolved_parameters(params.values, fit_spec.empty() ? "every test" : "the start of the fit");
   return inputs.files();
 }

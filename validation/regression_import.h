@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "io/actuator_dataset.h"
 #include "io/measured_data.h"
 #include "io/run_record.h"
 #include "models/parameters.h"
@@ -47,7 +48,8 @@ std::string branch_label(const ThermalBranch& b);
 
 /// Every file `data` reads (for app/'s check that no output is an input):
 /// each path, and for each dataset description (.toml) the data files its
-/// tests name, resolved as io::load_dataset_description resolves them.
+/// tests name, resolved as io::load_dataset_description (an actuator
+/// description: io::load_actuator_dataset_description) resolves them.
 /// Throws io::InputError for a description that cannot be read.
 std::vector<std::filesystem::path> measured_data_files(const std::vector<std::filesystem::path>& data);
 
@@ -80,6 +82,13 @@ std::string input_texts(const io::MeasuredData& data, const StartParameters& par
 std::vector<io::InputFile> regression_inputs(const io::MeasuredData& data, const StartParameters& params,
                                              const std::filesystem::path& fit_spec = {},
                                              const std::string& fit_text = {});
+
+/// The same for an actuator dataset: the parameter file, the description
+/// in full, each data file (input, output, temperature) by size and SHA-256.
+std::vector<io::InputFile> actuator_regression_inputs(const io::ActuatorDataset& data,
+                                                      const StartParameters& params,
+                                                      const std::filesystem::path& fit_spec = {},
+                                                      const std::string& fit_text = {});
 
 io::FileHeader regression_header(const std::string& study, const std::string& texts,
                                  const RegressionOptions& o);

@@ -1,0 +1,254 @@
+/// Regression, stage fit: the parts the isobaric and the actuator fits
+/// share (regression_fit_core.h).
+
+#include "validation/regression_fit_core.h"
+
+#include <chrono>
+#include <initializer_list>
+#include <tuple>
+
+namespace smasim::validation::detail {
+
+namespace {
+
+constexpr double kDefaultCUpper = 100.0;
+
+}  // namespace
+
+const std::vector<ParameterInfo>& parameter_table() {
+  using P = models::PlantParameters;
+  using G = ParameterGroup;
+  using L = models::LoadKind;
+  // Default bounds of the thermal and rig parameters: wide physical ranges
+  // (a fit specification narrows them to its rig).
+  static const std::vector<ParameterInfo> table{
+      {"E", "MPa", [](P& p) -> double& { return p.material.youngs_modulus_mpa; }, 1e3, 100.0, 1e6},
+      {"eps_L", "1", [](P& p) -> double& { return p.material.max_recoverable_strain; }, 1e-2, 1e-3, 0.2},
+      {"Theta", "MPa/degC", [](P& p) -> double& { return p.material.thermal_coefficient_mpa_per_c; }, 0.1, 0.0, 10.0},
+      {"M_f", "degC", [](P& p) -> double& { return p.material.martensite_finish_c; }, 10.0, -150.0, 600.0},
+      {"M_s", "degC", [](P& p) -> double& { return p.material.martensite_start_c; }, 10.0, -150.0, 600.0},
+      {"A_s", "degC", [](P& p) -> double& { return p.material.austenite_start_c; }, 10.0, -150.0, 600.0},
+      {"A_f", "degC", [](P& p) -> double& { return p.material.austenite_finish_c; }, 10.0, -150.0, 600.0},
+      {"C_M", "MPa/degC", [](P& p) -> double& { return p.material.stress_influence_m_mpa_per_c; }, 1.0, 0.0, kDefaultCUpper},
+      {"C_A", "MPa/degC", [](P& p) -> double& { return p.material.stress_influence_a_mpa_per_c; }, 1.0, 0.0, kDefaultCUpper},
+      {"h", "W/(m^2 K)", [](P& p) -> double& { return p.wire.heat_transfer_coefficient; }, 10.0, 1.0, 1e4, G::thermal},
+      {"c_p", "J/(kg K)", [](P& p) -> double& { return p.wire.specific_heat; }, 100.0, 50.0, 5000.0, G::thermal},
+      {"r_e", "Ohm/m", [](P& p) -> double& { return p.wire.resistance_per_length; }, 1.0, 1e-3, 1e4, G::thermal},
+      {"T_amb", "degC", [](P& p) -> double& { return p.rig.ambient_temperature_c; }, 1.0, -60.0, 100.0, G::thermal},
+      {"stiffness", "N/m", [](P& p) -> double& { return p.load.stiffness; }, 10.0, 0.0, 1e6, G::rig, L::linear},
+      {"preload", "N", [](P& p) -> double& { return p.load.preload; }, 1.0, 0.0, 1e5, G::rig, L::linear},
+      {"damping", "N s/m", [](P& p) -> double& { return p.load.damping; }, 0.1, 0.0, 1e5, G::rig, L::linear},
+      {"K", "N/m", [](P& p) -> double& { return p.rig.spring_stiffness; }, 10.0, 0.0, 1e6, G::rig, L::rotary},
+      {"sigma_0", "MPa", [](P& p) -> double& { return p.rig.preload_stress_mpa; }, 10.0, 0.0, 2000.0, G::rig, L::rotary},
+      {"rho", "N m s/rad", [](P& p) -> double& { return p.rig.damping; }, 1e-3, 0.0, 100.0, G::rig, L::rotary},
+  };
+  return table;
+}
+
+const ParameterInfo* find_parameter(std::string_view name) {
+  for (const ParameterInfo& p : parameter_table())
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+std::string parameter_names() {
+  std::string s;
+  for (const ParameterInfo& p : parameter_table()) s += (s.empty() ? "" : ", ") + std::string(p.name);
+  return s;
+}
+
+FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vector<FitBlock> blocks_in,
+                    const std::string& offset_units, const std::string& method, std::ostream* progress,
+                    std::vector<double>& x, std::vector<double>& offsets) {
+  x = layout.initial();
+  offsets.assign(blocks_in.size(), 0.0);
+  for (std::size_t k = 0; k < blocks_in.size(); ++k) offsets[k] = blocks_in[k].initial_offset;
+  ceres::Problem problem;
+  problem.AddParameterBlock(x.data(), static_cast<int>(x.size()));
+  for (std::size_t j = 0; j < layout.size(); ++j) {
+    problem.SetParameterLowerBound(x.data(), static_cast<int>(j), layout.lower(j));
+    problem.SetParameterUpperBound(x.data(), static_cast<int>(j), layout.upper(j));
+  }
+  for (std::size_t k = 0; k < blocks_in.size(); ++k) {
+    std::vector<double*> blocks{x.data()};
+    if (spec.fit_offsets) {
+      problem.AddParameterBlock(&offsets[k], 1);
+      problem.SetParameterLowerBound(&offsets[k], 0, spec.offset_lower);
+      problem.SetParameterUpperBound(&offsets[k], 0, spec.offset_upper);
+      blocks.push_back(&offsets[k]);
+    }
+    problem.AddResidualBlock(blocks_in[k].cost, nullptr, blocks);
+  }
+
+  const std::vector<double> initial_offsets = offsets;
+  FitResult result;
+  ProgressCallback callback(result.cost_history, progress);
+  ceres::Solver::Options options;
+  options.minimizer_type = ceres::TRUST_REGION;
+  options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = spec.max_iterations;
+  options.function_tolerance = spec.function_tolerance;
+  options.gradient_tolerance = spec.gradient_tolerance;
+  options.parameter_tolerance = spec.parameter_tolerance;
+  options.max_num_consecutive_invalid_steps = 20;
+  // One thread: the closed-form path evaluates a test in milliseconds, and
+  // Ceres' multi-threaded evaluation would sum the cost in a varying order
+  // (a fit must give the same digits on every run). The IDA path runs its
+  // 2m perturbed simulations in parallel inside each test's Jacobian.
+  options.num_threads = 1;
+  options.logging_type = ceres::SILENT;
+  options.minimizer_progress_to_stdout = false;
+  options.callbacks.push_back(&callback);
+  ceres::Solver::Summary summary;
+  if (progress)
+    *progress << "fit: " << layout.size() << " unknowns + "
+              << (spec.fit_offsets ? blocks_in.size() : 0) << " offsets over " << blocks_in.size()
+              << " tests, Levenberg-Marquardt (Ceres), "
+              << method << "\n";
+  const auto solve_start = std::chrono::steady_clock::now();
+  ceres::Solve(options, &problem, &summary);
+  result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  result.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+  result.successful_steps = summary.num_successful_steps;
+  result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.termination = std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " + summary.message;
+  result.report = summary.BriefReport();
+  for (const FitBlock& t : blocks_in) result.residual_count += t.rows;
+  const std::size_t n_spec = spec.parameters.size(), n_off = spec.fit_offsets ? blocks_in.size() : 0;
+  result.parameter_count = layout.size() + n_off;
+  result.sigma2 = result.residual_count > result.parameter_count
+                      ? 2.0 * result.final_cost / static_cast<double>(result.residual_count - result.parameter_count)
+                      : kNaN;
+  result.parameters = layout.parameters(x.data());
+
+  // Covariance of the unknowns (x, offsets) at the optimum, mapped to the
+  // physical parameters: Cov_phys = σ² A C Aᵀ.
+  const std::size_t nz = layout.size() + n_off, nphys = n_spec + n_off;
+  std::vector<double> cov_phys(nphys * nphys, kNaN);
+  const auto cov_start = std::chrono::steady_clock::now();
+  {
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.num_threads = options.num_threads;
+    ceres::Covariance covariance(co);
+    std::vector<const double*> blocks{x.data()};
+    for (std::size_t k = 0; k < n_off; ++k) blocks.push_back(&offsets[k]);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (std::size_t a = 0; a < blocks.size(); ++a)
+      for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
+    std::vector<double> c(nz * nz, kNaN);
+    if (covariance.Compute(pairs, &problem) && covariance.GetCovarianceMatrix(blocks, c.data())) {
+      std::vector<double> a(nphys * nz, 0.0);
+      const std::vector<double> ax = layout.jacobian();
+      for (std::size_t i = 0; i < n_spec; ++i)
+        for (std::size_t j = 0; j < layout.size(); ++j) a[i * nz + j] = ax[i * layout.size() + j];
+      for (std::size_t k = 0; k < n_off; ++k) a[(n_spec + k) * nz + layout.size() + k] = 1.0;
+      for (std::size_t i = 0; i < nphys; ++i)
+        for (std::size_t j = 0; j < nphys; ++j) {
+          double s = 0;
+          for (std::size_t p = 0; p < nz; ++p)
+            for (std::size_t q = 0; q < nz; ++q) s += a[i * nz + p] * c[p * nz + q] * a[j * nz + q];
+          cov_phys[i * nphys + j] = result.sigma2 * s;
+        }
+    } else {
+      result.covariance_message =
+          "ceres::Covariance could not be computed (the Jacobian at the optimum is rank deficient: "
+          "some parameter is not identified by these data); standard errors are NaN";
+    }
+  }
+  result.covariance_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - cov_start).count();
+
+  auto near_bound = [](double v, double lo, double hi) {
+    const double tol = 1e-6 * (hi - lo);
+    return v - lo <= tol || hi - v <= tol;
+  };
+  for (std::size_t i = 0; i < n_spec; ++i) {
+    const FitParameter& f = spec.parameters[i];
+    const ParameterInfo* info = find_parameter(f.name);
+    const double value = info->get(result.parameters);
+    result.values.push_back({f.name, std::string(info->units), f.initial, value,
+                             std::sqrt(cov_phys[i * nphys + i]), near_bound(value, f.lower, f.upper)});
+  }
+  // A width at its lower bound (min_band_width) is also "at a bound".
+  for (std::size_t j = 0; j < layout.size(); ++j) {
+    const auto& u = layout.unknowns()[j];
+    if (u.base < 0 || !near_bound(layout.value(x.data(), j), u.lower, u.upper)) continue;
+    for (FittedValue& v : result.values)
+      if (v.name == u.info->name) v.at_bound = true;
+  }
+  for (std::size_t k = 0; k < n_off; ++k) {
+    result.values.push_back({"offset." + blocks_in[k].name, offset_units, initial_offsets[k], offsets[k],
+                             std::sqrt(cov_phys[(n_spec + k) * nphys + n_spec + k]),
+                             near_bound(offsets[k], spec.offset_lower, spec.offset_upper)});
+  }
+  result.correlation.assign(nphys * nphys, kNaN);
+  for (std::size_t i = 0; i < nphys; ++i)
+    for (std::size_t j = 0; j < nphys; ++j)
+      result.correlation[i * nphys + j] =
+          cov_phys[i * nphys + j] / std::sqrt(cov_phys[i * nphys + i] * cov_phys[j * nphys + j]);
+
+  return result;
+}
+
+io::RunRecord fit_record(const FitResult& r, const FitSpecification& spec, const std::string& text,
+                         const std::string& model_path, const std::string& derivatives) {
+  io::RunRecord fit;
+  fit.path = "fit";
+  std::vector<double> initial, value, error;
+  std::string order;
+  for (const FittedValue& v : r.values) {
+    fit.metrics.push_back({v.name, v.value, v.units});
+    fit.metrics.push_back({v.name + "_stderr", v.standard_error, v.units});
+    fit.metrics.push_back({v.name + "_initial", v.initial, v.units});
+    initial.push_back(v.initial);
+    value.push_back(v.value);
+    error.push_back(v.standard_error);
+    order += (order.empty() ? "" : ",") + v.name;
+  }
+  fit.channels = {{"initial", "(see attribute parameter_order)", initial},
+                  {"value", "(see attribute parameter_order)", value},
+                  {"standard_error", "(see attribute parameter_order)", error},
+                  {"correlation", "1 (row-major, parameter_order x parameter_order)", r.correlation},
+                  {"cost_history", "1 (Ceres cost 1/2 sum r^2 at each iteration)", r.cost_history}};
+  for (auto [name, v, units] : std::initializer_list<std::tuple<const char*, double, const char*>>{
+           {"initial_cost", r.initial_cost, "1"},
+           {"final_cost", r.final_cost, "1"},
+           {"sigma", std::sqrt(r.sigma2), "1"},
+           {"residual_count", static_cast<double>(r.residual_count), "1"},
+           {"parameter_count", static_cast<double>(r.parameter_count), "1"},
+           {"iterations", static_cast<double>(r.iterations), "1"},
+           {"successful_steps", static_cast<double>(r.successful_steps), "1"},
+           {"converged", r.converged ? 1.0 : 0.0, "1"},
+           {"solve_time", r.solve_time_s, "s"},
+           {"covariance_time", r.covariance_time_s, "s"},
+           {"wall_time", r.wall_time_s, "s"}})
+    fit.metrics.push_back({name, v, units});
+  fit.attributes["parameter_order"] = order;
+  fit.attributes["termination"] = r.termination;
+  fit.attributes["report"] = r.report;
+  fit.attributes["covariance"] = r.covariance_message.empty()
+                                     ? "ceres::Covariance (dense SVD) at the optimum, scaled by sigma^2 = 2 cost/(N-p)"
+                                     : r.covariance_message;
+  fit.attributes["model_path"] = model_path;
+  fit.attributes["derivatives"] = derivatives;
+  fit.attributes["parametrisation"] =
+      "A_s and A_f - A_s, M_f and M_s - M_f when both ends of a band are fitted (width >= "
+      "min_band_width); C_A, C_M >= Theta + margin; infeasible steps are failed evaluations";
+  std::string from_data;
+  for (const auto& [name, v] : r.from_data) from_data += (from_data.empty() ? "" : ", ") + name + " = " + general(v, 8);
+  fit.attributes["initial_values"] =
+      from_data.empty() ? "the parameter file's values and the specification's `initial` entries"
+                        : "estimated from the data ([start] from_data, estimate_start_from_data): " + from_data +
+                              "; every other value from the parameter file or `initial`";
+  fit.attributes["parameters_out"] = text;
+  fit.attributes["specification"] = spec.text;
+  fit.failed = !r.converged;
+  if (fit.failed) fit.failure_message = "Ceres did not converge: " + r.termination;
+  return fit;
+}
+
+}  // namespace smasim::validation::detail
