@@ -223,6 +223,9 @@ ActuatorSimulation simulate_actuator_test(const io::ActuatorTest& test, const mo
   sc.t_end_s = s.time_s.back();
   sc.output_interval_s = median_step(s.time_s);
   sc.solver = options.solver;
+  sc.solver.max_evaluations = std::min<long>(
+      sc.solver.max_evaluations,
+      static_cast<long>(options.max_evaluations_per_sample * static_cast<double>(s.time_s.size())) + 10000);
   sc.initial = s.start.phase;
 
   const simulation::SimulationResult r = simulation::simulate(sc, options.variant);

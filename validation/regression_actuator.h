@@ -61,6 +61,11 @@ struct ActuatorOptions {
   /// largest input into one piece (see the header comment); 0: a breakpoint
   /// at every change of the sampled value.
   double input_tolerance = 0.005;
+  /// The run's work bound (solver::DriverOptions::max_evaluations) per
+  /// sample of the time base: a fit's trial step into a region where the
+  /// plant chatters or rings fails fast instead of running for minutes (at
+  /// linear_pwm.toml a run takes about 7 evaluations per sample).
+  double max_evaluations_per_sample = 200.0;
 };
 
 /// A measured input as the piecewise profile the plant is driven by.
