@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "io/input_error.h"
 #include "io/toml_support.h"
@@ -35,7 +36,8 @@ std::vector<double> row_times(std::size_t n) {
 }  // namespace
 
 IsobaricStress isobaric_stress(const io::MeasuredTest& test, StressInput stress) {
-  // As simulate_isobaric (validation/regression.cpp), notes included.
+  // The one definition of the driving stress: simulate_isobaric (the IDA
+  // path) and the closed-form path both take it from here.
   IsobaricStress s;
   const std::size_t n = test.rows();
   if (stress == StressInput::measured) {
@@ -91,31 +93,42 @@ IsobaricSimulation simulate_isobaric_fast(const io::MeasuredTest& test, const mo
   return s;
 }
 
+namespace {
+
+/// The closed-form path in forward-mode Jets over the nine material
+/// constants, each row handed to sink(k, ξ, ε) (what both entry points
+/// below share); returns the process changes.
+template <class Sink>
+std::vector<models::ProcessChange> visit_jet_path(const io::MeasuredTest& test, const models::PlantParameters& p,
+                                                  const RegressionOptions& options, Sink&& sink) {
+  constexpr std::size_t nc = models::kMaterialConstantCount;
+  const std::vector<double> times = row_times(test.rows());
+  const IsobaricStress stress = isobaric_stress(test, options.stress);
+  const models::MaterialConstants<double> c = models::material_constants(p.material);
+  models::MaterialConstants<Jet> cj;
+  for (std::size_t j = 0; j < nc; ++j) cj[j] = Jet(c[j], static_cast<int>(j));
+  return models::isobaric_path_visit<Jet>({times, test.column(Quantity::temperature), stress.sigma_mpa}, p, cj,
+                                          options.variant, {.rule = initial_phase_of(test).rule},
+                                          std::forward<Sink>(sink))
+      .changes;
+}
+
+}  // namespace
+
 IsobaricStrainJacobian isobaric_strain_jacobian(const io::MeasuredTest& test,
                                                 const models::PlantParameters& p,
                                                 const RegressionOptions& options) {
   constexpr std::size_t m = models::kMaterialConstantCount;
   const std::size_t n = test.rows();
-  const std::vector<double> times = row_times(n);
-  const IsobaricStress stress = isobaric_stress(test, options.stress);
-  const models::MaterialConstants<double> c = models::material_constants(p.material);
-  models::MaterialConstants<Jet> cj;
-  for (std::size_t j = 0; j < m; ++j) cj[j] = Jet(c[j], static_cast<int>(j));
-  const models::IsobaricPath<Jet> path = models::isobaric_path<Jet>(
-      {times, test.column(Quantity::temperature), stress.sigma_mpa}, p, cj, options.variant,
-      {.rule = initial_phase_of(test).rule});
   IsobaricStrainJacobian r;
   r.strain.resize(n);
   r.xi.resize(n);
   r.dstrain.resize(n * m);
-  for (std::size_t i = 0; i < n; ++i) {
-    r.strain[i] = path.strain[i].a;
-    r.xi[i] = path.xi[i];
-    for (std::size_t j = 0; j < m; ++j) {
-      r.dstrain[i * m + j] = path.strain[i].v[static_cast<int>(j)];
-    }
-  }
-  r.changes = path.changes;
+  r.changes = visit_jet_path(test, p, options, [&](std::size_t k, const Jet& xi, const Jet& e) {
+    r.strain[k] = e.a;
+    r.xi[k] = xi.a;
+    for (std::size_t j = 0; j < m; ++j) r.dstrain[k * m + j] = e.v[static_cast<int>(j)];
+  });
   return r;
 }
 
@@ -129,22 +142,14 @@ void isobaric_strain_and_jacobian(const io::MeasuredTest& test, const models::Pl
                                 std::to_string(chain.size()) + ", strain " + std::to_string(strain.size()) +
                                 ", jacobian " + std::to_string(jacobian.size()) + " for " + std::to_string(n) +
                                 " rows and " + std::to_string(unknowns) + " unknowns)");
-  const std::vector<double> times = row_times(n);
-  const IsobaricStress stress = isobaric_stress(test, options.stress);
-  const models::MaterialConstants<double> c = models::material_constants(p.material);
-  models::MaterialConstants<Jet> cj;
-  for (std::size_t j = 0; j < nc; ++j) cj[j] = Jet(c[j], static_cast<int>(j));
-  models::isobaric_path_visit<Jet>(
-      {times, test.column(Quantity::temperature), stress.sigma_mpa}, p, cj, options.variant,
-      {.rule = initial_phase_of(test).rule},
-      [&](std::size_t k, const Jet&, const Jet& e) {
-        strain[k] = e.a;
-        for (std::size_t j = 0; j < unknowns; ++j) {
-          double sum = 0.0;
-          for (std::size_t q = 0; q < nc; ++q) sum += e.v[static_cast<int>(q)] * chain[q * unknowns + j];
-          jacobian[k * unknowns + j] = sum;
-        }
-      });
+  (void)visit_jet_path(test, p, options, [&](std::size_t k, const Jet&, const Jet& e) {
+    strain[k] = e.a;
+    for (std::size_t j = 0; j < unknowns; ++j) {
+      double sum = 0.0;
+      for (std::size_t q = 0; q < nc; ++q) sum += e.v[static_cast<int>(q)] * chain[q * unknowns + j];
+      jacobian[k * unknowns + j] = sum;
+    }
+  });
 }
 
 }  // namespace smasim::validation

@@ -54,9 +54,12 @@ namespace smasim::validation {
 /// How an actuator test is simulated.
 struct ActuatorOptions {
   models::KineticsVariant variant = models::KineticsVariant::modified;
-  /// IDA at rtol 1e-6, atol 1e-8 (the thermal and mechanical states are
-  /// smooth between breakpoints; the outputs are compared at 0.1 mm).
-  simulation::SolverSettings solver{.name = "ida", .relative_tolerance = 1e-6, .absolute_tolerance = 1e-8};
+  /// IDA at rtol 1e-6, atol 1e-7 (one absolute tolerance for x [m], x'
+  /// [m/s], T, σ, ξ). Measured on the PWM dataset against atol 1e-8: the
+  /// position differs by < 1 µm (the potentiometer resolves 21 µm) at a
+  /// tenth of the work; atol 1e-8 makes IDA resolve the slider's ringing
+  /// velocity (a 100 Hz mode, damping ratio 0.1) to 1e-8 m/s, 10× the steps.
+  simulation::SolverSettings solver{.name = "ida", .relative_tolerance = 1e-6, .absolute_tolerance = 1e-7};
   /// Merge samples that differ by at most this fraction of the test's
   /// largest input into one piece (see the header comment); 0: a breakpoint
   /// at every change of the sampled value.
@@ -64,8 +67,8 @@ struct ActuatorOptions {
   /// The run's work bound (solver::DriverOptions::max_evaluations) per
   /// sample of the time base: a fit's trial step into a region where the
   /// plant chatters or rings fails fast instead of running for minutes (at
-  /// linear_pwm.toml a run takes about 7 evaluations per sample).
-  double max_evaluations_per_sample = 200.0;
+  /// linear_pwm.toml a run takes 0.3 to 4 evaluations per sample).
+  double max_evaluations_per_sample = 50.0;
 };
 
 /// A measured input as the piecewise profile the plant is driven by.

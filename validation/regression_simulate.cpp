@@ -9,6 +9,7 @@
 #include "models/input_profile.h"
 #include "models/kinetics.h"
 #include "simulation/simulation.h"
+#include "validation/isobaric_fast.h"
 #include "validation/regression_import.h"
 #include "validation/regression_support.h"
 
@@ -83,24 +84,14 @@ IsobaricSimulation simulate_isobaric(const io::MeasuredTest& test, const models:
   scenario.parameters = p;
   scenario.variants = {options.variant};
   scenario.temperature_c = models::InputProfile(s.pseudo_time_s, temperature, models::Interpolation::linear);
-  if (options.stress == StressInput::measured) {
-    if (!test.has(Quantity::stress))
-      throw io::InputError(io::input_problem(test.source, "",
-                                             "stress input \"measured\" needs a stress column"));
-    const std::vector<double>& stress = test.column(Quantity::stress);
-    scenario.sigma_mpa = models::InputProfile(s.pseudo_time_s, stress, models::Interpolation::linear);
-    s.stress_used_mpa = mean(stress);
-    s.stress_note = "measured, row by row (mean " + fixed(s.stress_used_mpa, 2) + " MPa)";
-  } else if (test.nominal_stress_mpa) {
-    s.stress_used_mpa = *test.nominal_stress_mpa;
-    scenario.sigma_mpa = models::InputProfile::constant(s.stress_used_mpa);
-    s.stress_note = "nominal " + general(s.stress_used_mpa) + " MPa (nominal_stress_mpa)";
-  } else {
-    s.stress_used_mpa = mean(test.column(Quantity::stress));
-    scenario.sigma_mpa = models::InputProfile::constant(s.stress_used_mpa);
-    s.stress_note = "nominal = mean of the stress column, " + fixed(s.stress_used_mpa, 2) +
-                    " MPa (no nominal_stress_mpa given)";
-  }
+  // The stress input and its note: one definition for the IDA path and the
+  // closed-form one (validation/isobaric_fast.h).
+  IsobaricStress stress = isobaric_stress(test, options.stress);
+  scenario.sigma_mpa = options.stress == StressInput::measured
+                           ? models::InputProfile(s.pseudo_time_s, stress.sigma_mpa, models::Interpolation::linear)
+                           : models::InputProfile::constant(stress.used_mpa);
+  s.stress_used_mpa = stress.used_mpa;
+  s.stress_note = std::move(stress.note);
   scenario.t_end_s = static_cast<double>(n - 1);
   scenario.output_interval_s = 1.0;
   scenario.solver = options.solver;
