@@ -82,27 +82,22 @@ std::vector<fs::path> regression_outputs(const fs::path& out, bool plots) {
 
 /// compare's and fit's inputs: the data paths, the files their descriptions
 /// name, and the parameter file (and fit specification) when given.
-std::vector<fs::path> regression_inputs(const std::vector<fs::path>& data, const fs::path& params,
+std::vector<fs::path> regression_inputs(const validation::MeasuredDataScan& scan, const fs::path& params,
                                         const fs::path& fit_spec = {}) {
-  std::vector<fs::path> inputs = validation::measured_data_files(data);
+  std::vector<fs::path> inputs = scan.files;
   for (const fs::path& p : {params, fit_spec})
     if (!p.empty()) inputs.push_back(p);
   return inputs;
 }
 
-/// The one actuator dataset among compare's or fit's data paths, if any;
 /// io::InputError when an actuator dataset comes with other data (its tests
 /// are simulated as the full plant, the others as material points).
-std::optional<fs::path> actuator_dataset_of(const std::vector<fs::path>& data) {
-  std::optional<fs::path> actuator;
-  for (const fs::path& p : data)
-    if (validation::is_actuator_dataset(p)) actuator = p;
-  if (actuator && data.size() > 1)
-    throw io::InputError(io::input_problem(actuator->string(), "kind",
+void check_actuator_alone(const validation::MeasuredDataScan& scan, std::size_t paths) {
+  if (scan.actuator_dataset && paths > 1)
+    throw io::InputError(io::input_problem(scan.actuator_dataset->string(), "kind",
                                            "an actuator dataset (kind = \"actuator\") is compared or fitted on "
                                            "its own: give it as the only data path (got " +
-                                               std::to_string(data.size()) + " paths)"));
-  return actuator;
+                                               std::to_string(paths) + " paths)"));
 }
 
 int write_run_file(const simulation::Scenario& scenario, const std::filesystem::path& out, bool quiet);
@@ -385,9 +380,11 @@ int main(int argc, char** argv) {
                                           std::cout);
     }
     if (*compare) {
+      const validation::MeasuredDataScan scan = validation::scan_measured_data(compare_data);
+      check_actuator_alone(scan, compare_data.size());
       io::check_outputs(regression_outputs(compare_out, !compare_no_plots),
-                        regression_inputs(compare_data, compare_params));
-      if (const auto actuator = actuator_dataset_of(compare_data)) {
+                        regression_inputs(scan, compare_params));
+      if (const auto& actuator = scan.actuator_dataset) {
         validation::ActuatorOptions options;
         options.variant = models::kinetics_from_string(compare_kinetics);
         options.input_tolerance = compare_input_tolerance;
@@ -404,8 +401,10 @@ int main(int argc, char** argv) {
     if (*fit) {
       std::vector<fs::path> outputs = regression_outputs(fit_out, !fit_no_plots);
       outputs.push_back(fit_params_out);
-      io::check_outputs(outputs, regression_inputs(fit_data, fit_params, fit_spec));
-      if (const auto actuator = actuator_dataset_of(fit_data))
+      const validation::MeasuredDataScan scan = validation::scan_measured_data(fit_data);
+      check_actuator_alone(scan, fit_data.size());
+      io::check_outputs(outputs, regression_inputs(scan, fit_params, fit_spec));
+      if (const auto& actuator = scan.actuator_dataset)
         return validation::run_fit_actuator(*actuator, fit_spec, fit_params, fit_out, fit_params_out,
                                             !fit_no_plots, std::cout);
       return validation::run_fit(fit_data, fit_spec, fit_params, fit_out, fit_params_out,

@@ -187,7 +187,7 @@ TEST_F(ActuatorDatasetTest, UnknownKeysAreNamedWithTheAllowedOnes) {
   const std::string msg = description_error(text);
   const std::string src = (dir_ / "dataset.toml").string();
   EXPECT_NE(msg.find(src + ": sampling: unknown key; allowed here: kind, name, description, data_directory, "
-                           "shared_data_subfolder, time_base, input, output, temperature, tests"),
+                           "shared_data_subfolder, time_base, input, output, temperature, start, tests"),
             std::string::npos) << msg;
   EXPECT_NE(msg.find(src + ": input.variabel: unknown key; allowed here: file, quantity, variable, field, "
                            "column, time_variable, time_field, time_unit, unit, map, interpolation, supply_voltage_v"),

@@ -427,7 +427,15 @@ bool is_actuator_dataset(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return false;
   try {
-    const io::TomlValue root = io::parse_toml(io::read_input_file(path), path.string());
+    return is_actuator_description_text(io::read_input_file(path), path.string());
+  } catch (const io::InputError&) {
+    return false;  // the reader of its kind reports what is wrong
+  }
+}
+
+bool is_actuator_description_text(const std::string& text, const std::string& source_name) {
+  try {
+    const io::TomlValue root = io::parse_toml(text, source_name);
     if (!root.is_table()) return false;
     const auto it = root.as_table().find("kind");
     return it != root.as_table().end() && it->second.is_string() && it->second.as_string() == "actuator";

@@ -173,6 +173,8 @@ void print_actuator_table(std::ostream& log, const std::vector<ActuatorCompariso
 
 /// Whether `path` is a dataset description with kind = "actuator".
 bool is_actuator_dataset(const std::filesystem::path& path);
+/// The same for a description's text (false for text that is no TOML table).
+bool is_actuator_description_text(const std::string& text, const std::string& source_name);
 
 /// `smasim compare` on an actuator dataset: every test of `dataset` with
 /// the parameter file `params` (empty: the embedded defaults), groups

@@ -71,23 +71,33 @@ std::string branch_label(const ThermalBranch& b) {
   return std::string(b.heating ? "heating " : "cooling ") + std::to_string(b.number);
 }
 
-std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
-  std::vector<fs::path> files;
+MeasuredDataScan scan_measured_data(const std::vector<fs::path>& data) {
+  MeasuredDataScan scan;
   for (const fs::path& p : data) {
-    files.push_back(p);
-    if (is_actuator_dataset(p)) {
+    scan.files.push_back(p);
+    if (!io::is_dataset_description(p)) continue;
+    // One read: the kind decides which reader parses the same text.
+    const std::string text = io::read_input_file(p);
+    if (is_actuator_description_text(text, p.string())) {
+      scan.actuator_dataset = p;
       for (const io::ActuatorTestDescription& t :
-           io::load_actuator_dataset_description(p, io::actuator_dataset_options_from_environment()).tests) {
-        files.push_back(t.input.file);
-        files.push_back(t.output.file);
-        if (t.temperature) files.push_back(t.temperature->file);
+           io::parse_actuator_dataset_description(text, p.string(), p.parent_path(),
+                                                  io::actuator_dataset_options_from_environment())
+               .tests) {
+        scan.files.push_back(t.input.file);
+        scan.files.push_back(t.output.file);
+        if (t.temperature) scan.files.push_back(t.temperature->file);
       }
       continue;
     }
-    if (!io::is_dataset_description(p)) continue;
-    for (const io::TestDescription& t : io::load_dataset_description(p).tests) files.push_back(t.file);
+    for (const io::TestDescription& t : io::parse_dataset_description(text, p.string(), p.parent_path()).tests)
+      scan.files.push_back(t.file);
   }
-  return files;
+  return scan;
+}
+
+std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
+  return scan_measured_data(data).files;
 }
 
 namespace detail {

@@ -4,6 +4,7 @@
 /// around it (the parameter file, the checks, the output's header).
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <ostream>
 #include <span>
 #include <string>
@@ -52,6 +53,15 @@ std::string branch_label(const ThermalBranch& b);
 /// description: io::load_actuator_dataset_description) resolves them.
 /// Throws io::InputError for a description that cannot be read.
 std::vector<std::filesystem::path> measured_data_files(const std::vector<std::filesystem::path>& data);
+
+/// measured_data_files and, in the same single read of each description,
+/// which of them is an actuator dataset (kind = "actuator"; the last one
+/// if several): what app/ needs to check the outputs and route the command.
+struct MeasuredDataScan {
+  std::vector<std::filesystem::path> files;
+  std::optional<std::filesystem::path> actuator_dataset;
+};
+MeasuredDataScan scan_measured_data(const std::vector<std::filesystem::path>& data);
 
 namespace detail {
 
