@@ -7,7 +7,10 @@
 /// One header per stage, all included here: regression_import.h (dataset
 /// descriptions to tests), regression_simulate.h (one test),
 /// regression_compare.h (metrics, compare file), regression_fit.h (Ceres
-/// fit, standard errors, fit file), regression_synthetic.h (synthetic data).
+/// fit, standard errors, fit file), regression_synthetic.h (synthetic data);
+/// actuator datasets (issue 12 §2, the full plant driven by a measured
+/// input): regression_actuator.h (simulate, compare) and
+/// regression_actuator_fit.h (fit), sharing regression_fit_core.h.
 ///
 /// How a measured isobaric test is simulated (simulate_isobaric):
 ///  - Pseudo-time: row index, t_k = k seconds for data row k = 0 … n−1.
