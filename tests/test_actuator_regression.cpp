@@ -195,8 +195,10 @@ c_p = { lower = 200.0, upper = 2000.0 }
 fit = false
 [simulation]
 input_tolerance = 0.0
+atol = 1e-7
 [solver]
 max_iterations = 30
+relative_step = 1e-3
 )", "synthetic_fit.toml", start);
   std::ostringstream progress;
   const validation::ActuatorFitResult r = validation::fit_actuator(data, spec, start, &progress);
