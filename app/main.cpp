@@ -82,12 +82,22 @@ std::vector<fs::path> regression_outputs(const fs::path& out, bool plots) {
 
 /// compare's and fit's inputs: the data paths, the files their descriptions
 /// name, and the parameter file (and fit specification) when given.
-std::vector<fs::path> regression_inputs(const std::vector<fs::path>& data, const fs::path& params,
+std::vector<fs::path> regression_inputs(const validation::MeasuredDataScan& scan, const fs::path& params,
                                         const fs::path& fit_spec = {}) {
-  std::vector<fs::path> inputs = validation::measured_data_files(data);
+  std::vector<fs::path> inputs = scan.files;
   for (const fs::path& p : {params, fit_spec})
     if (!p.empty()) inputs.push_back(p);
   return inputs;
+}
+
+/// io::InputError when an actuator dataset comes with other data (its tests
+/// are simulated as the full plant, the others as material points).
+void check_actuator_alone(const validation::MeasuredDataScan& scan, std::size_t paths) {
+  if (scan.actuator_dataset && paths > 1)
+    throw io::InputError(io::input_problem(scan.actuator_dataset->string(), "kind",
+                                           "an actuator dataset (kind = \"actuator\") is compared or fitted on "
+                                           "its own: give it as the only data path (got " +
+                                               std::to_string(paths) + " paths)"));
 }
 
 int write_run_file(const simulation::Scenario& scenario, const std::filesystem::path& out, bool quiet);
@@ -286,8 +296,8 @@ int main(int argc, char** argv) {
   add_threads(solvers, solvers_threads);
 
   auto* compare = app.add_subcommand(
-      "compare", "simulate measured isobaric tests and report strain errors and transformation "
-                 "temperatures: OUT.h5 + PNGs");
+      "compare", "simulate measured isobaric tests (strain errors, transformation temperatures) or "
+                 "actuator tests (output RMSE): OUT.h5 + PNGs");
   std::vector<std::filesystem::path> compare_data;
   std::filesystem::path compare_params, compare_out;
   std::string compare_stress = "nominal";
@@ -302,9 +312,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(std::vector<std::string>(models::kinetics_names.begin(),
                                                      models::kinetics_names.end())));
   compare->add_flag("--no-plots", compare_no_plots, "write the HDF5 file only");
+  double compare_input_tolerance = validation::ActuatorOptions{}.input_tolerance;
+  compare->add_option("--input-tolerance", compare_input_tolerance,
+                      "actuator datasets: merge input samples within this fraction of the largest input "
+                      "into one piece (0: a breakpoint at every change; validation/regression_actuator.h)")
+      ->check(CLI::Range(0.0, 1.0));
 
   auto* fit = app.add_subcommand(
-      "fit", "identify parameters from measured isobaric tests (Ceres, bounded Levenberg-Marquardt)");
+      "fit", "identify parameters from measured isobaric or actuator tests (Ceres, bounded Levenberg-Marquardt)");
   std::vector<std::filesystem::path> fit_data;
   std::filesystem::path fit_spec, fit_params, fit_out, fit_params_out;
   bool fit_no_plots = false;
@@ -385,8 +400,17 @@ int main(int argc, char** argv) {
                                           std::cout);
     }
     if (*compare) {
+      const validation::MeasuredDataScan scan = validation::scan_measured_data(compare_data);
+      check_actuator_alone(scan, compare_data.size());
       io::check_outputs(regression_outputs(compare_out, !compare_no_plots),
-                        regression_inputs(compare_data, compare_params));
+                        regression_inputs(scan, compare_params));
+      if (const auto& actuator = scan.actuator_dataset) {
+        validation::ActuatorOptions options;
+        options.variant = models::kinetics_from_string(compare_kinetics);
+        options.input_tolerance = compare_input_tolerance;
+        return validation::run_compare_actuator(*actuator, compare_params, compare_out, options,
+                                                !compare_no_plots, std::cout);
+      }
       validation::CompareOptions options;
       options.regression.variant = models::kinetics_from_string(compare_kinetics);
       options.regression.stress = compare_stress == "measured" ? validation::StressInput::measured
@@ -397,7 +421,12 @@ int main(int argc, char** argv) {
     if (*fit) {
       std::vector<fs::path> outputs = regression_outputs(fit_out, !fit_no_plots);
       outputs.push_back(fit_params_out);
-      io::check_outputs(outputs, regression_inputs(fit_data, fit_params, fit_spec));
+      const validation::MeasuredDataScan scan = validation::scan_measured_data(fit_data);
+      check_actuator_alone(scan, fit_data.size());
+      io::check_outputs(outputs, regression_inputs(scan, fit_params, fit_spec));
+      if (const auto& actuator = scan.actuator_dataset)
+        return validation::run_fit_actuator(*actuator, fit_spec, fit_params, fit_out, fit_params_out,
+                                            !fit_no_plots, std::cout);
       return validation::run_fit(fit_data, fit_spec, fit_params, fit_out, fit_params_out,
                                  {.plots = !fit_no_plots}, std::cout);
     }

@@ -9,6 +9,7 @@
 #include "io/toml_support.h"
 #include "simulation/provenance.h"
 #include "validation/hysteresis_study.h"
+#include "validation/regression_actuator.h"
 #include "validation/regression_support.h"
 
 namespace smasim::validation {
@@ -70,14 +71,33 @@ std::string branch_label(const ThermalBranch& b) {
   return std::string(b.heating ? "heating " : "cooling ") + std::to_string(b.number);
 }
 
-std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
-  std::vector<fs::path> files;
+MeasuredDataScan scan_measured_data(const std::vector<fs::path>& data) {
+  MeasuredDataScan scan;
   for (const fs::path& p : data) {
-    files.push_back(p);
+    scan.files.push_back(p);
     if (!io::is_dataset_description(p)) continue;
-    for (const io::TestDescription& t : io::load_dataset_description(p).tests) files.push_back(t.file);
+    // One read: the kind decides which reader parses the same text.
+    const std::string text = io::read_input_file(p);
+    if (is_actuator_description_text(text, p.string())) {
+      scan.actuator_dataset = p;
+      for (const io::ActuatorTestDescription& t :
+           io::parse_actuator_dataset_description(text, p.string(), p.parent_path(),
+                                                  io::actuator_dataset_options_from_environment())
+               .tests) {
+        scan.files.push_back(t.input.file);
+        scan.files.push_back(t.output.file);
+        if (t.temperature) scan.files.push_back(t.temperature->file);
+      }
+      continue;
+    }
+    for (const io::TestDescription& t : io::parse_dataset_description(text, p.string(), p.parent_path()).tests)
+      scan.files.push_back(t.file);
   }
-  return files;
+  return scan;
+}
+
+std::vector<fs::path> measured_data_files(const std::vector<fs::path>& data) {
+  return scan_measured_data(data).files;
 }
 
 namespace detail {
@@ -117,6 +137,22 @@ std::vector<io::InputFile> regression_inputs(const io::MeasuredData& data, const
     if (io::is_dataset_description(d.source))
       inputs.add_text("dataset_description", "dataset_description", d.source, d.text);
   for (const io::MeasuredTest& t : data.tests) inputs.add_digest("measured_data", "measured_data", t.source);
+  inputs.add_resolved_parameters(params.values, fit_spec.empty() ? "every test" : "the start of the fit");
+  return inputs.files();
+}
+
+std::vector<io::InputFile> actuator_regression_inputs(const io::ActuatorDataset& data,
+                                                      const StartParameters& params, const fs::path& fit_spec,
+                                                      const std::string& fit_text) {
+  simulation::InputList inputs;
+  if (!params.path.empty()) inputs.add_text("parameters", "parameters", params.path.string(), params.text);
+  if (!fit_spec.empty()) inputs.add_text("fit_specification", "fit_specification", fit_spec.string(), fit_text);
+  inputs.add_text("dataset_description", "dataset_description", data.description.source, data.description.text);
+  for (const io::ActuatorTest& t : data.tests) {
+    inputs.add_digest("measured_data", "measured_data", t.source.input.file);
+    inputs.add_digest("measured_data", "measured_data", t.source.output.file);
+    if (t.source.temperature) inputs.add_digest("measured_data", "measured_data", t.source.temperature->file);
+  }
   inputs.add_resolved_parameters(params.values, fit_spec.empty() ? "every test" : "the start of the fit");
   return inputs.files();
 }
