@@ -50,6 +50,11 @@ class MaterialPointDae {
   /// breakpoints.
   std::size_t indicator_count() const { return active_indicators_.size(); }
   std::string indicator_name(std::size_t i) const;
+  /// The kinetics' direction of indicator i (Kinetics::indicator_direction):
+  /// the root finder passes over a crossing the other way (hybrid_system.h).
+  int indicator_direction(std::size_t i) const {
+    return kinetics_->indicator_direction(active_indicators_.at(i));
+  }
   EvaluationStatus indicators(double t, std::span<const double> y, std::span<const double> yp,
                               std::span<double> g) const;
   void initial_state(double t0, std::span<double> y, std::span<double> yp);

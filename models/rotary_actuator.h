@@ -163,6 +163,11 @@ class ActuatorDae {
                             std::span<const double> yp, std::span<double> jac) const;
   std::size_t indicator_count() const { return active_indicators_.size(); }
   std::string indicator_name(std::size_t i) const;
+  /// The kinetics' direction of indicator i (Kinetics::indicator_direction):
+  /// the root finder passes over a crossing the other way (hybrid_system.h).
+  int indicator_direction(std::size_t i) const {
+    return plant_.kinetics().indicator_direction(active_indicators_.at(i));
+  }
   EvaluationStatus indicators(double t, std::span<const double> y, std::span<const double> yp,
                               std::span<double> g) const;
   /// The consistent state at t0: rest at the plant's initial equilibrium

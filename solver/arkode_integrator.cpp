@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "solver/event_location.h"
 #include "solver/reduced_jacobian.h"
 #include "solver/reduced_ode.h"
 #include "solver/sundials_support.h"
@@ -45,6 +46,9 @@ struct ArkodeIntegrator::Impl {
   ArkodeOptions options;
   std::size_t m;
   std::size_t n_roots;
+  /// The indicators' declared directions (hybrid_system.h), passed over
+  /// the other way as by CVODE and IDA.
+  std::vector<int> directions;
   /// implicit[k]: component k of x belongs to f_I (imex; all for dirk, none for erk).
   std::vector<bool> implicit;
   SundialsWorkspace sundials{arkstep_package()};
@@ -63,12 +67,27 @@ struct ArkodeIntegrator::Impl {
   double wall_time_s = 0.0;
   long reinitializations = 0;
   long root_stops = 0;
+  long double_crossings = 0;
+
+  // Event search (event_location.h) on ARKODE's interpolant of the last
+  // step, as CvodeIntegrator's: ARKODE's own root finder (ARKStepRootInit)
+  // would see only the step ends' signs, with no check for a pair of
+  // crossings inside one step.
+  N_Vector x_work = nullptr, x_event = nullptr;  ///< interpolated x; x at a located event
+  std::vector<double> g_lo, g_hi;  ///< indicators at t_lo and at the search's end
+  std::vector<double> slope_lo;    ///< dg/dt at t_lo, when slope_lo_valid
+  bool slope_lo_valid = false;
+  double t_lo = 0.0;               ///< events are searched up to here
+  bool stepped = false;            ///< a step since the last (re)initialisation
+  std::string deferred_failure;    ///< from reinitialize, returned by the next advance
 
   Impl(const DaeView& s, const ArkodeOptions& o)
       : ode(s), jacobian(ode), options(o), m(ode.size()), n_roots(ode.indicator_count()),
+        directions(indicator_directions(s)),
         implicit(m, o.method == ArkodeMethod::dirk), y(ode.full_size(), 0.0), yp(ode.full_size(), 0.0),
         y_root(ode.full_size(), 0.0), yp_root(ode.full_size(), 0.0), y_jac(ode.full_size(), 0.0),
-        yp_jac(ode.full_size(), 0.0), jac_buffer(m * m, 0.0), cache_x(m, 0.0), cache_f(m, 0.0) {}
+        yp_jac(ode.full_size(), 0.0), jac_buffer(m * m, 0.0), cache_x(m, 0.0), cache_f(m, 0.0),
+        g_lo(n_roots, 0.0), g_hi(n_roots, 0.0) {}
 
   /// f(t, x) into cache_f, reusing the last evaluation at the same (t, x).
   int evaluate(realtype t, N_Vector xx) {
@@ -111,12 +130,17 @@ struct ArkodeIntegrator::Impl {
     return 0;
   }
 
-  /// Any failure is fatal for ARKODE (ARK_RTFUNC_FAIL): a NaN indicator
-  /// would otherwise send the root finder round for ever.
-  static int roots(realtype t, N_Vector xx, realtype* gout, void* data) {
-    auto* self = static_cast<Impl*>(data);
-    if (self->ode.complete(t, as_span(xx), self->y_root, self->yp_root) != 0) return -1;
-    return self->ode.indicators(t, self->y_root, self->yp_root, {gout, self->n_roots}) == 0 ? 0 : -1;
+  /// The indicators on the completed state at (t, x). Returns the first
+  /// non-zero code; ode.indicators turns a non-finite indicator into −1.
+  int indicators(double t, N_Vector xx, std::span<double> g) {
+    if (const int code = ode.complete(t, as_span(xx), y_root, yp_root)) return code;
+    return ode.indicators(t, y_root, yp_root, g);
+  }
+
+  /// The indicators on ARKODE's interpolant at t (x into x_work).
+  int indicators_on_interpolant(double t, std::span<double> g) {
+    if (ARKStepGetDky(arkode, t, 0, x_work) != ARK_SUCCESS) return -1;
+    return indicators(t, x_work, g);
   }
 
   IntegratorStatistics current_segment() const {
@@ -160,6 +184,8 @@ ArkodeIntegrator::ArkodeIntegrator(const DaeView& system, const ArkodeOptions& o
   }
   m.x = m.sundials.new_vector(m.m);
   m.abstol = m.sundials.new_vector(m.m);
+  m.x_work = m.sundials.new_vector(m.m);
+  m.x_event = m.sundials.new_vector(m.m);
   auto abstol = as_span(m.abstol);
   for (std::size_t k = 0; k < m.m; ++k)
     abstol[k] = count == 1 ? options.absolute_tolerances[0]
@@ -204,16 +230,118 @@ void ArkodeIntegrator::reinitialize(double t, std::span<const double> y, std::sp
       // to 2e-10 deg; the cost is a 3×3 LU per step.
       sundials.check(ARKStepSetLSetupFrequency(m.arkode, 1), "ARKStepSetLSetupFrequency");
     }
-    if (m.n_roots > 0)
-      sundials.check(ARKStepRootInit(m.arkode, static_cast<int>(m.n_roots), &Impl::roots), "ARKStepRootInit");
     m.initialised = true;
     m.fresh_segment = true;
-    return;
+  } else {
+    m.finished_segments += m.current_segment();
+    m.fresh_segment = true;
+    sundials.check(ARKStepReInit(m.arkode, m.fe(), m.fi(), t, m.x), "ARKStepReInit");
+    ++m.reinitializations;
   }
-  m.finished_segments += m.current_segment();
-  m.fresh_segment = true;
-  sundials.check(ARKStepReInit(m.arkode, m.fe(), m.fi(), t, m.x), "ARKStepReInit");
-  ++m.reinitializations;
+  // The indicators at the start, on x completed: the reference of the
+  // first search (an indicator exactly 0 there is inactive until it moves,
+  // SUNDIALS' rule); a failure is returned by advance.
+  m.t_lo = t;
+  m.stepped = false;
+  m.slope_lo_valid = false;
+  m.deferred_failure.clear();
+  m.ode.clear_problem();
+  if (m.n_roots > 0 && m.indicators(t, m.x, m.g_lo) != 0)
+    m.deferred_failure = "ARKODE failed at t = " + format_time(t) + " s with ARK_RTFUNC_FAIL; " +
+                         m.ode.last_problem();
+}
+
+namespace {
+/// ARKODE's round-off scale at its current point, 100 u (|t_n| + |h|), as
+/// CVODE's and IDA's: the bracket width of the event search and the
+/// "same time" for returns.
+double arkode_roundoff(void* arkode) {
+  realtype tn = 0.0, h = 0.0;
+  ARKStepGetCurrentTime(arkode, &tn);
+  ARKStepGetLastStep(arkode, &h);
+  return (std::abs(tn) + std::abs(h)) * std::numeric_limits<double>::epsilon() * 100.0;
+}
+}  // namespace
+
+/// Searches [t_lo, t_hi] of the last step for the earliest event; a found
+/// one is returned in `result` (outcome root, the completed state there).
+/// Returns false on a failure (result says which).
+bool ArkodeIntegrator::search_events(double t_hi, StepResult& result) {
+  Impl& m = *impl_;
+  auto fail = [&](int code, const std::string& what) {
+    // Report the farthest point ARKODE reached: x(t_n), completed.
+    const std::string problem = m.ode.last_problem();
+    realtype tn = t_;
+    if (ARKStepGetCurrentTime(m.arkode, &tn) == ARK_SUCCESS && ARKStepGetDky(m.arkode, tn, 0, m.x) == ARK_SUCCESS) {
+      t_ = tn;
+      m.ode.complete(t_, as_span(m.x), m.y, m.yp);
+    }
+    result.outcome = StepOutcome::failure;
+    result.t = t_;
+    result.return_code = ARK_RTFUNC_FAIL;
+    result.message = "ARKODE failed at t = " + format_time(t_) + " s with ARK_RTFUNC_FAIL (" +
+                     describe_code(code) + what + "); " + problem;
+    return false;
+  };
+  if (m.n_roots == 0) {
+    m.t_lo = t_hi;
+    return true;
+  }
+  if (const int code = m.indicators_on_interpolant(t_hi, m.g_hi)) return fail(code, "");
+  const EventLocationOptions location{.refinement = RootRefinement::illinois,
+                                      .time_tolerance = arkode_roundoff(m.arkode),
+                                      .double_crossings = m.options.double_crossings,
+                                      .root_directions = m.directions};
+  bool kept = false;
+  const EventSearch search = locate_event(
+      [&](double t, std::span<double> g) { return m.indicators_on_interpolant(t, g); },
+      StepEnds{.t0 = m.t_lo, .t1 = t_hi, .g0 = m.g_lo, .g1 = m.g_hi,
+               .slope0 = m.slope_lo_valid ? std::span<const double>(m.slope_lo) : std::span<const double>()},
+      location,
+      [&] {
+        N_VScale(1.0, m.x_work, m.x_event);
+        kept = true;
+      });
+  for (const HiddenPair& pair : search.hidden_pairs) {
+    ++m.double_crossings;
+    if (location.double_crossings == DoubleCrossingCheck::warn)
+      result.warnings.push_back(hidden_pair_warning(name(), m.ode.system().indicator_name(pair.indicator),
+                                                    m.t_lo, t_hi, pair.approach));
+  }
+  if (search.check_skipped_code != 0)
+    result.warnings.push_back(check_skipped_warning(name(), m.t_lo, t_hi, m.ode.last_problem()));
+  if (search.code != 0)
+    return fail(search.code, search.failed_in_check ? ", while checking for a double crossing"
+                                                    : ", while locating an event");
+  m.slope_lo = search.slope1;
+  m.slope_lo_valid = !search.slope1.empty();
+  if (!search.found) {
+    m.t_lo = t_hi;
+    m.g_lo = m.g_hi;
+    return true;
+  }
+  if (kept) N_VScale(1.0, m.x_event, m.x);
+  else ARKStepGetDky(m.arkode, t_hi, 0, m.x);
+  t_ = search.t;
+  m.t_lo = search.t;
+  // As CVODE's: a caller that steps on without re-initialising searches
+  // from the event with the indicators there.
+  m.g_lo = search.g;
+  m.slope_lo_valid = false;
+  if (m.ode.complete(t_, as_span(m.x), m.y, m.yp) != 0) {
+    result.outcome = StepOutcome::failure;
+    result.return_code = ARK_ROOT_RETURN;
+    result.message = "ARKODE failed at t = " + format_time(t_) +
+                     " s with ARK_ROOT_RETURN (but the returned state could not be completed); " +
+                     m.ode.last_problem();
+    return false;
+  }
+  result.outcome = StepOutcome::root;
+  result.return_code = ARK_ROOT_RETURN;
+  result.t = search.t;
+  result.root_directions = search.directions;
+  ++m.root_stops;
+  return true;
 }
 
 StepResult ArkodeIntegrator::advance(double t_out, double t_stop) {
@@ -226,53 +354,85 @@ StepResult ArkodeIntegrator::advance(double t_out, double t_stop) {
     result.message = "ARKODE failed: advance called before reinitialize";
     return result;
   }
+  if (!m.deferred_failure.empty()) {
+    result.outcome = StepOutcome::failure;
+    result.return_code = ARK_RTFUNC_FAIL;
+    result.message = m.deferred_failure;
+    return result;
+  }
   if (t_out <= t_ + 4.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t_))) return result;
   const auto start = std::chrono::steady_clock::now();
+  struct Clock {  // adds this call's wall time on every return
+    Impl& m;
+    std::chrono::steady_clock::time_point start;
+    ~Clock() { m.wall_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+  } clock{m, start};
   m.sundials.clear_last_error();
   m.ode.clear_problem();
   m.fresh_segment = false;
+  t_out = std::min(t_out, t_stop);
+  // One step at a time (ARK_ONE_STEP), each searched for events on the
+  // interpolant up to t_out, as CvodeIntegrator::advance.
   int flag = ARKStepSetStopTime(m.arkode, t_stop);
+  bool at_stop = false;  // ARKODE returned x(t_stop)
+  long steps_here = 0;
   realtype t_return = t_;
-  if (flag == ARK_SUCCESS) flag = ARKStepEvolve(m.arkode, std::min(t_out, t_stop), m.x, &t_return, ARK_NORMAL);
+  while (flag == ARK_SUCCESS || flag == ARK_TSTOP_RETURN) {
+    if (m.stepped) {
+      realtype tn = t_;
+      ARKStepGetCurrentTime(m.arkode, &tn);
+      const double t_hi = std::min(tn, t_out);
+      if (t_hi - m.t_lo > arkode_roundoff(m.arkode)) {
+        if (!search_events(t_hi, result)) return result;
+        if (result.outcome == StepOutcome::root) return result;
+      }
+      if (tn >= t_out || at_stop) {
+        if (!(at_stop && t_out == t_stop)) ARKStepGetDky(m.arkode, t_out, 0, m.x);
+        t_ = t_out;
+        result.t = t_out;
+        result.return_code = at_stop ? ARK_TSTOP_RETURN : ARK_SUCCESS;
+        if (m.ode.complete(t_out, as_span(m.x), m.y, m.yp) != 0) {
+          result.outcome = StepOutcome::failure;
+          result.message = "ARKODE failed at t = " + format_time(t_out) +
+                           " s with ARK_SUCCESS (but the returned state could not be completed); " +
+                           m.ode.last_problem();
+          return result;
+        }
+        result.outcome = StepOutcome::reached;
+        return result;
+      }
+    }
+    if (steps_here >= m.options.max_steps_per_call) {
+      flag = ARK_TOO_MUCH_WORK;
+      break;
+    }
+    flag = ARKStepEvolve(m.arkode, t_out, m.x, &t_return, ARK_ONE_STEP);
+    ++steps_here;
+    if (flag == ARK_SUCCESS || flag == ARK_TSTOP_RETURN) {
+      m.stepped = true;
+      at_stop = flag == ARK_TSTOP_RETURN;
+    }
+  }
+  // Report the farthest point ARKODE reached: x(t_n) from its history.
+  result.return_code = flag;
+  result.outcome = StepOutcome::failure;
+  const std::string problem = m.ode.last_problem();
+  realtype t_current = t_return;
+  if (ARKStepGetCurrentTime(m.arkode, &t_current) == ARK_SUCCESS &&
+      ARKStepGetDky(m.arkode, t_current, 0, m.x) == ARK_SUCCESS)
+    t_return = t_current;
   t_ = t_return;
   result.t = t_return;
-  result.return_code = flag;
-  std::string problem;
-  auto fail = [&](const std::string& code, const std::string& detail) {
-    result.outcome = StepOutcome::failure;
-    std::ostringstream msg;
-    msg << "ARKODE failed at t = " << t_return << " s with " << code;
-    if (!detail.empty()) msg << " (" << detail << ")";
-    if (problem.empty()) problem = m.ode.last_problem();
-    if (!problem.empty()) msg << "; " << problem;
-    result.message = msg.str();
-  };
-  if (flag == ARK_ROOT_RETURN || flag == ARK_SUCCESS || flag == ARK_TSTOP_RETURN) {
-    if (m.ode.complete(t_return, as_span(m.x), m.y, m.yp) != 0) {
-      fail("ARK_SUCCESS", "but the returned state could not be completed");
-    } else if (flag == ARK_ROOT_RETURN) {
-      result.outcome = StepOutcome::root;
-      result.root_directions.assign(m.n_roots, 0);
-      const int info = ARKStepGetRootInfo(m.arkode, result.root_directions.data());
-      if (info != ARK_SUCCESS)
-        fail(m.sundials.flag_name(info), "ARKStepGetRootInfo after a root return");
-      else
-        ++m.root_stops;
-    } else {
-      result.outcome = StepOutcome::reached;
-    }
-  } else {
-    problem = m.ode.last_problem();
-    realtype t_current = t_return;
-    if (ARKStepGetCurrentTime(m.arkode, &t_current) == ARK_SUCCESS &&
-        ARKStepGetDky(m.arkode, t_current, 0, m.x) == ARK_SUCCESS) {
-      t_ = t_return = t_current;
-      result.t = t_current;
-    }
-    m.ode.complete(t_return, as_span(m.x), m.y, m.yp);
-    fail(m.sundials.flag_name(flag), m.sundials.last_error());
-  }
-  m.wall_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.ode.complete(t_return, as_span(m.x), m.y, m.yp);
+  std::ostringstream msg;
+  msg << "ARKODE failed at t = " << t_return << " s with " << m.sundials.flag_name(flag);
+  if (flag == ARK_TOO_MUCH_WORK)
+    msg << " (" << m.options.max_steps_per_call << " steps without reaching t_out = " << format_time(t_out)
+        << " s)";
+  else if (!m.sundials.last_error().empty())
+    msg << " (" << m.sundials.last_error() << ")";
+  if (!problem.empty()) msg << "; " << problem;
+  result.message = msg.str();
   return result;
 }
 
@@ -287,6 +447,7 @@ IntegratorStatistics ArkodeIntegrator::statistics() const {
   s.wall_time_s = impl_->wall_time_s;
   s.reinitializations = impl_->reinitializations;
   s.root_stops = impl_->root_stops;
+  s.double_crossings = impl_->double_crossings;
   return s;
 }
 

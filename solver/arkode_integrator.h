@@ -22,9 +22,13 @@
 /// f_E and f_I of one stage are one completion: the last (t, x, f) is
 /// cached, so an IMEX stage costs what an ERK or DIRK stage does.
 ///
-/// Roots: ARKStepRootInit on the indicators at ARKODE's interpolated x(t),
-/// completed; a non-finite indicator is an error (never a loop). The stop
-/// time is set on every call (ARKStepSetStopTime). Counters are accumulated
+/// Roots: ARKODE steps one step at a time (ARK_ONE_STEP) and every step is
+/// searched by `locate_event` (event_location.h) on ARKODE's interpolant
+/// (ARKStepGetDky), completed, exactly as CVODE's: Illinois to ARKODE's
+/// round-off, the declared root directions, and the check for a pair of
+/// crossings inside one step (double_crossings). A non-finite indicator is
+/// an error (never a loop). The stop time is set on every call
+/// (ARKStepSetStopTime). Counters are accumulated
 /// across re-initialisations (ARKStepReInit resets them); right-hand-side
 /// evaluations are counted as completions (the Jacobian's difference
 /// quotients, the root finder's and one per returned state included).
@@ -36,6 +40,7 @@
 #include <string_view>
 #include <vector>
 
+#include "solver/hidden_crossing.h"
 #include "solver/hybrid_system.h"
 #include "solver/integrator_statistics.h"
 #include "solver/setup_error.h"
@@ -58,6 +63,8 @@ struct ArkodeOptions {
   /// imex: the positions in y of the differential components integrated
   /// implicitly (required, at least one); ignored otherwise.
   std::vector<std::size_t> implicit_components;
+  /// A pair of sign changes of one indicator inside one step (hidden_crossing.h).
+  DoubleCrossingCheck double_crossings = DoubleCrossingCheck::locate;
 };
 
 class ArkodeIntegrator {
@@ -84,6 +91,7 @@ class ArkodeIntegrator {
   struct Impl;
 
  private:
+  bool search_events(double t_hi, StepResult& result);
   std::unique_ptr<Impl> impl_;
   double t_ = 0.0;
 };

@@ -19,6 +19,9 @@ struct CvodeIntegrator::Impl {
   CvodeOptions options;
   std::size_t m;
   std::size_t n_roots;
+  /// The indicators' declared directions (hybrid_system.h): a crossing the
+  /// other way is passed over, as CVodeSetRootDirection would.
+  std::vector<int> directions;
   /// Owns the context, the vectors, the matrix, the linear solver and
   /// CVODE's memory; the handles below are borrowed from it.
   SundialsWorkspace sundials{cvode_package()};
@@ -48,6 +51,7 @@ struct CvodeIntegrator::Impl {
 
   Impl(const DaeView& s, const CvodeOptions& o)
       : ode(s), options(o), m(ode.size()), n_roots(ode.indicator_count()),
+        directions(indicator_directions(s)),
         y(ode.full_size(), 0.0), yp(ode.full_size(), 0.0),
         y_root(ode.full_size(), 0.0), yp_root(ode.full_size(), 0.0), g_lo(n_roots, 0.0),
         g_hi(n_roots, 0.0) {}
@@ -192,7 +196,8 @@ bool CvodeIntegrator::search_events(double t_hi, StepResult& result) {
   if (const int code = m.indicators_on_interpolant(t_hi, m.g_hi)) return fail(code, "");
   const EventLocationOptions location{.refinement = RootRefinement::illinois,
                                       .time_tolerance = cvode_roundoff(m.cvode),
-                                      .double_crossings = m.options.double_crossings};
+                                      .double_crossings = m.options.double_crossings,
+                                      .root_directions = m.directions};
   bool kept = false;
   const EventSearch search = locate_event(
       [&](double t, std::span<double> g) { return m.indicators_on_interpolant(t, g); },

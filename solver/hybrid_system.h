@@ -17,6 +17,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace smasim::solver {
 
@@ -59,6 +60,20 @@ concept DeclaresStateBounds = requires(const S& cs, double t, std::span<const do
   { cs.violated_bound(t, y) } -> std::convertible_to<std::optional<std::string>>;
 };
 
+/// Optional: a system that declares the direction of each indicator's
+/// crossings that can change its discrete state (Drake's witness
+/// functions, SUNDIALS' IDASetRootDirection): `indicator_direction(i)` is
+/// +1 (only rising crossings matter), −1 (only falling) or 0 (both). The
+/// event location passes over a crossing of the other direction (no stop,
+/// no re-initialisation), so the system must guarantee that such a
+/// crossing changes nothing: its next re-evaluation (at the next located
+/// event or segment start) reads the indicators' current signs, not a
+/// history of crossings. A system without it: every crossing stops.
+template <class S>
+concept DeclaresIndicatorDirections = requires(const S& cs, std::size_t i) {
+  { cs.indicator_direction(i) } -> std::convertible_to<int>;
+};
+
 /// A hybrid DAE whose algebraic components follow from the differential
 /// ones in closed form: the reduced ODE x' = f(t, x), x = the components
 /// with differential id 1, that ODE integrators (CVODE, Boost.Odeint)
@@ -85,11 +100,24 @@ class DaeView {
                        std::span<const double> yp, std::span<double> jac) const = 0;
   virtual std::size_t indicator_count() const = 0;
   virtual std::string indicator_name(std::size_t i) const = 0;
+  /// +1, −1 or 0 (DeclaresIndicatorDirections); 0 for a system that
+  /// declares none.
+  virtual int indicator_direction(std::size_t i) const = 0;
   virtual int indicators(double t, std::span<const double> y, std::span<const double> yp,
                          std::span<double> g) const = 0;
   /// The reduced ODE (see HybridOde); −1 when the system offers none.
   virtual int complete_state(double t, std::span<double> y, std::span<double> yp) const = 0;
+  /// Whether complete_state is the system's (HybridOde).
+  virtual bool has_reduced_ode() const = 0;
 };
+
+/// The declared directions of every indicator of `system`, in the form
+/// EventLocationOptions::root_directions takes (all 0: none declared).
+inline std::vector<int> indicator_directions(const DaeView& system) {
+  std::vector<int> d(system.indicator_count(), 0);
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = system.indicator_direction(i);
+  return d;
+}
 
 template <HybridDae S>
 class DaeAdapter final : public DaeView {
@@ -108,6 +136,10 @@ class DaeAdapter final : public DaeView {
   }
   std::size_t indicator_count() const override { return s_.indicator_count(); }
   std::string indicator_name(std::size_t i) const override { return s_.indicator_name(i); }
+  int indicator_direction(std::size_t i) const override {
+    if constexpr (DeclaresIndicatorDirections<S>) return static_cast<int>(s_.indicator_direction(i));
+    return 0;
+  }
   int indicators(double t, std::span<const double> y, std::span<const double> yp,
                  std::span<double> g) const override {
     return static_cast<int>(s_.indicators(t, y, yp, g));
@@ -116,6 +148,7 @@ class DaeAdapter final : public DaeView {
     if constexpr (HybridOde<S>) return static_cast<int>(s_.complete_state(t, y, yp));
     return -1;
   }
+  bool has_reduced_ode() const override { return HybridOde<S>; }
 
  private:
   const S& s_;

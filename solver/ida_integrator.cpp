@@ -38,6 +38,12 @@ struct IdaIntegrator::Impl {
   IdaOptions options;
   std::size_t n;
   std::size_t n_roots;
+  /// The indicators' declared directions (hybrid_system.h): a crossing the
+  /// other way is passed over, as IDASetRootDirection would.
+  std::vector<int> directions;
+  /// The system offers its reduced ODE: event searches run on the
+  /// completed interpolant (indicators_on_interpolant).
+  bool completes;
   /// Owns the context, the vectors, the matrix, the linear solver and
   /// IDA's memory; the handles below are borrowed from it.
   SundialsWorkspace sundials{ida_package()};
@@ -92,7 +98,8 @@ struct IdaIntegrator::Impl {
   }
 
   Impl(const DaeView& s, const IdaOptions& o)
-      : system(s), options(o), n(s.size()), n_roots(s.indicator_count()), g_lo(n_roots, 0.0),
+      : system(s), options(o), n(s.size()), n_roots(s.indicator_count()),
+        directions(indicator_directions(s)), completes(s.has_reduced_ode()), g_lo(n_roots, 0.0),
         g_hi(n_roots, 0.0) {}
 
   /// The indicators at (t, y, y'); a non-finite one is a fatal failure (a
@@ -113,11 +120,22 @@ struct IdaIntegrator::Impl {
     return 0;
   }
 
-  /// The indicators on IDA's interpolant at t (into y_work, yp_work).
+  /// The indicators on IDA's interpolant at t (into y_work, yp_work),
+  /// completed when the system offers its reduced ODE (ida_integrator.h):
+  /// the differential components from the interpolant, the algebraic ones
+  /// and y' from them, so that the state at a located event meets the
+  /// algebraic equations and shows the crossing the search found.
   int indicators_on_interpolant(double t, std::span<double> g) {
     if (IDAGetSolution(ida, t, y_work, yp_work) != IDA_SUCCESS) {
       problem = "t = " + format_time(t) + " s lies outside IDA's last step";
       return -1;
+    }
+    if (completes) {
+      if (const int code = system.complete_state(t, as_span(y_work), as_span(yp_work))) {
+        problem = "the state on IDA's interpolant at t = " + format_time(t) + " s could not be completed (" +
+                  describe_code(code) + ")";
+        return code;
+      }
     }
     return indicators(t, y_work, yp_work, g);
   }
@@ -365,7 +383,8 @@ bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
   if (const int code = m.indicators_on_interpolant(t_hi, m.g_hi)) return fail(code, m.problem);
   const EventLocationOptions location{.refinement = RootRefinement::illinois,
                                       .time_tolerance = ida_roundoff(m.ida),
-                                      .double_crossings = m.options.double_crossings};
+                                      .double_crossings = m.options.double_crossings,
+                                      .root_directions = m.directions};
   bool kept = false;
   const EventSearch search = locate_event(
       [&](double t, std::span<double> g) { return m.indicators_on_interpolant(t, g); },
@@ -395,8 +414,9 @@ bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
     m.g_lo = m.g_hi;
     return true;
   }
-  if (!kept) {  // at the search's end
+  if (!kept) {  // at the search's end, where g_hi was evaluated (completed as there)
     IDAGetSolution(m.ida, t_hi, m.y_event, m.yp_event);
+    if (m.completes) m.system.complete_state(t_hi, as_span(m.y_event), as_span(m.yp_event));
   }
   N_VScale(1.0, m.y_event, m.y);
   N_VScale(1.0, m.yp_event, m.yp);

@@ -16,7 +16,24 @@
 /// start's reused from the previous step's end). The search intervals,
 /// the bracket and the iteration are IDARootfind's, so the events IDA's
 /// root finder found are found at the same times; IDA's own root finding
-/// is not used (it cannot see a pair inside one step).
+/// is not used (it cannot see a pair inside one step). The indicators'
+/// declared directions (hybrid_system.h, DeclaresIndicatorDirections) are
+/// passed to the search, as IDASetRootDirection would be: a crossing the
+/// other way is passed over without a stop.
+///
+/// When the system offers its reduced ODE (HybridOde), the indicators are
+/// evaluated on the completed interpolant: the differential components
+/// from IDA's polynomial, the algebraic ones and y' by complete_state, as
+/// CVODE and ARKODE see them. Between mesh points IDA's polynomial meets
+/// the algebraic equations only to its interpolation error (about rtol),
+/// and the state at a located event is the driver's x⁻, recorded and
+/// re-evaluated: on the completed interpolant a continuous mode change
+/// shows no jump in the algebraic components between the x⁻ and x⁺ rows
+/// (MODEL.md §1.5), and the located state itself shows the crossing (had
+/// the event state been completed only after the search, a fired
+/// indicator could fall back to its old side by the completion's shift and
+/// fire once more after the restart). Mesh-point returns and outputs stay
+/// IDA's own.
 ///
 /// The Jacobian is the system's analytic one when it provides it, IDA's
 /// difference quotients otherwise. Counters are accumulated across

@@ -41,9 +41,9 @@ struct IntegratorCapabilities {
   /// (rk4: 4): what a scenario's work limit is checked against before a run.
   int evaluations_per_step = 0;
   IntegratorForm form = IntegratorForm::reduced_ode;
-  /// The library root finder takes declared directions (IDASetRootDirection,
-  /// CVodeSetRootDirection, ARKStepSetRootDirection); the Odeint integrators
-  /// locate every sign change.
+  /// The event search passes over crossings against the system's declared
+  /// directions (hybrid_system.h, IDASetRootDirection's convention: ida,
+  /// cvode, arkode); the Odeint integrators locate every sign change.
   bool root_directions = false;
   /// Has its own check for a pair of sign changes inside one step
   /// (hidden_crossing.h), with this default.

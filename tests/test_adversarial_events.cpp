@@ -339,11 +339,16 @@ TEST_P(SimultaneousCrossing, BothBandEdgesAtOneInstant) {
                      {140.0 - (t_star + 20.0), both, P::none, P::austenite_to_martensite, 0.0},
                      {t_mf, {"tau_M-M_f"}, P::austenite_to_martensite, P::none, 1.0}},
                     GetParam().material_point_time_tol);
-    // The SUNDIALS root finders and rk4's bisection see both at once.
+    // The SUNDIALS root finders and rk4's bisection see both at once, except
+    // that IDA and CVODE pass the modified kinetics' declared directions
+    // (LiangKinetics::indicator_direction; test_root_directions): on heating
+    // g3 = τ_M − M_s rises, on cooling g1 = τ_A − A_s falls, and neither can
+    // change the process, so only the other one fires.
     const bool ulp_apart = GetParam().name == "dopri5" || GetParam().name == "rosenbrock4";
+    const bool directed = v == KineticsVariant::modified && (GetParam().name == "ida" || GetParam().name == "cvode");
     if (!ulp_apart && r.changes.size() == 4) {
-      EXPECT_EQ(r.changes[0].cause, "tau_A-A_s+tau_M-M_s");
-      EXPECT_EQ(r.changes[2].cause, "tau_A-A_s+tau_M-M_s");
+      EXPECT_EQ(r.changes[0].cause, directed ? "tau_A-A_s" : "tau_A-A_s+tau_M-M_s");
+      EXPECT_EQ(r.changes[2].cause, directed ? "tau_M-M_s" : "tau_A-A_s+tau_M-M_s");
     }
   }
 }

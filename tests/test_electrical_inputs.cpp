@@ -75,7 +75,11 @@ TEST(ElectricalInputs, CurrentRunsAsTheVoltageIRe) {
   const auto ga = grid(a), gb = grid(b);
   ASSERT_EQ(ga.t.size(), gb.t.size());
   EXPECT_LT(max_difference(ga.t, ga.theta, gb.t, gb.theta), 1e-8);        // rad
-  EXPECT_LT(max_difference(ga.t, ga.temperature, gb.t, gb.temperature), 1e-8);  // °C
+  // °C: the two inputs are equal to round-off only (V = I R_e), so the two
+  // runs' step sequences part after the first event; their difference is
+  // global error, a few rtol |T| (rtol 1e-10, |T| ≤ 64 °C). Measured 1.9e-8
+  // since IDA locates events on the completed interpolant (ida_integrator.h).
+  EXPECT_LT(max_difference(ga.t, ga.temperature, gb.t, gb.temperature), 1e-7);
   EXPECT_LT(max_difference(ga.t, ga.xi, gb.t, gb.xi), 1e-9);
   // The record: V is I R_e, the current its own channel.
   EXPECT_NEAR(a.voltage.back(), 0.05 * resistance, 1e-12);

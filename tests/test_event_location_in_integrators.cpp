@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/arkode_integrator.h"
 #include "solver/cvode_integrator.h"
 #include "solver/hybrid_driver.h"
 #include "solver/hybrid_system.h"
@@ -133,6 +134,20 @@ TEST(EventLocationInIntegrators, CvodeFindsAPairInsideOneStep) {
       roots_of<CvodeIntegrator>(CvodeOptions{.max_step = 1.0, .double_crossings = DoubleCrossingCheck::off}, off),
       off, 1e-9);
   expect_pair_found(roots_of<CvodeIntegrator>(CvodeOptions{.max_step = 1.0}, on), on, 1e-9);
+}
+
+// ARKODE locates through the same search as CVODE (arkode_integrator.h):
+// its own root finder (ARKStepRootInit) would miss the pair, as `off` does.
+TEST(EventLocationInIntegrators, ArkodeFindsAPairInsideOneStep) {
+  for (const ArkodeMethod method : {ArkodeMethod::dirk, ArkodeMethod::erk}) {
+    SCOPED_TRACE(std::string(to_string(method)));
+    DriverResult off, on;
+    expect_pair_missed(roots_of<ArkodeIntegrator>(ArkodeOptions{.method = method, .max_step = 1.0,
+                                                                .double_crossings = DoubleCrossingCheck::off},
+                                                  off),
+                       off, 1e-9);
+    expect_pair_found(roots_of<ArkodeIntegrator>(ArkodeOptions{.method = method, .max_step = 1.0}, on), on, 1e-9);
+  }
 }
 
 TEST(EventLocationInIntegrators, Dopri5FindsAPairInsideOneStep) {

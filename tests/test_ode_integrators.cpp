@@ -429,6 +429,8 @@ TEST(OdeIntegrators, NeverStepPastTheStopTime) {
     }
     std::size_t indicator_count() const override { return inner_.indicator_count(); }
     std::string indicator_name(std::size_t i) const override { return inner_.indicator_name(i); }
+    int indicator_direction(std::size_t i) const override { return inner_.indicator_direction(i); }
+    bool has_reduced_ode() const override { return inner_.has_reduced_ode(); }
     int indicators(double t, std::span<const double> y, std::span<const double> yp,
                    std::span<double> g) const override {
       latest = std::max(latest, t);
