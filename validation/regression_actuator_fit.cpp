@@ -1,11 +1,11 @@
 /// Regression on actuator tests, stage fit (regression_actuator_fit.h).
 
+#include "simulation/parallel_for.h"
 #include "validation/regression_actuator_fit.h"
 
 #include <chrono>
 #include <cmath>
 #include <iomanip>
-#include <thread>
 
 #include "io/hdf5_file.h"
 #include "io/output_file.h"
@@ -49,7 +49,7 @@ class ActuatorResidual final : public ceres::CostFunction {
       std::vector<char> ok(2 * m, 0);
       std::vector<double> steps(m);
       for (std::size_t j = 0; j < m; ++j) steps[j] = layout_.step(x, j);
-      parallel_for(2 * m, threads_, [&](std::size_t task) {
+      simulation::parallel_for(2 * m, static_cast<unsigned>(threads_), [&](std::size_t task) {
         const std::size_t j = task / 2;
         std::vector<double> xp(x, x + m);
         xp[j] += task % 2 == 0 ? steps[j] : -steps[j];
@@ -136,7 +136,7 @@ ActuatorFitResult fit_actuator(const io::ActuatorDataset& data, const FitSpecifi
   ActuatorFitResult result;
   result.options = actuator_options(spec);
   const int threads = spec.threads > 0 ? spec.threads
-                                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+                                       : static_cast<int>(simulation::hardware_threads());
   std::vector<FitBlock> blocks;
   std::vector<double> rest;
   for (const io::ActuatorTest& t : data.tests) {

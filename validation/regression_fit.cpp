@@ -1,12 +1,12 @@
 /// Regression, stage fit (regression_fit.h; the method in its comments).
 
+#include "simulation/parallel_for.h"
 #include "validation/regression_fit.h"
 
 #include <ceres/ceres.h>
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -14,7 +14,6 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 #include <tuple>
 
 #include "io/hdf5_file.h"
@@ -93,7 +92,7 @@ class TestResidual final : public ceres::CostFunction {
       std::vector<char> ok(2 * m, 0);
       std::vector<double> steps(m);
       for (std::size_t j = 0; j < m; ++j) steps[j] = layout_.step(x, j);
-      parallel_for(2 * m, threads_, [&](std::size_t task) {
+      simulation::parallel_for(2 * m, static_cast<unsigned>(threads_), [&](std::size_t task) {
         const std::size_t j = task / 2;
         std::vector<double> xp(x, x + m);
         xp[j] += task % 2 == 0 ? steps[j] : -steps[j];
@@ -463,7 +462,7 @@ FitResult fit_isobaric(const std::vector<io::MeasuredTest>& tests, const FitSpec
 
   const int threads = spec.threads > 0
                           ? spec.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+                          : static_cast<int>(simulation::hardware_threads());
   std::vector<FitBlock> blocks;
   for (std::size_t k = 0; k < tests.size(); ++k)
     blocks.push_back({tests[k].name, new TestResidual(tests[k], layout, spec, threads), offsets[k], tests[k].rows()});

@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <iomanip>
@@ -16,7 +15,6 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
-#include <thread>
 #include <optional>
 #include <vector>
 
@@ -28,25 +26,6 @@
 #include "validation/regression_support.h"
 
 namespace smasim::validation::detail {
-
-/// Runs f(0) … f(count − 1) on up to `threads` threads (the caller's one included).
-template <class F>
-void parallel_for(std::size_t count, int threads, F&& f) {
-  if (threads <= 1 || count <= 1) {
-    for (std::size_t i = 0; i < count; ++i) f(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < count;) f(i);
-  };
-  std::vector<std::thread> pool;
-  const auto extra = std::min<std::size_t>(static_cast<std::size_t>(threads), count) - 1;
-  for (std::size_t k = 0; k < extra; ++k) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-}
-
 
 /// What a fitted parameter belongs to: the material (MODEL.md 1.2-1.4, what
 /// an isobaric test identifies) or the wire's heating and the rig (MODEL.md
