@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "simulation/embedded_data.h"
 
@@ -15,7 +15,7 @@ validation::StudyCase bench_case(const std::string& scenario, bool stiff) {
   if (stiff) {
     const std::filesystem::path file = std::filesystem::path(SMASIM_SOURCE_DIR) / "data" / "params" / "stiff.toml";
     c.scenario.parameters_text = io::read_input_file(file);
-    c.scenario.parameters = io::parse_parameters(c.scenario.parameters_text, file.string());
+    c.scenario.parameters = simulation::parse_parameters(c.scenario.parameters_text, file.string());
     c.scenario.parameters_source = file.string();
   }
   return c;

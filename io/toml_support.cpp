@@ -15,9 +15,9 @@
 #include <optional>
 #include <string_view>
 #include <sstream>
+#include <system_error>
 
 #include "io/toml_prescan.h"
-#include "models/number_format.h"
 #include "io/utf8.h"
 
 namespace smasim::io {
@@ -262,7 +262,12 @@ std::string describe(const TomlValue& v) {
 }
 
 std::string format_float(double value) {
-  std::string text = models::format_number(value);
+  // The shortest text that reads back as the same double (std::to_chars
+  // without a format: "0.55", "1e-06"), as models::format_number quotes
+  // values; written out here because io/ uses no model code.
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  std::string text = ec == std::errc() ? std::string(buffer, end) : std::string("?");
   if (text.find_first_of(".eni") == std::string::npos) text += ".0";  // "150" would be an integer
   return text;
 }

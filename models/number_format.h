@@ -1,9 +1,9 @@
 #pragma once
-/// The one shortest-round-trip number formatting of the library: models/
-/// messages quote values with it, and io::format_float builds TOML floats
-/// on it (io/ may use models/; models/ may not use io/). controllers/ keeps
-/// its own copy (controllers/option_checks.h), since it may use nothing but
-/// the standard library (ARCHITECTURE.md).
+/// The shortest-round-trip number formatting of models/ and the libraries
+/// above it: messages quote values with it. io::format_float (TOML floats)
+/// and controllers/option_checks.h write the same two lines out, since
+/// io/ uses no model code and controllers/ nothing but the standard library
+/// (ARCHITECTURE.md).
 
 #include <charconv>
 #include <string>

@@ -1,6 +1,6 @@
 /// Validation and derived quantities of the plant parameters (MODEL.md §1, §5).
 ///
-/// Keys in violations use the parameter file's spelling (io/parameter_file.h)
+/// Keys in violations use the parameter file's spelling (simulation/parameter_file.h)
 /// so that a file parser can report them verbatim; the spelling is repeated
 /// here, not imported, because models/ must not depend on io/.
 

@@ -19,7 +19,7 @@
 #include "io/input_record.h"
 #include "io/toml_support.h"
 #include "io/output_file.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "models/kinetics.h"
 #include "python_controller.h"
 #include "records.h"
@@ -45,9 +45,9 @@ using python::Run;
 using python::RunFile;
 
 /// Refuses parameters the CLI would refuse, with its messages (the TOML
-/// round trip is exact: io/parameter_file.h).
+/// round trip is exact: simulation/parameter_file.h).
 void check_parameters(const models::PlantParameters& p) {
-  (void)io::parse_parameters(io::to_toml(p), "smasim.Parameters");
+  (void)simulation::parse_parameters(simulation::to_toml(p), "smasim.Parameters");
 }
 
 py::array_t<double> to_array(const std::vector<double>& v) {
@@ -198,13 +198,13 @@ void bind_parameters(py::module_& m) {
       .def_readwrite("wire", &PlantParameters::wire)
       .def_readwrite("rig", &PlantParameters::rig)
       .def("to_toml", [](const PlantParameters& p, const std::string& name,
-                         const std::string& description) { return io::to_toml(p, name, description); },
+                         const std::string& description) { return simulation::to_toml(p, name, description); },
            py::arg("name") = "", py::arg("description") = "")
       .def("validate", &check_parameters)
       .def("copy", [](const PlantParameters& p) { return p; })
-      .def("__eq__", [](const PlantParameters& a, const PlantParameters& b) { return io::to_toml(a) == io::to_toml(b); });
-  m.def("_load_parameters", [](const fs::path& path) { return io::load_parameters(path); });
-  m.def("_parse_parameters", &io::parse_parameters, py::arg("text"), py::arg("source"));
+      .def("__eq__", [](const PlantParameters& a, const PlantParameters& b) { return simulation::to_toml(a) == simulation::to_toml(b); });
+  m.def("_load_parameters", [](const fs::path& path) { return simulation::load_parameters(path); });
+  m.def("_parse_parameters", &simulation::parse_parameters, py::arg("text"), py::arg("source"));
 }
 
 void bind_scenario(py::module_& m) {

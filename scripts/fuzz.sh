@@ -64,7 +64,7 @@ fi
 mkdir -p "$out/obj" "$out/artifacts" "$out/corpus"
 common=(-std=c++20 -O2 -g -fno-omit-frame-pointer -fno-sanitize-recover=undefined
         -I"$root" -I/usr/include/hdf5/serial -isystem /usr/include/eigen3)
-library=(simulation/scenario.cpp simulation/gains_file.cpp solver/integrator_catalog.cpp io/parameter_file.cpp io/toml_support.cpp io/toml_prescan.cpp io/utf8.cpp io/measured_data.cpp io/mat_file.cpp)
+library=(simulation/scenario.cpp simulation/gains_file.cpp solver/integrator_catalog.cpp simulation/parameter_file.cpp io/toml_support.cpp io/toml_prescan.cpp io/utf8.cpp io/measured_data.cpp io/mat_file.cpp)
 for f in "$root"/models/*.cpp; do library+=("models/$(basename "$f")"); done
 # The HDF5 reader of measured data links against the serial HDF5 library.
 libs=(-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5 -lmatio)

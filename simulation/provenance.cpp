@@ -9,7 +9,7 @@
 #include <algorithm>
 
 #include "io/input_record.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "simulation/embedded_data.h"
 #include "simulation/gains_file.h"
@@ -53,7 +53,7 @@ void InputList::add_scenario(const Scenario& s, const std::string& suffix) {
 
 void InputList::add_resolved_parameters(const models::PlantParameters& p, const std::string& used_by) {
   io::InputFile f = io::text_input("resolved_parameters", "resolved_parameters", "resolved for " + used_by,
-                                   io::to_toml(p, "resolved", "every plant parameter used, defaults included"));
+                                   simulation::to_toml(p, "resolved", "every plant parameter used, defaults included"));
   // One copy of a set that several scenarios use; its source names them all.
   for (io::InputFile& g : files_) {
     if (g.role == f.role && g.sha256 == f.sha256) {

@@ -2,7 +2,7 @@
 /// What an output file records of how it was made (README, "Output
 /// layout"): the full text of every input of the command, the parameter set
 /// it resolved (every value used, defaults included, as a parameter file
-/// io::parse_parameters accepts), the solver settings as full-precision
+/// simulation::parse_parameters accepts), the solver settings as full-precision
 /// numbers, and the build. `smasim rerun` (simulation/rerun.h) rebuilds a
 /// run from these alone.
 
@@ -33,7 +33,7 @@ class InputList {
   /// The scenario's text and the files it names (parameters, gains);
   /// `suffix` is appended to each name ("" for `smasim run`).
   void add_scenario(const Scenario& s, const std::string& suffix = "");
-  /// `resolved_parameters`: io::to_toml(p), source "resolved for <used_by>";
+  /// `resolved_parameters`: simulation::to_toml(p), source "resolved for <used_by>";
   /// a set already listed gets ", <used_by>" added to its source instead.
   void add_resolved_parameters(const models::PlantParameters& p, const std::string& used_by);
 

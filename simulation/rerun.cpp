@@ -5,7 +5,7 @@
 #include "io/hdf5_file.h"
 #include "io/input_error.h"
 #include "io/input_record.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "simulation/provenance.h"
 
 namespace smasim::simulation {
@@ -65,12 +65,12 @@ RecordedRun load_recorded_run(const std::filesystem::path& path) {
   if (const io::InputFile* resolved = find_input(header.inputs, "resolved_parameters", "")) {
     models::PlantParameters recorded;
     try {
-      recorded = io::parse_parameters(resolved->text, path.string() + ":/inputs/" + resolved->name);
+      recorded = simulation::parse_parameters(resolved->text, path.string() + ":/inputs/" + resolved->name);
     } catch (const io::InputError& e) {
       refuse(path, std::string("the stored resolved parameters cannot be used:\n") + e.what());
     }
     // to_toml writes the shortest exact form: equal texts, equal values.
-    if (io::to_toml(recorded) != io::to_toml(out.scenario.parameters)) {
+    if (simulation::to_toml(recorded) != simulation::to_toml(out.scenario.parameters)) {
       out.warnings.push_back("this binary resolves other plant parameters than the recorded "
                              "resolved_parameters (changed defaults?); using the recorded ones");
       out.scenario.parameters = recorded;

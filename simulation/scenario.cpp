@@ -7,7 +7,7 @@
 #include <optional>
 #include <set>
 
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
 #include "models/kinetics.h"
@@ -319,7 +319,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
     if (p.is_relative()) p = base_directory / p;
     try {
       s.parameters_text = read(p.string());
-      s.parameters = io::parse_parameters(s.parameters_text, p.string());
+      s.parameters = simulation::parse_parameters(s.parameters_text, p.string());
       s.parameters_source = p.string();
     } catch (const io::InputError& e) {
       top.problem("parameters", std::string("names a parameter file that cannot be used:\n") + e.what());

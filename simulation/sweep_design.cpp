@@ -9,7 +9,7 @@
 
 #include "io/input_record.h"
 #include "io/output_file.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_table_reader.h"
 #include "simulation/embedded_data.h"
 #include "simulation/gains_file.h"
@@ -120,7 +120,7 @@ bool resolve_key(const std::string& key, const SweepDefinition& d, SweepKeySpace
     return true;
   };
   if (space == SweepKeySpace::parameters)
-    return require_in(d.parameters_root, "plant parameter", "io/parameter_file.h, data/params/default.toml");
+    return require_in(d.parameters_root, "plant parameter", "simulation/parameter_file.h, data/params/default.toml");
   if (space == SweepKeySpace::gains) {
     if (!d.base.controller) {
       problem("gain keys need a closed-loop base scenario (a [controller] table); " + d.scenario_path.string() +
@@ -474,7 +474,7 @@ SweepDefinition load_sweep(const std::filesystem::path& path) {
   }
   d.scenario_root = io::parse_toml(d.scenario_text, d.scenario_path.string());
   d.parameters_source = d.base.parameters_source;
-  d.parameters_root = io::parse_toml(io::to_toml(d.base.parameters), "resolved parameters");
+  d.parameters_root = io::parse_toml(simulation::to_toml(d.base.parameters), "resolved parameters");
   d.gains_root = TomlValue(TomlValue::table_type{});
   if (d.base.controller) {
     d.gains_source = d.base.controller->gains_source;

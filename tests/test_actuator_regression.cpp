@@ -20,7 +20,7 @@
 #include "io/actuator_dataset.h"
 #include "io/hdf5_file.h"
 #include "io/input_error.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "tests/mat_writer.h"
 #include "tests/shared_data.h"
@@ -36,7 +36,7 @@ namespace {
 fs::path source_dir() { return fs::path(SMASIM_SOURCE_DIR); }
 
 models::PlantParameters rig_parameters() {
-  return io::parse_parameters(io::read_input_file(source_dir() / "data/params/linear_pwm.toml"),
+  return simulation::parse_parameters(io::read_input_file(source_dir() / "data/params/linear_pwm.toml"),
                               "linear_pwm.toml");
 }
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "io/input_error.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "models/brinson_kinetics.h"
 #include "models/isobaric_path.h"
 #include "models/liang_kinetics.h"
@@ -251,7 +251,7 @@ TEST(BrinsonHysteresis, TheStudysScenariosListAndRunBrinson) {
 TEST(BrinsonParameters, BadValueNamesFileAndKey) {
   auto message = [](const std::string& text) -> std::string {
     try {
-      io::parse_parameters(text, "plant.toml");
+      simulation::parse_parameters(text, "plant.toml");
     } catch (const io::InputError& e) {
       return e.what();
     }
@@ -270,9 +270,9 @@ TEST(BrinsonParameters, BadValueNamesFileAndKey) {
   // Read back what was written: a non-default [brinson] table round-trips,
   // the defaults are not written (outputs of the other laws are unchanged).
   models::PlantParameters p;
-  EXPECT_EQ(io::to_toml(p).find("[brinson]"), std::string::npos);
+  EXPECT_EQ(simulation::to_toml(p).find("[brinson]"), std::string::npos);
   p.material.brinson.critical_stress_start_mpa = 90.0;
-  const models::PlantParameters back = io::parse_parameters(io::to_toml(p), "written");
+  const models::PlantParameters back = simulation::parse_parameters(simulation::to_toml(p), "written");
   EXPECT_EQ(back.material.brinson, p.material.brinson);
 }
 

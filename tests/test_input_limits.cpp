@@ -22,7 +22,7 @@
 
 #include "io/input_error.h"
 #include "io/measured_data.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_prescan.h"
 #include "io/toml_support.h"
 #include "simulation/gains_file.h"
@@ -252,7 +252,7 @@ TEST(TomlNumbersByFile, ScenarioRefusesOverflowAndInfinity) {
 }
 
 TEST(TomlNumbersByFile, ParameterFileRefusesOverflowIntegerOverflowAndNonFinite) {
-  auto params = [](const std::string& text) { return refusal([&] { io::parse_parameters(text, "p.toml"); }); };
+  auto params = [](const std::string& text) { return refusal([&] { simulation::parse_parameters(text, "p.toml"); }); };
   // V_max = 1e400 used to run, with V_max = DBL_MAX.
   EXPECT_EQ(params("[rig]\nV_max = 1e400\n"),
             "p.toml: rig.V_max: must be a number a double can hold (magnitude at most 1.7976931348623157e+308), "

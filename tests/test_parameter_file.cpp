@@ -2,7 +2,7 @@
 /// through to_toml, and that every kind of bad input is reported with the
 /// file and the key.
 
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -18,7 +18,8 @@
 #error "SMASIM_SOURCE_DIR must name the repository root (tests/CMakeLists.txt defines it)"
 #endif
 
-namespace smasim::io {
+namespace smasim::simulation {
+using namespace smasim::io;
 namespace {
 
 const std::filesystem::path kParamsDir = std::filesystem::path(SMASIM_SOURCE_DIR) / "data" / "params";
@@ -372,4 +373,4 @@ TEST(ParameterFile, LoadKeysOfAnotherLoadAreRefused) {
   }
 }
 
-}  // namespace smasim::io
+}  // namespace smasim::simulation

@@ -24,7 +24,7 @@
 
 #include "io/hdf5_file.h"
 #include "io/input_record.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "validation/hysteresis_study.h"
 #include "simulation/provenance.h"
@@ -176,7 +176,7 @@ ClosedLoopFiles write_closed_loop(const fs::path& dir, const std::string& law = 
   models::PlantParameters p;
   p.rig.inertia = 4e-4;
   p.wire.heat_transfer_coefficient = 110.0;
-  write_text(f.parameters, "# edited\n" + io::to_toml(p, "edited plant"));
+  write_text(f.parameters, "# edited\n" + simulation::to_toml(p, "edited plant"));
   write_text(f.gains,
              "# hand-written gains\n[tdc]\nb_hat = 450.0\nzeta = 1.0\nomega_n = 2.5\n[smcte]\nphi = 2.0\n");
   write_text(f.scenario, "name = \"loop\"\nkind = \"actuator\"\nvariants = [\"modified\", \"original\"]\n"
@@ -223,8 +223,8 @@ TEST_F(ProvenanceTest, RunStoresEveryInputAndTheResolvedParameters) {
   const io::InputFile* resolved = input_named(h, "resolved_parameters");
   ASSERT_NE(resolved, nullptr);
   // Every value used, defaults included: parses to the loaded set, bit for bit.
-  EXPECT_EQ(io::to_toml(io::parse_parameters(resolved->text, "resolved")),
-            io::to_toml(io::load_parameters(f.parameters)));
+  EXPECT_EQ(simulation::to_toml(simulation::parse_parameters(resolved->text, "resolved")),
+            simulation::to_toml(simulation::load_parameters(f.parameters)));
   EXPECT_NE(resolved->text.find("T_amb = 20"), std::string::npos) << "a default is listed";
 }
 
@@ -243,7 +243,7 @@ TEST_F(ProvenanceTest, DefaultGainsAndParametersAreStoredToo) {
   EXPECT_EQ(gains->text, io::read_input_file(fs::path(SMASIM_SOURCE_DIR) / "data/gains/default.toml"));
   const io::InputFile* resolved = input_named(h, "resolved_parameters");
   ASSERT_NE(resolved, nullptr);
-  EXPECT_EQ(io::to_toml(io::parse_parameters(resolved->text, "resolved")), io::to_toml(models::PlantParameters{}));
+  EXPECT_EQ(simulation::to_toml(simulation::parse_parameters(resolved->text, "resolved")), simulation::to_toml(models::PlantParameters{}));
 }
 
 TEST_F(ProvenanceTest, CompareStoresDescriptionsAndDigestsOfTheMeasuredData) {
@@ -272,7 +272,7 @@ TEST_F(ProvenanceTest, CompareStoresDescriptionsAndDigestsOfTheMeasuredData) {
   }
   const io::InputFile* resolved = input_named(h, "resolved_parameters");
   ASSERT_NE(resolved, nullptr);
-  EXPECT_EQ(io::to_toml(io::parse_parameters(resolved->text, "resolved")), io::to_toml(io::load_parameters(params)));
+  EXPECT_EQ(simulation::to_toml(simulation::parse_parameters(resolved->text, "resolved")), simulation::to_toml(simulation::load_parameters(params)));
 }
 
 /// How often `file` is opened while `action` runs (inotify IN_OPEN; closes
@@ -364,7 +364,7 @@ TEST_F(ProvenanceTest, StudiesStoreTheirScenariosAndOneResolvedParameterSet) {
   const io::InputFile* r = input_named(h, "resolved_parameters");
   ASSERT_NE(r, nullptr);
   EXPECT_EQ(r->source, "resolved for scenario major_loop, scenario minor_isobaric, scenario minor_actuator");
-  EXPECT_EQ(io::to_toml(io::parse_parameters(r->text, "resolved")), io::to_toml(models::PlantParameters{}));
+  EXPECT_EQ(simulation::to_toml(simulation::parse_parameters(r->text, "resolved")), simulation::to_toml(models::PlantParameters{}));
 }
 
 // -------------------------------------------------------------- rerun ---
@@ -491,7 +491,7 @@ TEST_F(ProvenanceTest, RerunReproducesAnOpenLoopActuatorRunBitForBit) {
   const fs::path scenario = dir / "open.toml", params = dir / "p.toml";
   models::PlantParameters p;
   p.rig.spring_stiffness = 55.0;
-  write_text(params, io::to_toml(p));
+  write_text(params, simulation::to_toml(p));
   write_text(scenario, "name = \"open\"\nvariants = [\"modified\", \"original\"]\nparameters = \"p.toml\"\n"
                        "t_end = 4.0\n[voltage]\ntimes = [0.0, 1.0, 2.5, 4.0]\nvalues = [0.0, 3.0, 3.0, 0.5]\n"
                        "[output]\ninterval = 0.02\n[solver]\nname = \"cvode\"\nrtol = 1e-7\n");
@@ -522,7 +522,7 @@ TEST_F(ProvenanceTest, RerunUsesTheStoredCopiesNotTheFilesOnDisk) {
   write_text(f.gains, "[tdc]\nb_hat = 900.0\nzeta = 2.0\nomega_n = 1.0\n[smcte]\nphi = 9.0\n");
   models::PlantParameters other;
   other.rig.inertia = 9e-4;
-  write_text(f.parameters, io::to_toml(other));
+  write_text(f.parameters, simulation::to_toml(other));
   ASSERT_EQ(run_command(std::string(SMASIM_BINARY) + " rerun -q " + quoted(out) + " -o " + quoted(again), log), 0)
       << log;
   expect_same_contents(out, again);

@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "io/hdf5_file.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "tests/shared_data.h"
 
@@ -126,7 +126,7 @@ TEST_F(RegressionTest, SyntheticDatasetMatchesTheCommittedFiles) {
   for (const char* f : {"dataset.toml", "true_parameters.toml", "README.md"})
     EXPECT_EQ(slurp(out / f), slurp(kSynthetic / f)) << f;
   // The truth file is a parameter file every command accepts.
-  const models::PlantParameters truth = io::load_parameters(kSynthetic / "true_parameters.toml");
+  const models::PlantParameters truth = simulation::load_parameters(kSynthetic / "true_parameters.toml");
   EXPECT_EQ(truth.material.austenite_start_c, validation::synthetic_isobaric_parameters().material.austenite_start_c);
 }
 
@@ -305,12 +305,12 @@ TEST_F(RegressionTest, FitRecoversTheSyntheticParametersAndStartingFromTheDataIs
     EXPECT_LE(se, 0.02 * std::max(std::abs(v), 0.05)) << name << ": standard error too large to mean anything";
   }
   // The search started at the parameter file's values (MODEL.md §5).
-  const models::PlantParameters start = io::load_parameters(kDefaultParams);
+  const models::PlantParameters start = simulation::load_parameters(kDefaultParams);
   EXPECT_EQ(metric(fit, "A_s_initial"), start.material.austenite_start_c);
   EXPECT_EQ(metric(fit, "M_s_initial"), start.material.martensite_start_c);
   EXPECT_EQ(metric(fit, "E_initial"), start.material.youngs_modulus_mpa);
   // The fitted parameter file is accepted and holds the fitted values.
-  const models::PlantParameters fitted = io::load_parameters(params_out);
+  const models::PlantParameters fitted = simulation::load_parameters(params_out);
   EXPECT_EQ(fitted.material.austenite_start_c, metric(fit, "A_s"));
   EXPECT_EQ(fitted.material.thermal_coefficient_mpa_per_c, m.thermal_coefficient_mpa_per_c);  // not fitted
   // The test groups hold the comparison at the optimum with the fitted offsets.
@@ -368,7 +368,7 @@ TEST_F(RegressionTest, FlexinolJointFitConvergesFromTheDefaultParameterFile) {
   const io::RunRecord fit = io::read_run(out, "fit");
   EXPECT_EQ(metric(fit, "converged"), 1.0);
   EXPECT_LT(metric(fit, "final_cost"), 0.5 * metric(fit, "initial_cost"));
-  const models::PlantParameters start = io::load_parameters(kDefaultParams);
+  const models::PlantParameters start = simulation::load_parameters(kDefaultParams);
   // It started at data/params/default.toml (MODEL.md §5) …
   EXPECT_EQ(metric(fit, "A_s_initial"), start.material.austenite_start_c);
   EXPECT_EQ(metric(fit, "A_f_initial"), start.material.austenite_finish_c);
@@ -385,7 +385,7 @@ TEST_F(RegressionTest, FlexinolJointFitConvergesFromTheDefaultParameterFile) {
     const io::RunRecord t = io::read_run(out, std::string("tests/flexinol_") + s + "MPa");
     EXPECT_LT(metric(t, "rmse"), 3e-3) << s;  // measured: 1.2-1.5e-3 (see the note of issue 5)
   }
-  (void)io::load_parameters(params_out);
+  (void)simulation::load_parameters(params_out);
 }
 
 // ---------------------------------------------------- bad input files ---

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "validation/regression.h"
 
@@ -223,12 +223,12 @@ TEST_F(RegressionProtocols, HotStartDatasetMatchesTheCommittedFiles) {
   for (const validation::SyntheticTest& t : tests) EXPECT_EQ(slurp(out / t.file), slurp(kHotStart / t.file)) << t.file;
   for (const char* f : {"dataset.toml", "true_parameters.toml", "README.md"})
     EXPECT_EQ(slurp(out / f), slurp(kHotStart / f)) << f;
-  const models::PlantParameters truth = io::load_parameters(kHotStart / "true_parameters.toml");
+  const models::PlantParameters truth = simulation::load_parameters(kHotStart / "true_parameters.toml");
   EXPECT_EQ(truth.material.austenite_finish_c, validation::synthetic_hot_start_parameters().material.austenite_finish_c);
 }
 
 TEST_F(RegressionProtocols, HotStartCompareAtTheTrueParametersFindsTheNoiseBranchByBranch) {
-  const models::PlantParameters p = io::load_parameters(kHotStart / "true_parameters.toml");
+  const models::PlantParameters p = simulation::load_parameters(kHotStart / "true_parameters.toml");
   const validation::RegressionOptions options;
   for (const io::MeasuredTest& t : hot_start_tests()) {
     const validation::TestComparison c = validation::compare_test(t, p, options);
@@ -265,7 +265,7 @@ TEST_F(RegressionProtocols, HotStartCompareAtTheTrueParametersFindsTheNoiseBranc
 }
 
 TEST_F(RegressionProtocols, StartFromDataIsInsideTheBoundsAndNearTheDataOnTheHotStartSet) {
-  const models::PlantParameters start = io::load_parameters(kDefaultParams);
+  const models::PlantParameters start = simulation::load_parameters(kDefaultParams);
   validation::FitSpecification spec = validation::load_fit_specification(kFromDataFit, start);
   ASSERT_TRUE(spec.start_from_data);
   const auto changed = validation::estimate_start_from_data(hot_start_tests(), spec, start);
@@ -291,7 +291,7 @@ TEST_F(RegressionProtocols, StartFromDataIsInsideTheBoundsAndNearTheDataOnTheHot
 }
 
 TEST_F(RegressionProtocols, FitRecoversTheHotStartParametersWithinTheirStandardErrors) {
-  const models::PlantParameters start = io::load_parameters(kDefaultParams);
+  const models::PlantParameters start = simulation::load_parameters(kDefaultParams);
   const validation::FitSpecification spec = validation::load_fit_specification(kFromDataFit, start);
   const auto tests = hot_start_tests();
   const validation::FitResult r = validation::fit_isobaric(tests, spec, start);
@@ -337,7 +337,7 @@ TEST_F(RegressionProtocols, HeaderlessKelvinFileWithABomComparesAsItsCelsiusTwin
                                io::format_float(*celsius.nominal_stress_mpa) + "\n");
   const io::MeasuredTest kelvin = io::load_measured_data(d).front();
   ASSERT_EQ(kelvin.rows(), celsius.rows());
-  const models::PlantParameters p = io::load_parameters(kHotStart / "true_parameters.toml");
+  const models::PlantParameters p = simulation::load_parameters(kHotStart / "true_parameters.toml");
   const validation::RegressionOptions options;
   const auto a = validation::compare_test(celsius, p, options), b = validation::compare_test(kelvin, p, options);
   EXPECT_EQ(b.simulation.initial_phase_rule, models::InitialPhaseRule::from_hot);

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "io/input_error.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "simulation/scenario.h"
 
@@ -206,7 +206,7 @@ TEST_P(KnownCrash, IsRejectedCleanlyByBothParsers) {
       EXPECT_NE(what.find(": not valid UTF-8 ("), std::string::npos) << what;
     }
   };
-  expect_utf8_error([&] { parse_parameters(text, source); });
+  expect_utf8_error([&] { simulation::parse_parameters(text, source); });
   expect_utf8_error([&] { simulation::parse_scenario(text, source, kKnownCrashes); });
 }
 

@@ -9,7 +9,7 @@
 
 #include "io/hdf5_file.h"
 #include "io/output_file.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "simulation/simulation.h"
 #include "validation/regression_fit_core.h"
 #include "validation/regression_import.h"
@@ -210,9 +210,9 @@ int run_fit_actuator(const fs::path& dataset, const fs::path& fit_spec, const fs
                                   " of " + dataset.string() + " with " + fit_spec.string() + "; final cost " +
                                   general(r.fit.final_cost) + ", " +
                                   r.fit.termination.substr(0, r.fit.termination.find(':'));
-  const std::string text = io::to_toml(r.fit.parameters, "fit", description);
+  const std::string text = simulation::to_toml(r.fit.parameters, "fit", description);
   try {
-    (void)io::parse_parameters(text, params_out.string());
+    (void)simulation::parse_parameters(text, params_out.string());
   } catch (const io::InputError& e) {
     throw std::logic_error(std::string("fit: the fitted parameter file does not read back: ") + e.what());
   }

@@ -18,7 +18,7 @@
 
 #include "io/hdf5_file.h"
 #include "io/output_file.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "io/toml_table_reader.h"
 #include "models/kinetics.h"
@@ -537,9 +537,9 @@ int run_fit(const std::vector<fs::path>& data, const fs::path& fit_spec, const f
   const std::string description = "fitted by smasim fit (" + simulation::version_string() + ") to " + names +
                                   " with " + fit_spec.string() + "; final cost " +
                                   general(r.final_cost) + ", " + r.termination.substr(0, r.termination.find(':'));
-  const std::string text = io::to_toml(r.parameters, "fit", description);
+  const std::string text = simulation::to_toml(r.parameters, "fit", description);
   try {
-    (void)io::parse_parameters(text, params_out.string());  // every command must accept it
+    (void)simulation::parse_parameters(text, params_out.string());  // every command must accept it
   } catch (const io::InputError& e) {
     // smasim's own output, not the user's input: a failure at run time
     // (exit 1; `out` exists by now), never exit 2.

@@ -172,7 +172,7 @@ struct FitOptions {
 /// (empty: embedded defaults) with the specification `fit_spec`; writes
 /// `out` (group fit: values, standard errors, correlation, cost history;
 /// groups tests/<name> at the optimum) and the fitted parameter file
-/// `params_out` (io::to_toml, checked with io::parse_parameters), written
+/// `params_out` (io::to_toml, checked with simulation::parse_parameters), written
 /// (io::write_text_file, atomically, after `out`) only when Ceres converged:
 /// a non-converged fit leaves `params_out` as it was (its values are in
 /// `out`, /fit attribute parameters_out). Returns 0 when Ceres converged and

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "simulation/provenance.h"
 #include "validation/hysteresis_study.h"
@@ -104,7 +104,7 @@ namespace detail {
 
 StartParameters read_start_parameters(const fs::path& params) {
   StartParameters s{params, read_text_or_empty(params), {}};
-  if (!params.empty()) s.values = io::parse_parameters(s.text, params.string());
+  if (!params.empty()) s.values = simulation::parse_parameters(s.text, params.string());
   return s;
 }
 

@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "io/output_file.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "validation/regression_compare.h"
 #include "validation/regression_simulate.h"
@@ -158,7 +158,7 @@ std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const fs::path& dir,
          << "\ndescription = \"synthetic; true strain offset " << io::format_float(t.true_offset) << "\"\n";
   io::write_text_file(dir / "dataset.toml", toml.str());
   io::write_text_file(dir / "true_parameters.toml",
-                      io::to_toml(p, "synthetic_isobaric_truth",
+                      simulation::to_toml(p, "synthetic_isobaric_truth",
                                   "the known parameters data/measured/synthetic_isobaric was generated from "
                                   "(validation::synthetic_isobaric_parameters)"));
 
@@ -258,7 +258,7 @@ std::vector<SyntheticTest> write_synthetic_hot_start_dataset(const fs::path& dir
          << "\ndescription = \"synthetic; true strain offset " << io::format_float(t.true_offset) << "\"\n";
   io::write_text_file(dir / "dataset.toml", toml.str());
   io::write_text_file(dir / "true_parameters.toml",
-                      io::to_toml(p, "synthetic_hot_start_truth",
+                      simulation::to_toml(p, "synthetic_hot_start_truth",
                                   "the known parameters data/measured/synthetic_hot_start was generated from "
                                   "(validation::synthetic_hot_start_parameters)"));
   const auto& m = p.material;

@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "io/hdf5_file.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "io/toml_support.h"
 #include "solver/integrator_registry.h"
 #include "simulation/embedded_data.h"
@@ -128,7 +128,7 @@ std::vector<StudyCase> solver_study_cases() {
   const std::filesystem::path stiff_file =
       std::filesystem::path(SMASIM_SOURCE_DIR) / "data" / "params" / "stiff.toml";
   stiff.parameters_text = io::read_input_file(stiff_file);
-  stiff.parameters = io::parse_parameters(stiff.parameters_text, stiff_file.string());
+  stiff.parameters = simulation::parse_parameters(stiff.parameters_text, stiff_file.string());
   stiff.parameters_source = stiff_file.string();
   stiff.name = "major_loop_stiff";
   stiff.description = major.description + ", stiff plant (J = 1e-6 kg m², data/params/stiff.toml)";

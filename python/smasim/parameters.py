@@ -38,7 +38,7 @@ class Parameters:
 
     @classmethod
     def from_toml(cls, path: PathLike) -> "Parameters":
-        """Reads and checks a parameter file (layout: io/parameter_file.h).
+        """Reads and checks a parameter file (layout: simulation/parameter_file.h).
         Raises InputError naming the file and every bad key."""
         return cls(_core._load_parameters(os.fspath(path)))
 

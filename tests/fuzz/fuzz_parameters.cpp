@@ -1,6 +1,6 @@
 // libFuzzer target: the plant-parameter parser on arbitrary bytes.
 //
-// Contract (io/parameter_file.h): parse_parameters either returns
+// Contract (simulation/parameter_file.h): parse_parameters either returns
 // parameters that satisfy models::validate or throws io::InputError. Any
 // other exception, a crash, a sanitizer report, a hang or running out of
 // memory is a bug; so is a returned parameter set that validate rejects, and
@@ -16,7 +16,7 @@
 #include <string>
 
 #include "io/input_error.h"
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 #include "models/parameters.h"
 #include "tests/fuzz/fuzz_support.h"
 
@@ -33,10 +33,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   smasim::fuzz::Tally& tally = smasim::fuzz::tally("fuzz_parameters");
   try {
-    const smasim::models::PlantParameters p = smasim::io::parse_parameters(text, "fuzz_params.toml");
+    const smasim::models::PlantParameters p = smasim::simulation::parse_parameters(text, "fuzz_params.toml");
     if (!smasim::models::validate(p).empty()) fail("returned parameters that validate() rejects");
     const smasim::models::PlantParameters back =
-        smasim::io::parse_parameters(smasim::io::to_toml(p, "fuzz"), "fuzz_round_trip.toml");
+        smasim::simulation::parse_parameters(smasim::simulation::to_toml(p, "fuzz"), "fuzz_round_trip.toml");
     if (std::memcmp(&p, &back, sizeof p) != 0) fail("to_toml/parse_parameters round trip changed a value");
     ++tally.accepted;
   } catch (const smasim::io::InputError&) {

@@ -30,7 +30,7 @@
 #include "io/input_error.h"
 #include "models/parameters.h"
 
-namespace smasim::io {
+namespace smasim::simulation {
 
 /// Reads and checks a parameter file.
 /// Postcondition: the result satisfies models::validate (no violation).
@@ -51,4 +51,4 @@ models::PlantParameters parse_parameters(const std::string& text, const std::str
 std::string to_toml(const models::PlantParameters& p, const std::string& name = {},
                     const std::string& description = {});
 
-}  // namespace smasim::io
+}  // namespace smasim::simulation

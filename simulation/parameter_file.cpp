@@ -1,6 +1,6 @@
 /// Plant parameter files: TOML ↔ models::PlantParameters (layout in the header).
 
-#include "io/parameter_file.h"
+#include "simulation/parameter_file.h"
 
 #include "io/toml_support.h"
 
@@ -18,7 +18,12 @@
 #include <system_error>
 #include <vector>
 
-namespace smasim::io {
+namespace smasim::simulation {
+
+// The schema is written with the TOML reading helpers of io/ (TableReader,
+// InputError, float formatting); only the schema lives here, beside the
+// scenario's, so that io/ stays format-only (ARCHITECTURE.md).
+using namespace smasim::io;
 namespace {
 
 /// The tables of a parameter file, in the order they are written.
@@ -292,7 +297,7 @@ models::PlantParameters load_parameters(const std::filesystem::path& path) {
 std::string to_toml(const models::PlantParameters& p, const std::string& name,
                     const std::string& description) {
   std::ostringstream out;
-  out << "# smasim plant parameters (layout: io/parameter_file.h; defaults: MODEL.md 5).\n"
+  out << "# smasim plant parameters (layout: simulation/parameter_file.h; defaults: MODEL.md 5).\n"
          "# Units: stresses and material constants in MPa, temperatures in °C, else SI.\n";
   if (!name.empty()) out << "name = " << quote(name) << "\n";
   if (!description.empty()) out << "description = " << quote(description) << "\n";
@@ -332,4 +337,4 @@ std::string to_toml(const models::PlantParameters& p, const std::string& name,
   return out.str();
 }
 
-}  // namespace smasim::io
+}  // namespace smasim::simulation
