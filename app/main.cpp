@@ -267,10 +267,12 @@ int main(int argc, char** argv) {
   paper->add_flag("--no-plots", paper_no_plots, "write the HDF5 file and table only");
   // --threads as for `smasim sweep`: runs at once, one per thread; the
   // studies default to the machine's cores (0), the sweep to 1.
-  unsigned paper_threads = 0, tune_threads = 0, solvers_threads = 0;
-  const auto add_threads = [](CLI::App* command, unsigned& threads) {
-    command->add_option("--threads", threads, "independent runs at once, one per thread (default: the machine's cores)")
-        ->check(CLI::Range(1, 1024));
+  // solvers: one run at a time by default, so that every wall time is
+  // measured with the machine to itself (a work-precision study times runs).
+  unsigned paper_threads = 0, tune_threads = 0, solvers_threads = 1;
+  const auto add_threads = [](CLI::App* command, unsigned& threads,
+                               const char* help = "independent runs at once, one per thread (default: the machine's cores)") {
+    command->add_option("--threads", threads, help)->check(CLI::Range(1, 1024));
   };
   add_threads(paper, paper_threads);
 
@@ -283,7 +285,7 @@ int main(int argc, char** argv) {
   add_threads(tune, tune_threads);
 
   auto* solvers = app.add_subcommand(
-      "solvers", "work-precision study of ida, cvode, dopri5, rk4: DIR/solvers.h5 + PNGs; "
+      "solvers", "work-precision study of every integrator (ida, cvode, dopri5, rk4, rosenbrock4, arkode): DIR/solvers.h5 + PNGs; "
                  "--problems: HIRES, ROBER, Van der Pol, Robertson DAE: DIR/problems.h5 + PNG");
   std::filesystem::path solvers_dir;
   bool solvers_problems = false, solvers_no_plots = false;
@@ -293,7 +295,8 @@ int main(int argc, char** argv) {
   solvers->add_option("--repeats", solvers_repeats, "runs per point (wall time = median)")
       ->check(CLI::PositiveNumber);
   solvers->add_flag("--no-plots", solvers_no_plots, "write the HDF5 file only");
-  add_threads(solvers, solvers_threads);
+  add_threads(solvers, solvers_threads,
+              "independent runs at once, one per thread (default 1: each timed run has the machine to itself)");
 
   auto* compare = app.add_subcommand(
       "compare", "simulate measured isobaric tests (strain errors, transformation temperatures) or "

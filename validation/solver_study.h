@@ -115,10 +115,11 @@ struct SolverStudyOptions {
   /// solver_study_cases().
   std::vector<std::string> cases;
   /// Runs at once (validation/parallel_runs.h); 0: the machine's cores.
-  /// Every result but the wall times is the same for any number; the wall
-  /// times on several threads are measured beside the other runs (1 gives
-  /// each run the machine to itself).
-  unsigned threads = 0;
+  /// Every result but the wall times and `repeats` (a point stops repeating
+  /// once a run exceeds a wall-time budget) is the same for any number; the
+  /// wall times on several threads are measured beside the other runs,
+  /// hence the default 1: each run has the machine to itself.
+  unsigned threads = 1;
   bool progress = true;  ///< a progress line on stderr when it is a terminal
 };
 
