@@ -19,17 +19,21 @@ std::unique_ptr<AnyIntegrator> build(const DaeView& system, const Options& optio
 }
 
 std::unique_ptr<AnyIntegrator> make_ida(const DaeView& system, const IntegratorSettings& s) {
-  return build<IdaIntegrator>(system, IdaOptions{.relative_tolerance = s.relative_tolerance,
-                                                 .absolute_tolerances = s.absolute_tolerances,
-                                                 .max_steps_per_call = s.max_steps_per_call,
-                                                 .max_step = s.max_step});
+  IdaOptions o{.relative_tolerance = s.relative_tolerance,
+               .absolute_tolerances = s.absolute_tolerances,
+               .max_steps_per_call = s.max_steps_per_call,
+               .max_step = s.max_step};
+  if (s.double_crossings) o.double_crossings = *s.double_crossings;
+  return build<IdaIntegrator>(system, o);
 }
 
 std::unique_ptr<AnyIntegrator> make_cvode(const DaeView& system, const IntegratorSettings& s) {
-  return build<CvodeIntegrator>(system, CvodeOptions{.relative_tolerance = s.relative_tolerance,
-                                                     .absolute_tolerances = s.absolute_tolerances,
-                                                     .max_steps_per_call = s.max_steps_per_call,
-                                                     .max_step = s.max_step});
+  CvodeOptions o{.relative_tolerance = s.relative_tolerance,
+                 .absolute_tolerances = s.absolute_tolerances,
+                 .max_steps_per_call = s.max_steps_per_call,
+                 .max_step = s.max_step};
+  if (s.double_crossings) o.double_crossings = *s.double_crossings;
+  return build<CvodeIntegrator>(system, o);
 }
 
 std::unique_ptr<AnyIntegrator> make_rk4(const DaeView& system, const IntegratorSettings& s) {
@@ -82,12 +86,14 @@ std::unique_ptr<AnyIntegrator> make_arkode(const DaeView& system, const Integrat
   const ArkodeMethod method = s.method == "erk" ? ArkodeMethod::erk
                               : s.method == "imex" ? ArkodeMethod::imex
                                                    : ArkodeMethod::dirk;
-  return build<ArkodeIntegrator>(system, ArkodeOptions{.method = method,
-                                                       .relative_tolerance = s.relative_tolerance,
-                                                       .absolute_tolerances = s.absolute_tolerances,
-                                                       .max_steps_per_call = s.max_steps_per_call,
-                                                       .max_step = s.max_step,
-                                                       .implicit_components = s.implicit_components});
+  ArkodeOptions o{.method = method,
+                  .relative_tolerance = s.relative_tolerance,
+                  .absolute_tolerances = s.absolute_tolerances,
+                  .max_steps_per_call = s.max_steps_per_call,
+                  .max_step = s.max_step,
+                  .implicit_components = s.implicit_components};
+  if (s.double_crossings) o.double_crossings = *s.double_crossings;
+  return build<ArkodeIntegrator>(system, o);
 }
 
 }  // namespace

@@ -60,7 +60,7 @@ TEST(IntegratorRegistry, ListsEveryIntegratorOnceWithItsCapabilities) {
   const auto& ida = solver::integrator_entry("ida").capabilities;
   EXPECT_TRUE(ida.implicit);
   EXPECT_EQ(ida.form, solver::IntegratorForm::dae);
-  EXPECT_FALSE(ida.double_crossings_default.has_value());
+  EXPECT_EQ(ida.double_crossings_default, solver::DoubleCrossingCheck::locate);
   const auto& rk4 = solver::integrator_entry("rk4").capabilities;
   EXPECT_TRUE(rk4.fixed_step);
   EXPECT_FALSE(rk4.implicit);
