@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <sstream>
 
 #include "solver/event_location.h"
@@ -257,8 +258,9 @@ namespace {
 /// "same time" for returns.
 double arkode_roundoff(void* arkode) {
   realtype tn = 0.0, h = 0.0;
-  ARKStepGetCurrentTime(arkode, &tn);
-  ARKStepGetLastStep(arkode, &h);
+  // Both fail only without ARKODE memory; then no event search is sound.
+  if (ARKStepGetCurrentTime(arkode, &tn) != ARK_SUCCESS || ARKStepGetLastStep(arkode, &h) != ARK_SUCCESS)
+    throw std::logic_error("ARKStepGetCurrentTime/ARKStepGetLastStep failed: no ARKODE memory");
   return (std::abs(tn) + std::abs(h)) * std::numeric_limits<double>::epsilon() * 100.0;
 }
 }  // namespace
@@ -321,7 +323,8 @@ bool ArkodeIntegrator::search_events(double t_hi, StepResult& result) {
     return true;
   }
   if (kept) N_VScale(1.0, m.x_event, m.x);
-  else ARKStepGetDky(m.arkode, t_hi, 0, m.x);
+  else if (const int code = ARKStepGetDky(m.arkode, t_hi, 0, m.x); code != ARK_SUCCESS)
+    return fail(code, ", ARKStepGetDky at the event search's end");
   t_ = search.t;
   m.t_lo = search.t;
   // As CVODE's: a caller that steps on without re-initialising searches
@@ -380,14 +383,23 @@ StepResult ArkodeIntegrator::advance(double t_out, double t_stop) {
   while (flag == ARK_SUCCESS || flag == ARK_TSTOP_RETURN) {
     if (m.stepped) {
       realtype tn = t_;
-      ARKStepGetCurrentTime(m.arkode, &tn);
+      if (ARKStepGetCurrentTime(m.arkode, &tn) != ARK_SUCCESS)
+        throw std::logic_error("ARKStepGetCurrentTime failed: no ARKODE memory");
       const double t_hi = std::min(tn, t_out);
       if (t_hi - m.t_lo > arkode_roundoff(m.arkode)) {
         if (!search_events(t_hi, result)) return result;
         if (result.outcome == StepOutcome::root) return result;
       }
       if (tn >= t_out || at_stop) {
-        if (!(at_stop && t_out == t_stop)) ARKStepGetDky(m.arkode, t_out, 0, m.x);
+        if (!(at_stop && t_out == t_stop))
+          if (const int code = ARKStepGetDky(m.arkode, t_out, 0, m.x); code != ARK_SUCCESS) {
+            result.outcome = StepOutcome::failure;
+            result.t = t_;
+            result.return_code = code;
+            result.message = "ARKODE failed at t = " + format_time(t_out) + " s: ARKStepGetDky to the output time returned " +
+                             describe_code(code);
+            return result;
+          }
         t_ = t_out;
         result.t = t_out;
         result.return_code = at_stop ? ARK_TSTOP_RETURN : ARK_SUCCESS;

@@ -415,8 +415,10 @@ bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
     return true;
   }
   if (!kept) {  // at the search's end, where g_hi was evaluated (completed as there)
-    IDAGetSolution(m.ida, t_hi, m.y_event, m.yp_event);
-    if (m.completes) m.system.complete_state(t_hi, as_span(m.y_event), as_span(m.yp_event));
+    if (const int code = IDAGetSolution(m.ida, t_hi, m.y_event, m.yp_event); code != IDA_SUCCESS)
+      return fail(code, m.problem + " (IDAGetSolution at the event search's end)");
+    if (m.completes && m.system.complete_state(t_hi, as_span(m.y_event), as_span(m.yp_event)) != 0)
+      return fail(IDA_RTFUNC_FAIL, m.problem + " (completing the state at the event search's end)");
   }
   N_VScale(1.0, m.y_event, m.y);
   N_VScale(1.0, m.yp_event, m.yp);
