@@ -59,13 +59,16 @@ int BrinsonKinetics::indicator_direction(IndicatorId id) const {
     case I::austenite_start:
     case I::austenite_finish: return +1;
     // Detwinning needs s_D > 0 (σ_eff rising): only a rising σ_eff can
-    // reach σ_f^cr. σ_s^cr both ways: rising starts detwinning and ends
-    // twinning (which needs σ_eff < σ_s^cr), falling can allow twinning.
+    // start it at σ_s^cr or end it at σ_f^cr. Twinning does not depend on
+    // σ_eff, and a falling σ_eff has already stopped detwinning through
+    // g12 (the sign of s_D), so a falling crossing of g8 or g9 changes no
+    // mode.
+    case I::detwinning_start:
     case I::detwinning_finish: return +1;
-    // Twinning needs cooling: only a falling T ends it at M_f. T = M_s
-    // both ways: it also is the kink of σ_eff, where the integrator
-    // should restart.
-    case I::twinning_finish: return -1;
+    // T = M_f both ways: falling ends twinning; rising makes it admissible
+    // again while T'_0 < 0 (the gate is T'_0, not T': latent heat can lift
+    // T through M_f during a cooling command). T = M_s both ways: it also
+    // is the kink of σ_eff, where the integrator should restart.
     default: return 0;
   }
 }

@@ -12,7 +12,7 @@
 
 namespace smasim::models {
 
-/// g1…g7 of MODEL.md §1.7. The numeric value is the index into
+/// g1…g7 of MODEL.md §1.7 and Brinson's g8…g12 (models/README.md). The numeric value is the index into
 /// `IndicatorValues`.
 enum class IndicatorId : int {
   austenite_start = 0,   ///< g1 = τ_A − A_s

@@ -10,13 +10,13 @@
 /// |---|---|---|---|
 /// | mode and memory | `KineticsState` (process + branch memory) | none/MA/AM, ξ_M, ξ_A, ξ_hold | the same |
 /// | fractions (algebraic unknowns beside σ) | `fraction_count()` | 1 (ξ) | 1 (ξ) |
-///
-/// (`brinson`, models/brinson_kinetics.h, has 2: ξ and ξ_S, and its own
-/// indicators g8–g12 beside g1, g2, g5, g7.)
 /// | indicators, their names and root directions | `indicator_set()`, `indicator_direction(id)` | g1–g4 + g5, g6 (modified) or g7 (original) | g1, g3 + g5, g6 or g7 |
 /// | the branch ξ(T, σ, memory) and its slope | `branch(state, T, σ)`, `stress_influence(mode)` | cosine | exponential |
 /// | the re-evaluation at a mode change | `reevaluate(state, g, fired, ξ, T, σ)` | MODEL.md §1.5 | models/README.md |
 /// | the initial state | `initial_kinetics(T, σ, phase)` | | |
+///
+/// `brinson` (models/brinson_kinetics.h) has 2 fractions, ξ and ξ_S, and
+/// its own indicators g8–g12 beside g1, g2, g5, g7.
 ///
 /// Every indicator of the set is active in every mode: SUNDIALS fixes the
 /// number of root functions at initialisation, and a crossing that cannot

@@ -138,7 +138,7 @@ class Scenario:
                          "noise_std": deg, "seed": int}}``
         kind             ``"actuator"`` (default) or ``"material_point"``
         variants         kinetics laws: ``"modified"``, ``"original"``, ``"tanaka"``,
-                         ``"tanaka_original"``
+                         ``"tanaka_original"``, ``"brinson"``
         parameters       ``"default"``, a parameter-file path, a Parameters or a dict
         output_interval  spacing of the output rows [s] (open loop)
         solver           a name (``"ida"``, ``"cvode"``, ``"arkode"``, ``"dopri5"``,
