@@ -4,6 +4,7 @@
 #include <atomic>
 #include <exception>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -36,7 +37,15 @@ void parallel_for(std::size_t count, unsigned threads, const std::function<void(
   const std::size_t n = std::min<std::size_t>(std::max(1u, threads), std::max<std::size_t>(count, 1));
   std::vector<std::thread> pool;
   pool.reserve(n - 1);
-  for (std::size_t k = 1; k < n; ++k) pool.emplace_back(work);
+  for (std::size_t k = 1; k < n; ++k) {
+    // A thread the system refuses (std::system_error) is not an error of
+    // the work: go on with the threads there are (at least this one).
+    try {
+      pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
   work();  // the calling thread is one of the workers
   for (std::thread& t : pool) t.join();
   if (error) std::rethrow_exception(error);
