@@ -477,7 +477,21 @@ long child_peak_rss_kib(double t_end_s, const fs::path& out) {
 
 }  // namespace
 
+// AddressSanitizer keeps freed blocks in its quarantine (256 MB by default)
+// before reusing them, so under it peak RSS grows with everything allocated
+// and freed: it measures the sanitizer, not the run.
+#if defined(__SANITIZE_ADDRESS__)
+#define SMASIM_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SMASIM_UNDER_ASAN 1
+#endif
+#endif
+
 TEST(StreamedRun, PeakMemoryDoesNotGrowWithTheLengthOfTheRun) {
+#ifdef SMASIM_UNDER_ASAN
+  GTEST_SKIP() << "peak RSS under AddressSanitizer includes its quarantine of freed blocks";
+#endif
   // 20 times the samples (4 000 → 80 000, 1.4 MB → 29 MB of rows in memory
   // at 180 B a row, twice that in the in-memory record's channels): the
   // streamed run's peak RSS grows by less than 8 MB (measured: about 1 MB;
