@@ -327,31 +327,7 @@ EvaluationStatus ActuatorDae::residual(double t, std::span<const double> y,
   const auto& rig = p.rig;
   const MechanicalLoad& load = plant_.load();
 
-  if (const BrinsonKinetics* brinson = plant_.brinson()) {
-    const double xi_s = y[ix::xi_s];
-    r[0] = yp[ix::theta] - omega;
-    r[1] = load.inertia * yp[ix::omega] + load.damping * omega + load.stiffness * theta -
-           load.transmission * d.wire_area * (sigma - load.preload_stress_mpa) * kPascalPerMegapascal;
-    if (drive_ == ThermalDrive::prescribed_temperature) {
-      r[2] = yp[ix::temperature] - piece_.slope;
-    } else {
-      double latent_term = 0.0;
-      if (p.wire.latent_heat != 0.0 && state_.process != TransformationProcess::none) {
-        const StateRates rates = plant_.brinson_rates(theta, omega, temperature, sigma, xi, xi_s,
-                                                      state_, free_heating_rate(t, temperature), true);
-        latent_term = d.wire_mass * p.wire.latent_heat * rates.xi;
-      }
-      r[2] = d.heat_capacity * yp[ix::temperature] - joule_power(t) +
-             d.conductance * (temperature - rig.ambient_temperature_c) - latent_term;
-    }
-    r[3] = sigma - plant_.brinson_stress(theta, temperature, xi, xi_s).sigma;
-    const FractionValues f = brinson->fractions(state_, temperature, sigma);
-    r[4] = xi - f.xi[0];
-    r[5] = xi_s - f.xi[1];
-    return all_finite(std::span<const double>(r.data(), r.size())) ? EvaluationStatus::ok
-                                                                   : EvaluationStatus::recoverable;
-  }
-
+  const BrinsonKinetics* brinson = plant_.brinson();
   r[0] = yp[ix::theta] - omega;
   r[1] = load.inertia * yp[ix::omega] + load.damping * omega + load.stiffness * theta -
          load.transmission * d.wire_area * (sigma - load.preload_stress_mpa) * kPascalPerMegapascal;
@@ -362,17 +338,29 @@ EvaluationStatus ActuatorDae::residual(double t, std::span<const double> y,
     if (p.wire.latent_heat != 0.0 && state_.process != TransformationProcess::none) {
       // F3's m H ξ'(y): ξ' from the closed form at y, not from y', so the
       // DAE stays index 1 (MODEL.md §1.6).
-      const BranchValue b = plant_.kinetics().branch(state_, temperature, sigma);
-      const AlgebraicState a{sigma, xi, b.dxi_dtau};
-      const StateRates rates =
-          plant_.rates(theta, omega, a, state_, free_heating_rate(t, temperature), true);
+      const double heating_rate = free_heating_rate(t, temperature);
+      StateRates rates{};
+      if (brinson) {
+        rates = plant_.brinson_rates(theta, omega, temperature, sigma, xi, y[ix::xi_s], state_, heating_rate, true);
+      } else {
+        const BranchValue b = plant_.kinetics().branch(state_, temperature, sigma);
+        rates = plant_.rates(theta, omega, AlgebraicState{sigma, xi, b.dxi_dtau}, state_, heating_rate, true);
+      }
       latent_term = d.wire_mass * p.wire.latent_heat * rates.xi;
     }
     r[2] = d.heat_capacity * yp[ix::temperature] - joule_power(t) +
            d.conductance * (temperature - rig.ambient_temperature_c) - latent_term;
   }
-  r[3] = sigma - plant_.constitutive_stress(theta, temperature, xi);
-  r[4] = xi - plant_.kinetics().branch(state_, temperature, sigma).xi;
+  if (brinson) {
+    const double xi_s = y[ix::xi_s];
+    r[3] = sigma - plant_.brinson_stress(theta, temperature, xi, xi_s).sigma;
+    const FractionValues f = brinson->fractions(state_, temperature, sigma);
+    r[4] = xi - f.xi[0];
+    r[5] = xi_s - f.xi[1];
+  } else {
+    r[3] = sigma - plant_.constitutive_stress(theta, temperature, xi);
+    r[4] = xi - plant_.kinetics().branch(state_, temperature, sigma).xi;
+  }
   return all_finite(std::span<const double>(r.data(), r.size())) ? EvaluationStatus::ok
                                                                  : EvaluationStatus::recoverable;
 }
