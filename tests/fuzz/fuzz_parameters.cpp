@@ -35,9 +35,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const smasim::models::PlantParameters p = smasim::simulation::parse_parameters(text, "fuzz_params.toml");
     if (!smasim::models::validate(p).empty()) fail("returned parameters that validate() rejects");
-    const smasim::models::PlantParameters back =
-        smasim::simulation::parse_parameters(smasim::simulation::to_toml(p, "fuzz"), "fuzz_round_trip.toml");
-    if (std::memcmp(&p, &back, sizeof p) != 0) fail("to_toml/parse_parameters round trip changed a value");
+    // Compared through the written text, which holds every value to the
+    // last bit: a memcmp of the structs also compared their padding bytes,
+    // which are indeterminate (a false finding once the structs had padding).
+    const std::string text_p = smasim::simulation::to_toml(p, "fuzz");
+    const smasim::models::PlantParameters back = smasim::simulation::parse_parameters(text_p, "fuzz_round_trip.toml");
+    if (smasim::simulation::to_toml(back, "fuzz") != text_p) fail("to_toml/parse_parameters round trip changed a value");
     ++tally.accepted;
   } catch (const smasim::io::InputError&) {
     // The documented way to reject an input.
