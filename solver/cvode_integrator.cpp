@@ -42,10 +42,7 @@ struct CvodeIntegrator::Impl {
 
   // Event search (event_location.h) on the interpolant of the last step.
   N_Vector x_work = nullptr, x_event = nullptr;  ///< interpolated x; x at a located event
-  std::vector<double> g_lo, g_hi;  ///< indicators at t_lo and at the search's end
-  std::vector<double> slope_lo;    ///< dg/dt at t_lo, when slope_lo_valid
-  bool slope_lo_valid = false;
-  double t_lo = 0.0;               ///< events are searched up to here
+  StepSearchCursor events;         ///< t_lo, the indicators there, their slopes
   bool stepped = false;            ///< a step since the last (re)initialisation
   std::string deferred_failure;    ///< from reinitialize, returned by the next advance
 
@@ -53,8 +50,7 @@ struct CvodeIntegrator::Impl {
       : ode(s), options(o), m(ode.size()), n_roots(ode.indicator_count()),
         directions(indicator_directions(s)),
         y(ode.full_size(), 0.0), yp(ode.full_size(), 0.0),
-        y_root(ode.full_size(), 0.0), yp_root(ode.full_size(), 0.0), g_lo(n_roots, 0.0),
-        g_hi(n_roots, 0.0) {}
+        y_root(ode.full_size(), 0.0), yp_root(ode.full_size(), 0.0), events(n_roots) {}
 
   static int rhs(realtype t, N_Vector xx, N_Vector xdot, void* data) {
     auto* self = static_cast<Impl*>(data);
@@ -148,12 +144,11 @@ void CvodeIntegrator::reinitialize(double t, std::span<const double> y, std::spa
   }
   // The indicators at the start, on x completed (cvRcheck1's evaluation):
   // the reference of the first search; a failure is returned by advance.
-  m.t_lo = t;
+  m.events.restart(t);
   m.stepped = false;
-  m.slope_lo_valid = false;
   m.deferred_failure.clear();
   m.ode.clear_problem();
-  if (m.n_roots > 0 && m.indicators(t, m.x, m.g_lo) != 0)
+  if (m.n_roots > 0 && m.indicators(t, m.x, m.events.g_lo) != 0)
     m.deferred_failure = "CVODE failed at t = " + format_time(t) + " s with CV_RTFUNC_FAIL; " +
                          m.ode.last_problem();
 }
@@ -189,53 +184,26 @@ bool CvodeIntegrator::search_events(double t_hi, StepResult& result) {
                      describe_code(code) + what + "); " + problem;
     return false;
   };
-  if (m.n_roots == 0) {
-    m.t_lo = t_hi;
-    return true;
-  }
-  if (const int code = m.indicators_on_interpolant(t_hi, m.g_hi)) return fail(code, "");
-  const EventLocationOptions location{.refinement = RootRefinement::illinois,
-                                      .time_tolerance = cvode_roundoff(m.cvode),
-                                      .double_crossings = m.options.double_crossings,
-                                      .root_directions = m.directions};
-  bool kept = false;
-  const EventSearch search = locate_event(
-      [&](double t, std::span<double> g) { return m.indicators_on_interpolant(t, g); },
-      StepEnds{.t0 = m.t_lo, .t1 = t_hi, .g0 = m.g_lo, .g1 = m.g_hi,
-               .slope0 = m.slope_lo_valid ? std::span<const double>(m.slope_lo) : std::span<const double>()},
-      location,
-      [&] {
-        N_VScale(1.0, m.x_work, m.x_event);
-        kept = true;
-      });
-  for (const HiddenPair& pair : search.hidden_pairs) {
-    ++m.double_crossings;
-    if (location.double_crossings == DoubleCrossingCheck::warn)
-      result.warnings.push_back(hidden_pair_warning(name(), m.ode.system().indicator_name(pair.indicator),
-                                                    m.t_lo, t_hi, pair.approach));
-  }
-  if (search.check_skipped_code != 0)
-    result.warnings.push_back(check_skipped_warning(name(), m.t_lo, t_hi, m.ode.last_problem()));
-  if (search.code != 0)
-    return fail(search.code, search.failed_in_check ? ", while checking for a double crossing"
-                                                    : ", while locating an event");
-  m.slope_lo = search.slope1;
-  m.slope_lo_valid = !search.slope1.empty();
-  if (!search.found) {
-    m.t_lo = t_hi;
-    m.g_lo = m.g_hi;
-    return true;
-  }
-  if (kept) N_VScale(1.0, m.x_event, m.x);
+  const StepSearchResult search = search_step(
+      m.events, t_hi,
+      InterpolantSearch{.integrator = name(),
+                        .time_tolerance = cvode_roundoff(m.cvode),
+                        .double_crossings = m.options.double_crossings,
+                        .root_directions = m.directions,
+                        .indicators_at = [&](double t, std::span<double> g) { return m.indicators_on_interpolant(t, g); },
+                        .keep = [&] { N_VScale(1.0, m.x_work, m.x_event); },
+                        .indicator_name = [&](std::size_t i) { return m.ode.system().indicator_name(i); },
+                        .problem = [&] { return m.ode.last_problem(); }},
+      result.warnings);
+  m.double_crossings += search.hidden_pairs;
+  if (search.outcome == StepSearchOutcome::failed)
+    return fail(search.code, search.failure == StepSearchFailure::checking   ? ", while checking for a double crossing"
+                             : search.failure == StepSearchFailure::locating ? ", while locating an event"
+                                                                             : "");
+  if (search.outcome == StepSearchOutcome::no_event) return true;
+  if (search.kept) N_VScale(1.0, m.x_event, m.x);
   else CVodeGetDky(m.cvode, t_hi, 0, m.x);
   t_ = search.t;
-  m.t_lo = search.t;
-  // The next search starts at the event with the indicators there (the
-  // fired ones already past 0), as IDARootfind's glo = ghi: a caller that
-  // steps on without re-initialising (the idaRoberts_dns replay) would otherwise find the
-  // same crossing again from the old g_lo, forever.
-  m.g_lo = search.g;
-  m.slope_lo_valid = false;
   // The returned state, completed (one complete_state call, as for every return).
   if (m.ode.complete(t_, as_span(m.x), m.y, m.yp) != 0) {
     result.outcome = StepOutcome::failure;
@@ -293,7 +261,7 @@ StepResult CvodeIntegrator::advance(double t_out, double t_stop) {
       realtype tn = t_;
       CVodeGetCurrentTime(m.cvode, &tn);
       const double t_hi = std::min(tn, t_out);
-      if (t_hi - m.t_lo > cvode_roundoff(m.cvode)) {
+      if (t_hi - m.events.t_lo > cvode_roundoff(m.cvode)) {
         if (!search_events(t_hi, result)) return result;
         if (result.outcome == StepOutcome::root) return result;
       }

@@ -43,6 +43,63 @@ std::string check_skipped_warning(const char* integrator, double t_a, double t_b
          ", " + format_time(t_b) + "] s: " + problem;
 }
 
+StepSearchResult search_step(StepSearchCursor& c, double t_hi, const InterpolantSearch& how,
+                             std::vector<std::string>& warnings) {
+  StepSearchResult r;
+  if (c.g_lo.empty()) {
+    c.t_lo = t_hi;
+    return r;
+  }
+  auto failed = [&](int code, StepSearchFailure where) {
+    r.outcome = StepSearchOutcome::failed;
+    r.code = code;
+    r.failure = where;
+    return r;
+  };
+  if (const int code = how.indicators_at(t_hi, c.g_hi)) return failed(code, StepSearchFailure::at_end);
+  const EventLocationOptions location{.refinement = RootRefinement::illinois,
+                                      .time_tolerance = how.time_tolerance,
+                                      .double_crossings = how.double_crossings,
+                                      .root_directions = how.root_directions};
+  const EventSearch search = locate_event(
+      how.indicators_at,
+      StepEnds{.t0 = c.t_lo, .t1 = t_hi, .g0 = c.g_lo, .g1 = c.g_hi,
+               .slope0 = c.slope_lo_valid ? std::span<const double>(c.slope_lo) : std::span<const double>()},
+      location,
+      [&] {
+        how.keep();
+        r.kept = true;
+      });
+  for (const HiddenPair& pair : search.hidden_pairs) {
+    ++r.hidden_pairs;
+    if (location.double_crossings == DoubleCrossingCheck::warn)
+      warnings.push_back(
+          hidden_pair_warning(how.integrator, how.indicator_name(pair.indicator), c.t_lo, t_hi, pair.approach));
+  }
+  if (search.check_skipped_code != 0)
+    warnings.push_back(check_skipped_warning(how.integrator, c.t_lo, t_hi, how.problem()));
+  if (search.code != 0)
+    return failed(search.code, search.failed_in_check ? StepSearchFailure::checking : StepSearchFailure::locating);
+  c.slope_lo = search.slope1;
+  c.slope_lo_valid = !search.slope1.empty();
+  if (!search.found) {
+    c.t_lo = t_hi;
+    c.g_lo = c.g_hi;
+    return r;
+  }
+  // The next search starts at the event with the indicators there: a
+  // caller that steps on without re-initialising (the idaRoberts_dns
+  // replay) would otherwise find the same crossing again from the old
+  // g_lo, forever.
+  c.t_lo = search.t;
+  c.g_lo = search.g;
+  c.slope_lo_valid = false;
+  r.outcome = StepSearchOutcome::event;
+  r.t = search.t;
+  r.directions = search.directions;
+  return r;
+}
+
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();

@@ -126,6 +126,66 @@ using KeepLastEvaluation = std::function<void()>;
 EventSearch locate_event(const IndicatorInterpolant& indicators_at, const StepEnds& ends,
                          const EventLocationOptions& options, const KeepLastEvaluation& keep = {});
 
+/// The event search of the SUNDIALS integrators (IDA, CVODE, ARKODE), one
+/// step after another on the integrator's interpolant: what is carried from
+/// one step's search to the next, as IDARootfind's tlo/glo.
+struct StepSearchCursor {
+  double t_lo = 0.0;               ///< events are searched up to here
+  std::vector<double> g_lo, g_hi;  ///< indicators at t_lo and at the last search's end
+  std::vector<double> slope_lo;    ///< dg/dt at t_lo, when slope_lo_valid
+  bool slope_lo_valid = false;
+  explicit StepSearchCursor(std::size_t indicator_count) : g_lo(indicator_count, 0.0), g_hi(indicator_count, 0.0) {}
+  /// A (re)start at t (the caller evaluates g_lo there): no slope known,
+  /// since the input and with it g' may jump at a start.
+  void restart(double t) {
+    t_lo = t;
+    slope_lo_valid = false;
+  }
+};
+
+/// How one integrator's interpolant is searched.
+struct InterpolantSearch {
+  const char* integrator = "";  ///< for the warnings
+  /// The bracket width (the integrator's round-off scale, 100 u (|t_n| + |h|)).
+  double time_tolerance = 0.0;
+  DoubleCrossingCheck double_crossings = DoubleCrossingCheck::locate;
+  std::span<const int> root_directions;  ///< the indicators' declared directions (hybrid_system.h)
+  /// The indicators on the interpolant at t, on the state completed the
+  /// way the integrator's returns are (the algebraic components and y'
+  /// from the differential ones), kept in the integrator's work vectors.
+  IndicatorInterpolant indicators_at;
+  KeepLastEvaluation keep;  ///< copies the work vectors' state: the located point (locate_event)
+  std::function<std::string(std::size_t)> indicator_name;
+  std::function<std::string()> problem;  ///< why the last evaluation failed
+};
+
+enum class StepSearchOutcome { no_event, event, failed };
+/// Where a failed search failed.
+enum class StepSearchFailure { at_end, locating, checking };
+
+struct StepSearchResult {
+  StepSearchOutcome outcome = StepSearchOutcome::no_event;
+  double t = 0.0;               ///< event: where (the far end of the final bracket)
+  std::vector<int> directions;  ///< event: per indicator +1, −1 or 0
+  /// event: `keep` was called (else the event is at t_hi: the state there
+  /// is the integrator's to evaluate).
+  bool kept = false;
+  int code = 0;                 ///< failed: the evaluation's code
+  StepSearchFailure failure = StepSearchFailure::at_end;
+  long hidden_pairs = 0;        ///< pairs the double-crossing check saw (located or warned)
+};
+
+/// Searches [cursor.t_lo, t_hi] of the integrator's last step for the
+/// earliest event (locate_event, Illinois to the given tolerance, the
+/// declared directions, the double-crossing check with the slopes carried
+/// from the previous step's end) and moves the cursor on: to t_hi when
+/// nothing fired, to the event (with the indicators there, the fired ones
+/// already past 0, as IDARootfind's glo = ghi) when one did. Warnings (a
+/// pair seen with `warn`, a check skipped) are appended to `warnings`.
+/// Without indicators the cursor moves to t_hi and nothing is evaluated.
+StepSearchResult search_step(StepSearchCursor& cursor, double t_hi, const InterpolantSearch& how,
+                             std::vector<std::string>& warnings);
+
 /// "<integrator>: indicator <name> changed sign and back inside the step
 /// [t_a, t_b] s (<g> at t = … s): a pair of events was not located
 /// (double_crossings = warn)".

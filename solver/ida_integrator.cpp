@@ -64,10 +64,7 @@ struct IdaIntegrator::Impl {
   // Event search (event_location.h) on the interpolant of the last step.
   N_Vector y_work = nullptr, yp_work = nullptr;    ///< the interpolant's evaluations
   N_Vector y_event = nullptr, yp_event = nullptr;  ///< the state at a located event
-  std::vector<double> g_lo, g_hi;  ///< indicators at t_lo and at the search's end
-  std::vector<double> slope_lo;    ///< dg/dt at t_lo, when slope_lo_valid
-  bool slope_lo_valid = false;
-  double t_lo = 0.0;               ///< events are searched up to here
+  StepSearchCursor events;         ///< t_lo, the indicators there, their slopes
   bool stepped = false;            ///< a step since the last (re)initialisation
   /// Set by resume() until the next advance returns: IDA failing on the
   /// repaired history restarts from the segment start (y_resume, yp_resume).
@@ -87,20 +84,19 @@ struct IdaIntegrator::Impl {
     zero_at_start = false;
     realtype h0 = 0.0;
     if (IDAGetActualInitStep(ida, &h0) != IDA_SUCCESS || h0 == 0.0) return 0;
-    const double ttol = (std::abs(t_lo) + std::abs(h0)) * std::numeric_limits<double>::epsilon() * 100.0;
+    const double ttol = (std::abs(events.t_lo) + std::abs(h0)) * std::numeric_limits<double>::epsilon() * 100.0;
     const double small_h = std::max(ttol / std::abs(h0), 0.1) * h0;
     N_VLinearSum(1.0, y_start, small_h, yp_start, y_work);
     std::vector<double> g_plus(n_roots, 0.0);
-    if (const int code = indicators(t_lo + small_h, y_work, yp_start, g_plus)) return code;
+    if (const int code = indicators(events.t_lo + small_h, y_work, yp_start, g_plus)) return code;
     for (std::size_t i = 0; i < n_roots; ++i)
-      if (g_lo[i] == 0.0 && g_plus[i] != 0.0) g_lo[i] = g_plus[i];
+      if (events.g_lo[i] == 0.0 && g_plus[i] != 0.0) events.g_lo[i] = g_plus[i];
     return 0;
   }
 
   Impl(const DaeView& s, const IdaOptions& o)
       : system(s), options(o), n(s.size()), n_roots(s.indicator_count()),
-        directions(indicator_directions(s)), completes(s.has_reduced_ode()), g_lo(n_roots, 0.0),
-        g_hi(n_roots, 0.0) {}
+        directions(indicator_directions(s)), completes(s.has_reduced_ode()), events(n_roots) {}
 
   /// The indicators at (t, y, y'); a non-finite one is a fatal failure (a
   /// NaN must never reach a root finder). Returns the first non-zero code.
@@ -296,9 +292,8 @@ void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const 
   }
   std::copy(y.begin(), y.end(), as_span(m.y).begin());
   std::copy(yp.begin(), yp.end(), as_span(m.yp).begin());
-  m.g_lo = std::move(g);
-  m.t_lo = t_;
-  m.slope_lo_valid = false;
+  m.events.g_lo = std::move(g);
+  m.events.restart(t_);
   m.resumed = true;
   m.t_resume = t;
   m.y_resume.assign(y.begin(), y.end());
@@ -336,13 +331,12 @@ void IdaIntegrator::start(double t, std::span<const double> y, std::span<const d
   }
   // The indicators at the start (IDARcheck1's evaluation): the reference
   // of the first search; one IDA cannot evaluate is returned by advance.
-  m.t_lo = t;
+  m.events.restart(t);
   m.stepped = false;
-  m.slope_lo_valid = false;
   m.deferred_failure.clear();
-  if (m.n_roots > 0 && m.indicators(t, m.y, m.yp, m.g_lo) != 0)
+  if (m.n_roots > 0 && m.indicators(t, m.y, m.yp, m.events.g_lo) != 0)
     m.deferred_failure = "IDA failed at t = " + format_time(t) + " s with IDA_RTFUNC_FAIL (" + m.problem + ")";
-  m.zero_at_start = std::find(m.g_lo.begin(), m.g_lo.end(), 0.0) != m.g_lo.end();
+  m.zero_at_start = std::find(m.events.g_lo.begin(), m.events.g_lo.end(), 0.0) != m.events.g_lo.end();
   if (m.zero_at_start) {
     N_VScale(1.0, m.y, m.y_start);
     N_VScale(1.0, m.yp, m.yp_start);
@@ -376,45 +370,29 @@ bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
     result.message = "IDA failed at t = " + format_time(t_) + " s with IDA_RTFUNC_FAIL (" + what + ")";
     return false;
   };
-  if (m.n_roots == 0) {
-    m.t_lo = t_hi;
-    return true;
-  }
-  if (const int code = m.indicators_on_interpolant(t_hi, m.g_hi)) return fail(code, m.problem);
-  const EventLocationOptions location{.refinement = RootRefinement::illinois,
-                                      .time_tolerance = ida_roundoff(m.ida),
-                                      .double_crossings = m.options.double_crossings,
-                                      .root_directions = m.directions};
-  bool kept = false;
-  const EventSearch search = locate_event(
-      [&](double t, std::span<double> g) { return m.indicators_on_interpolant(t, g); },
-      StepEnds{.t0 = m.t_lo, .t1 = t_hi, .g0 = m.g_lo, .g1 = m.g_hi,
-               .slope0 = m.slope_lo_valid ? std::span<const double>(m.slope_lo) : std::span<const double>()},
-      location,
-      [&] {
-        N_VScale(1.0, m.y_work, m.y_event);
-        N_VScale(1.0, m.yp_work, m.yp_event);
-        kept = true;
-      });
-  for (const HiddenPair& pair : search.hidden_pairs) {
-    ++m.double_crossings;
-    if (location.double_crossings == DoubleCrossingCheck::warn)
-      result.warnings.push_back(
-          hidden_pair_warning(name(), m.system.indicator_name(pair.indicator), m.t_lo, t_hi, pair.approach));
-  }
-  if (search.check_skipped_code != 0)
-    result.warnings.push_back(check_skipped_warning(name(), m.t_lo, t_hi, m.problem));
-  if (search.code != 0)
-    return fail(search.code, m.problem + (search.failed_in_check ? " (while checking for a double crossing)"
-                                                                 : " (while locating an event)"));
-  m.slope_lo = search.slope1;
-  m.slope_lo_valid = !search.slope1.empty();
-  if (!search.found) {
-    m.t_lo = t_hi;
-    m.g_lo = m.g_hi;
-    return true;
-  }
-  if (!kept) {  // at the search's end, where g_hi was evaluated (completed as there)
+  const StepSearchResult search = search_step(
+      m.events, t_hi,
+      InterpolantSearch{.integrator = name(),
+                        .time_tolerance = ida_roundoff(m.ida),
+                        .double_crossings = m.options.double_crossings,
+                        .root_directions = m.directions,
+                        .indicators_at = [&](double t, std::span<double> g) { return m.indicators_on_interpolant(t, g); },
+                        .keep =
+                            [&] {
+                              N_VScale(1.0, m.y_work, m.y_event);
+                              N_VScale(1.0, m.yp_work, m.yp_event);
+                            },
+                        .indicator_name = [&](std::size_t i) { return m.system.indicator_name(i); },
+                        .problem = [&] { return m.problem; }},
+      result.warnings);
+  m.double_crossings += search.hidden_pairs;
+  if (search.outcome == StepSearchOutcome::failed)
+    return fail(search.code, m.problem + (search.failure == StepSearchFailure::checking
+                                              ? " (while checking for a double crossing)"
+                                          : search.failure == StepSearchFailure::locating ? " (while locating an event)"
+                                                                                          : ""));
+  if (search.outcome == StepSearchOutcome::no_event) return true;
+  if (!search.kept) {  // at the search's end, where g_hi was evaluated (completed as there)
     if (const int code = IDAGetSolution(m.ida, t_hi, m.y_event, m.yp_event); code != IDA_SUCCESS)
       return fail(code, m.problem + " (IDAGetSolution at the event search's end)");
     if (m.completes && m.system.complete_state(t_hi, as_span(m.y_event), as_span(m.yp_event)) != 0)
@@ -423,14 +401,6 @@ bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
   N_VScale(1.0, m.y_event, m.y);
   N_VScale(1.0, m.yp_event, m.yp);
   t_ = search.t;
-  m.t_lo = search.t;
-  // The next search starts at the event with the indicators there (the
-  // fired ones already past 0; one exactly at 0 stays inactive until the
-  // next step moves it), as IDARootfind's glo = ghi: a caller that
-  // steps on without re-initialising (the idaRoberts_dns replay) would otherwise find the
-  // same crossing again from the old g_lo, forever.
-  m.g_lo = search.g;
-  m.slope_lo_valid = false;
   result.outcome = StepOutcome::root;
   result.t = search.t;
   result.root_directions = search.directions;
@@ -482,7 +452,7 @@ StepResult IdaIntegrator::advance_once(double t_out, double t_stop) {
       realtype tn = t_;
       IDAGetCurrentTime(m.ida, &tn);
       const double t_hi = std::min(tn, t_out);
-      if (t_hi - m.t_lo > ida_roundoff(m.ida)) {
+      if (t_hi - m.events.t_lo > ida_roundoff(m.ida)) {
         if (!search_events(t_hi, result)) return result;
         if (result.outcome == StepOutcome::root) return result;
       }
