@@ -71,16 +71,16 @@ int main(int argc, char** argv) {
   }
   std::printf("%s%s, reference ida rtol 1e-12: %zu samples\n", scenario.c_str(), stiff ? " (stiff plant)" : "",
               reference.t_sample.size());
-  std::printf("%-10s %7s %11s %6s %8s %8s %8s %8s %8s %8s %10s\n", "solver", "rtol", "max|dth|deg", "cmdDif",
-              "steps", "rejects", "res", "jac", "newton", "reinit", "wall_ms");
+  std::printf("%-10s %7s %11s %6s %8s %8s %8s %8s %8s %8s %10s %9s\n", "solver", "rtol", "max|dth|deg", "cmdDif",
+              "steps", "rejects", "res", "jac", "newton", "reinit", "wall_ms", "1st_dif_s");
   for (const auto& [solver, rtol] : points) {
     const validation::SweepPoint p =
         validation::measure_point(base, reference, solver, rtol, repeats, /*repeat_budget_s=*/60.0);
     const auto& s = p.statistics;
-    std::printf("%-10s %7.0e %11.3e %6d %8ld %8ld %8ld %8ld %8ld %8ld %10.2f%s\n", solver.c_str(), rtol,
+    std::printf("%-10s %7.0e %11.3e %6d %8ld %8ld %8ld %8ld %8ld %8ld %10.2f %9.2f%s\n", solver.c_str(), rtol,
                 p.comparison.max_angle_error_deg, p.comparison.command_differences, s.steps, s.rejected_steps,
                 s.residual_evaluations, s.jacobian_evaluations, s.nonlinear_iterations, s.reinitializations,
-                1e3 * p.wall_time_s, p.comparison.completed ? "" : "  FAILED");
+                1e3 * p.wall_time_s, p.comparison.first_command_difference_s, p.comparison.completed ? "" : "  FAILED");
   }
   return 0;
 }

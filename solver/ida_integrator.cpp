@@ -14,6 +14,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -213,6 +214,16 @@ namespace {
 /// A state that differs from IDA's own by more than its error weights
 /// (‖Δy‖ > 1, WRMS) jumped: that is a restart, not a kink.
 constexpr double kResumeJump = 1.0;
+/// The central differences' offset, as a fraction of IDA's last step h:
+/// on the solution's own time scale (not the clock's: √ε max(1 s, |t|)
+/// grows with t and would reach h on a long run). The differences then
+/// give the new branch's y'' and y''' as seen over the next step, the
+/// span the repaired history must match; far smaller offsets (ε^(1/4) h
+/// and below) see the noise of the state completion's own Newton solve in
+/// the second difference (measured on the closed-loop step at rtol 1e-8:
+/// 12 534 steps with h/10, 12 906 and a larger error with h/30, 29 648
+/// with ε^(1/4) h).
+constexpr double kResumeProbe = 0.1;
 }  // namespace
 
 void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const double> yp) {
@@ -251,34 +262,79 @@ void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const 
   }
   // The history repair (ida_integrator.h): phi[0] = y_n, phi[1] = y_n −
   // y_{n−1} = psi[0] · [y_n, y_{n−1}] with psi[0] = t_n − t_{n−1}, the
-  // higher phi[j] the higher modified divided differences. The new branch
-  // continued backwards is the old one plus Δy + Δy' (t − t_n) to first
-  // order: Δy adds to phi[0], psi[0] Δy' to phi[1]; a linear term changes
-  // no higher difference.
+  // higher phi[j] = psi[0]…psi[j−1] [y_n, …, y_{n−j}] the higher modified
+  // divided differences. The new branch continued backwards is the old
+  // one plus a correction polynomial: to first order Δy + Δy' s (Δy adds
+  // to phi[0], psi[0] Δy' to phi[1]); the higher-order terms when IDA's
+  // history holds them (order ≥ 2, ≥ 3) and the system offers its reduced
+  // ODE. In all, the correction is the polynomial p(s) = Δy + Δy' s + Δy'' s²/2 + Δy''' s³/6
+  // (s = t − t_n), and phi[j] grows by psi[0]…psi[j−1] times p's divided
+  // difference over the nodes 0, −psi[0], …, −psi[j−1] (for j = 1 that is
+  // psi[0] Δy' − psi[0]² Δy''/2 + …). y'' and y''' of the new branch by
+  // central differences of its rates around t (complete_state at
+  // y ± δ y' + δ²/2 y''), of the old one on IDA's interpolant.
   auto* ida = static_cast<IDAMem>(m.ida);
-  // The second-order term, when IDA's history holds one (order ≥ 2) and
-  // the system offers its reduced ODE: Δy'' (t − t_n)²/2 adds
-  // −psi[0]² Δy''/2 to phi[1] and psi[0] psi[1] Δy''/2 to phi[2]. y'' of
-  // the new branch by a difference quotient of the rates along y'
-  // (complete_state), of the old one on IDA's interpolant.
-  std::vector<double> half_dypp(m.n, 0.0);
-  if (ida->ida_kused >= 2 && IDAGetDky(m.ida, t_, 2, m.yp_work) == IDA_SUCCESS) {
-    const double delta = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(t));
-    std::vector<double> y_ahead(y.begin(), y.end()), yp_ahead(m.n, 0.0);
-    for (std::size_t i = 0; i < m.n; ++i) y_ahead[i] += delta * yp[i];
-    if (m.system.complete_state(t + delta, y_ahead, yp_ahead) == 0) {
-      const auto ypp_old = as_span(m.yp_work);
+  const int order = ida->ida_kused;
+  const int degree = std::min(order, 3);
+  std::vector<std::array<double, 4>> c(m.n, std::array<double, 4>{0.0, 0.0, 0.0, 0.0});
+  for (std::size_t i = 0; i < m.n; ++i) {
+    c[i][0] = y[i] - own_y[i];
+    c[i][1] = yp[i] - own_yp[i];
+  }
+  if (degree >= 2 && m.completes) {
+    const double h_scale = ida->ida_hused > 0.0 ? ida->ida_hused : std::abs(ida->ida_hh);
+    const double delta = kResumeProbe * h_scale;
+    std::vector<double> ypp(m.n, 0.0), yppp(m.n, 0.0);
+    std::vector<double> y_plus(m.n), y_minus(m.n), yp_plus(m.n), yp_minus(m.n);
+    bool ok = true;
+    for (int pass = 0; pass < (degree >= 3 ? 2 : 1) && ok; ++pass) {
       for (std::size_t i = 0; i < m.n; ++i) {
-        const double h = 0.5 * ((yp_ahead[i] - yp[i]) / delta - ypp_old[i]);
-        half_dypp[i] = std::isfinite(h) ? h : 0.0;
+        y_plus[i] = y[i] + delta * yp[i] + 0.5 * delta * delta * ypp[i];
+        y_minus[i] = y[i] - delta * yp[i] + 0.5 * delta * delta * ypp[i];
+      }
+      ok = m.system.complete_state(t + delta, y_plus, yp_plus) == 0 &&
+           m.system.complete_state(t - delta, y_minus, yp_minus) == 0;
+      for (std::size_t i = 0; i < m.n && ok; ++i) {
+        ypp[i] = (yp_plus[i] - yp_minus[i]) / (2.0 * delta);
+        yppp[i] = (yp_plus[i] - 2.0 * yp[i] + yp_minus[i]) / (delta * delta);
+      }
+    }
+    if (ok && IDAGetDky(m.ida, t_, 2, m.yp_work) == IDA_SUCCESS) {
+      const auto old2 = as_span(m.yp_work);
+      for (std::size_t i = 0; i < m.n; ++i) {
+        const double v = 0.5 * (ypp[i] - old2[i]);
+        c[i][2] = std::isfinite(v) ? v : 0.0;
+      }
+      if (degree >= 3 && IDAGetDky(m.ida, t_, 3, m.yp_work) == IDA_SUCCESS) {
+        const auto old3 = as_span(m.yp_work);
+        for (std::size_t i = 0; i < m.n; ++i) {
+          const double v = (yppp[i] - old3[i]) / 6.0;
+          c[i][3] = std::isfinite(v) ? v : 0.0;
+        }
       }
     }
   }
-  const double psi0 = ida->ida_psi[0], psi1 = ida->ida_psi[1];
-  for (std::size_t i = 0; i < m.n; ++i) {
-    NV_Ith_S(ida->ida_phi[0], i) += y[i] - own_y[i];
-    NV_Ith_S(ida->ida_phi[1], i) += psi0 * (yp[i] - own_yp[i]) - psi0 * psi0 * half_dypp[i];
-    if (ida->ida_kused >= 2) NV_Ith_S(ida->ida_phi[2], i) += psi0 * psi1 * half_dypp[i];
+  {
+    // The nodes of phi[0…top]: s_0 = 0, s_j = −psi[j−1]; the higher
+    // differences of a cubic are 0 (not added: only their round-off).
+    const int top = std::min(order, 3);
+    std::array<double, 4> nodes{};
+    for (int j = 1; j <= top; ++j) nodes[j] = -ida->ida_psi[j - 1];
+    for (std::size_t i = 0; i < m.n; ++i) {
+      // Newton's divided differences of p over the nodes, in place.
+      std::array<double, 4> dd{};
+      for (int j = 0; j <= top; ++j) {
+        const double s = nodes[j];
+        dd[j] = c[i][0] + s * (c[i][1] + s * (c[i][2] + s * c[i][3]));
+      }
+      for (int level = 1; level <= top; ++level)
+        for (int j = top; j >= level; --j) dd[j] = (dd[j] - dd[j - 1]) / (nodes[j] - nodes[j - level]);
+      double scale = 1.0;
+      for (int j = 0; j <= top; ++j) {
+        NV_Ith_S(ida->ida_phi[j], i) += scale * dd[j];
+        scale *= ida->ida_psi[j];
+      }
+    }
   }
   // IDA shortened its last step to land on t (IDASetStopTime), possibly
   // to a sliver, and would grow the next one from there by at most 2× a

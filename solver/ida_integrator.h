@@ -48,12 +48,15 @@
 /// a start only the input moved: y is continuous and y' jumps (the held
 /// voltage changes T'). So `resume` keeps IDA's history and repairs it:
 /// the backward-difference history (IDA's phi) is shifted to the new
-/// branch to second order: Δy to phi[0], Δy' and Δy'' (t - t_n)^2/2 to
-/// phi[1] and phi[2] (see resume(); Δy'' from a difference quotient of the
-/// system's reduced ODE along the new y', DaeView::complete_state, when it
-/// has one, else first order only), so that the next step's predictor
-/// already follows the new branch. What is left of the kink (Δy''' and
-/// the higher Taylor terms of the new branch minus the old) is seen
+/// branch to third order: the correction polynomial Δy + Δy' s + Δy'' s²/2
+/// + Δy''' s³/6 (s = t − t_n) is added to phi through its divided
+/// differences over IDA's nodes (see resume(); Δy'' and Δy''' from central
+/// differences of the system's reduced ODE along the new y',
+/// DaeView::complete_state, at ±h/10 of IDA's last step h, when it has
+/// one, else first order only; the old branch's from IDA's interpolant),
+/// so that the next step's predictor already follows the new branch. What
+/// is left of the kink (Δy'''' and the higher Taylor terms of the new
+/// branch minus the old) is seen
 /// by IDA's error test as local error, and controlled like any. A state
 /// that jumped by more than the error weights (‖Δy‖ > 1 WRMS), an
 /// indicator exactly at 0, or no step yet, restart instead; so does an
