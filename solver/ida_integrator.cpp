@@ -117,13 +117,57 @@ struct IdaIntegrator::Impl {
     return 0;
   }
 
+  /// y(t) and y'(t) on IDA's interpolating polynomial, into yy and yyp;
+  /// false for a t before IDA's last step. With IDA's memory layout at
+  /// hand (6.4), evaluated here from phi and psi with IDAGetSolution's
+  /// coefficients and its order of summation (y = phi[0] + c_1 phi[1] +
+  /// …, y' = d_1 phi[1] + d_2 phi[2] + …, term by term as its
+  /// N_VLinearCombination adds them), so the values are IDAGetSolution's
+  /// bit for bit at a fraction of its cost on a small system (two
+  /// generic vector combinations of kused + 1 vectors per call, the event
+  /// search's largest cost after IDA's own steps); else IDAGetSolution.
+  bool interpolate(double t, N_Vector yy, N_Vector yyp) {
+#if SMASIM_IDA_HISTORY_REPAIR
+    const auto* mem = static_cast<const IDAMemRec*>(ida);
+    const double tn = mem->ida_tn, hh = mem->ida_hh;
+    double tfuzz = 100.0 * mem->ida_uround * (std::abs(tn) + std::abs(hh));
+    if (hh < 0.0) tfuzz = -tfuzz;
+    if ((t - (tn - mem->ida_hused - tfuzz)) * hh < 0.0) return false;
+    const int order = mem->ida_kused == 0 ? 1 : mem->ida_kused;
+    std::array<double, 6> cvals{}, dvals{};
+    const double delt = t - tn;
+    double c = 1.0, d = 0.0, gam = delt / mem->ida_psi[0];
+    cvals[0] = c;
+    for (int j = 1; j <= order; ++j) {
+      d = d * gam + c / mem->ida_psi[j - 1];
+      c = c * gam;
+      gam = (delt + mem->ida_psi[j - 1]) / mem->ida_psi[j];
+      cvals[j] = c;
+      dvals[j - 1] = d;
+    }
+    double* out_y = NV_DATA_S(yy);
+    double* out_yp = NV_DATA_S(yyp);
+    for (std::size_t i = 0; i < n; ++i) {
+      double sum_y = NV_Ith_S(mem->ida_phi[0], i);
+      double sum_yp = dvals[0] * NV_Ith_S(mem->ida_phi[1], i);
+      for (int j = 1; j <= order; ++j) sum_y = cvals[j] * NV_Ith_S(mem->ida_phi[j], i) + sum_y;
+      for (int j = 2; j <= order; ++j) sum_yp = dvals[j - 1] * NV_Ith_S(mem->ida_phi[j], i) + sum_yp;
+      out_y[i] = sum_y;
+      out_yp[i] = sum_yp;
+    }
+    return true;
+#else
+    return IDAGetSolution(ida, t, yy, yyp) == IDA_SUCCESS;
+#endif
+  }
+
   /// The indicators on IDA's interpolant at t (into y_work, yp_work),
   /// completed when the system offers its reduced ODE (ida_integrator.h):
   /// the differential components from the interpolant, the algebraic ones
   /// and y' from them, so that the state at a located event meets the
   /// algebraic equations and shows the crossing the search found.
   int indicators_on_interpolant(double t, std::span<double> g) {
-    if (IDAGetSolution(ida, t, y_work, yp_work) != IDA_SUCCESS) {
+    if (!interpolate(t, y_work, yp_work)) {
       problem = "t = " + format_time(t) + " s lies outside IDA's last step";
       return -1;
     }
