@@ -23,6 +23,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -69,19 +70,36 @@ void ida_step(benchmark::State& state) {
   const solver::DaeAdapter<models::ActuatorDae> view(system);
   solver::IdaIntegrator ida(view, {.relative_tolerance = 1e-8, .absolute_tolerances = {1e-10}});
   std::vector<double> y(system.size()), yp(system.size());
-  system.initial_state(0.0, y, yp);
-  ida.reinitialize(0.0, y, yp);
   const double t_end = 5.0;
+  // A segment's start, untimed: IDA's first step comes from t_out (and an
+  // advance to just past t = 0 is refused as too close to the start), so
+  // every segment begins with an advance to 1 µs.
+  long untimed_steps = 0, restarts = 0;
+  auto start_segment = [&] {
+    const long before = ida.statistics().steps;
+    system.initial_state(0.0, y, yp);
+    ida.reinitialize(0.0, y, yp);
+    ida.advance(1e-6, t_end);
+    untimed_steps += ida.statistics().steps - before;
+  };
+  start_segment();
   for (auto _ : state) {
-    // Just past IDA's current time: advance returns after one step.
-    const solver::StepResult step = ida.advance(std::nextafter(ida.t(), t_end), t_end);
+    // Just past where IDA's steps reached (not past the last return, which
+    // lies inside IDA's last step and would only interpolate): advance
+    // takes exactly one step, with its event search and output.
+    const solver::StepResult step =
+        ida.advance(std::nextafter(ida.t_reached(), std::numeric_limits<double>::infinity()), t_end);
     if (step.outcome != solver::StepOutcome::reached || ida.t() >= t_end) {
       state.PauseTiming();
-      system.initial_state(0.0, y, yp);
-      ida.reinitialize(0.0, y, yp);
+      start_segment();
+      ++restarts;
       state.ResumeTiming();
     }
   }
+  // One step per iteration: steps_per_iteration = 1 shows it.
+  state.counters["steps_per_iteration"] = benchmark::Counter(
+      static_cast<double>(ida.statistics().steps - untimed_steps), benchmark::Counter::kAvgIterations);
+  state.counters["restarts"] = static_cast<double>(restarts);
 }
 
 /// One run of a case per iteration; the accuracy counters from the first.

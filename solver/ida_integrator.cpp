@@ -268,6 +268,8 @@ constexpr double kResumeJump = 1.0;
 /// 12 534 steps with h/10, 12 906 and a larger error with h/30, 29 648
 /// with ε^(1/4) h).
 constexpr double kResumeProbe = 0.1;
+/// The correction polynomial's degree: a cubic (ida_integrator.h).
+constexpr int kResumeDegree = 3;
 }  // namespace
 
 void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const double> yp) {
@@ -319,8 +321,9 @@ void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const 
   // y ± δ y' + δ²/2 y''), of the old one on IDA's interpolant.
   auto* ida = static_cast<IDAMem>(m.ida);
   const int order = ida->ida_kused;
-  const int degree = std::min(order, 3);
-  std::vector<std::array<double, 4>> c(m.n, std::array<double, 4>{0.0, 0.0, 0.0, 0.0});
+  const int degree = std::min(order, kResumeDegree);
+  // c[i][k]: the correction's Taylor coefficient of s^k, Δy^(k)/k!.
+  std::vector<std::array<double, kResumeDegree + 1>> c(m.n, std::array<double, kResumeDegree + 1>{});
   for (std::size_t i = 0; i < m.n; ++i) {
     c[i][0] = y[i] - own_y[i];
     c[i][1] = yp[i] - own_yp[i];
@@ -328,48 +331,58 @@ void IdaIntegrator::resume(double t, std::span<const double> y, std::span<const 
   if (degree >= 2 && m.completes) {
     const double h_scale = ida->ida_hused > 0.0 ? ida->ida_hused : std::abs(ida->ida_hh);
     const double delta = kResumeProbe * h_scale;
-    std::vector<double> ypp(m.n, 0.0), yppp(m.n, 0.0);
-    std::vector<double> y_plus(m.n), y_minus(m.n), yp_plus(m.n), yp_minus(m.n);
+    // der[k][i]: y^(k) of the new branch, k = 2, 3, from the rates f = y'
+    // at t ± δ (y'' = (f₊ − f₋)/2δ, y''' = (f₊ − 2f + f₋)/δ²); the states
+    // there follow the Taylor polynomial of the previous pass, one more
+    // derivative per pass (the symmetric stencil cancels the odd errors).
+    // A quartic term by a five-point stencil was tried and measured worse
+    // (10 998 steps, 1453 error-test failures and 1.2e-6° at rtol 1e-8
+    // against 12 301, 554 and 3.1e-7°): y'''' of the new branch minus
+    // that of IDA's order-4 polynomial is mostly the latter's error.
+    std::array<std::vector<double>, kResumeDegree + 1> der;
+    for (auto& d : der) d.assign(m.n, 0.0);
+    std::vector<double> y_at(m.n), f_minus(m.n), f_plus(m.n);
     bool ok = true;
-    for (int pass = 0; pass < (degree >= 3 ? 2 : 1) && ok; ++pass) {
-      for (std::size_t i = 0; i < m.n; ++i) {
-        y_plus[i] = y[i] + delta * yp[i] + 0.5 * delta * delta * ypp[i];
-        y_minus[i] = y[i] - delta * yp[i] + 0.5 * delta * delta * ypp[i];
+    for (int pass = 0; pass < degree - 1 && ok; ++pass) {
+      for (const double s : {-delta, delta}) {
+        for (std::size_t i = 0; i < m.n; ++i) {
+          double taylor = 0.0;  // s²/2 y'' + s³/6 y''' over s, by Horner
+          for (int k = kResumeDegree; k >= 2; --k) taylor = s / k * (der[k][i] + taylor);
+          y_at[i] = y[i] + s * (yp[i] + taylor);
+        }
+        ok = ok && m.system.complete_state(t + s, y_at, s < 0.0 ? f_minus : f_plus) == 0;
       }
-      ok = m.system.complete_state(t + delta, y_plus, yp_plus) == 0 &&
-           m.system.complete_state(t - delta, y_minus, yp_minus) == 0;
       for (std::size_t i = 0; i < m.n && ok; ++i) {
-        ypp[i] = (yp_plus[i] - yp_minus[i]) / (2.0 * delta);
-        yppp[i] = (yp_plus[i] - 2.0 * yp[i] + yp_minus[i]) / (delta * delta);
+        der[2][i] = (f_plus[i] - f_minus[i]) / (2.0 * delta);
+        der[3][i] = (f_plus[i] - 2.0 * yp[i] + f_minus[i]) / (delta * delta);
       }
     }
-    if (ok && IDAGetDky(m.ida, t_, 2, m.yp_work) == IDA_SUCCESS) {
-      const auto old2 = as_span(m.yp_work);
+    double factorial = 1.0;
+    for (int k = 2; k <= degree && ok; ++k) {
+      factorial *= k;
+      if (IDAGetDky(m.ida, t_, k, m.yp_work) != IDA_SUCCESS) break;
+      const auto old_k = as_span(m.yp_work);
       for (std::size_t i = 0; i < m.n; ++i) {
-        const double v = 0.5 * (ypp[i] - old2[i]);
-        c[i][2] = std::isfinite(v) ? v : 0.0;
-      }
-      if (degree >= 3 && IDAGetDky(m.ida, t_, 3, m.yp_work) == IDA_SUCCESS) {
-        const auto old3 = as_span(m.yp_work);
-        for (std::size_t i = 0; i < m.n; ++i) {
-          const double v = (yppp[i] - old3[i]) / 6.0;
-          c[i][3] = std::isfinite(v) ? v : 0.0;
-        }
+        const double v = (der[k][i] - old_k[i]) / factorial;
+        c[i][k] = std::isfinite(v) ? v : 0.0;
       }
     }
   }
   {
     // The nodes of phi[0…top]: s_0 = 0, s_j = −psi[j−1]; the higher
-    // differences of a cubic are 0 (not added: only their round-off).
-    const int top = std::min(order, 3);
-    std::array<double, 4> nodes{};
+    // differences of the correction polynomial are 0 (not added: only
+    // their round-off).
+    const int top = std::min(order, kResumeDegree);
+    std::array<double, kResumeDegree + 1> nodes{};
     for (int j = 1; j <= top; ++j) nodes[j] = -ida->ida_psi[j - 1];
     for (std::size_t i = 0; i < m.n; ++i) {
       // Newton's divided differences of p over the nodes, in place.
-      std::array<double, 4> dd{};
+      std::array<double, kResumeDegree + 1> dd{};
       for (int j = 0; j <= top; ++j) {
         const double s = nodes[j];
-        dd[j] = c[i][0] + s * (c[i][1] + s * (c[i][2] + s * c[i][3]));
+        double v = 0.0;
+        for (int k = kResumeDegree; k >= 0; --k) v = v * s + c[i][k];
+        dd[j] = v;
       }
       for (int level = 1; level <= top; ++level)
         for (int j = top; j >= level; --j) dd[j] = (dd[j] - dd[j - 1]) / (nodes[j] - nodes[j - level]);
@@ -620,6 +633,12 @@ StepResult IdaIntegrator::advance_once(double t_out, double t_stop) {
     msg << " (" << m.sundials.last_error() << ")";
   result.message = msg.str();
   return result;
+}
+
+double IdaIntegrator::t_reached() const {
+  realtype tn = t_;
+  if (impl_->initialised && impl_->stepped && IDAGetCurrentTime(impl_->ida, &tn) == IDA_SUCCESS) return tn;
+  return t_;
 }
 
 std::span<const double> IdaIntegrator::y() const { return as_span(impl_->y); }

@@ -113,6 +113,10 @@ class IdaIntegrator {
   std::span<const double> y() const;
   std::span<const double> yp() const;
   double t() const { return t_; }
+  /// Where IDA's steps have reached (its t_n, ≥ t() between returns
+  /// inside a step; t() before the first step of a segment). advance to
+  /// just past it takes exactly one step (bench/, ida/step).
+  double t_reached() const;
 
   /// Totals over all segments so far, including the current one.
   IntegratorStatistics statistics() const;
