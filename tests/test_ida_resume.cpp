@@ -178,6 +178,36 @@ TEST(IdaResume, ClosedLoopStepAgreesWithATightReferenceSampleForSample) {
   EXPECT_LT(st.reinitializations, 40);
 }
 
+TEST(IdaResume, ThirdOrderRepairSavesStepsOnTheClosedLoopAtEqualAccuracy) {
+  // The 80° TDC step over 8 s (160 samples, a command change at nearly
+  // every one) at rtol 1e-8: the history repaired to third order, against
+  // dopri5 at 1e-10 (no history at all). Measured: 2527 steps and 107
+  // error-test failures with the cubic correction, 3283 and 222 with the
+  // quadratic one it replaced (one-sided y'' at √ε max(1 s, |t|)); the
+  // bound sits between, so a repair that loses its third-order term, or
+  // whose differences fall into the completion's noise, fails here.
+  validation::StudyCase c{.label = "step_tdc/modified",
+                          .scenario = simulation::embedded_scenario("step_tdc"),
+                          .variant = models::KineticsVariant::modified};
+  c.scenario.t_end_s = 8.0;
+  simulation::Scenario dopri = c.scenario;
+  dopri.solver = validation::sweep_settings(c.scenario, "dopri5", 1e-10);
+  const simulation::ClosedLoopResult reference = validation::run_case(dopri, c.variant);
+  ASSERT_TRUE(reference.trajectory.driver.completed) << reference.trajectory.driver.message;
+  simulation::Scenario s = c.scenario;
+  s.solver = validation::sweep_settings(c.scenario, "ida", 1e-8);
+  const simulation::ClosedLoopResult run = validation::run_case(s, c.variant);
+  ASSERT_TRUE(run.trajectory.driver.completed) << run.trajectory.driver.message;
+  const validation::RunComparison cmp = validation::compare_runs(run, reference, c.scenario.parameters);
+  EXPECT_LE(cmp.max_angle_error_deg, 1e-6);
+  EXPECT_EQ(cmp.command_differences, 0);
+  EXPECT_TRUE(cmp.same_events);
+  const auto& st = run.trajectory.driver.statistics;
+  EXPECT_LT(st.steps, 2900) << "rejected " << st.rejected_steps;
+  EXPECT_LT(st.rejected_steps, 170);
+  EXPECT_LE(st.reinitializations, st.root_stops + st.events + 1);
+}
+
 TEST(IdaResume, StiffPlantClosedLoopAgreesWithCvodeSampleForSample) {
   // The stiff plant (data/params/stiff.toml, λ ≈ −5000 s⁻¹ in the
   // mechanics) under the same 80° TDC step: the resumed IDA against CVODE's
