@@ -1,6 +1,5 @@
 /// Regression on actuator tests, stage fit (regression_actuator_fit.h).
 
-#include "simulation/parallel_for.h"
 #include "validation/regression_actuator_fit.h"
 
 #include <chrono>
@@ -9,6 +8,7 @@
 
 #include "io/hdf5_file.h"
 #include "io/output_file.h"
+#include "simulation/parallel_for.h"
 #include "simulation/parameter_file.h"
 #include "simulation/simulation.h"
 #include "validation/regression_fit_core.h"
@@ -39,37 +39,16 @@ class ActuatorResidual final : public ceres::CostFunction {
     const double* x = parameters[0];
     const double c = spec_.fit_offsets ? parameters[1][0] : fixed_offset_;
     const std::vector<double>& data = test_.output_on_time_base;
-    const std::size_t n = data.size(), m = layout_.size();
+    const std::size_t n = data.size();
     std::vector<double> model;
     if (!output(x, model)) return false;
     for (std::size_t i = 0; i < n; ++i) residuals[i] = model[i] + c - data[i];
     if (!jacobians) return true;
-    if (jacobians[0]) {
-      std::vector<std::vector<double>> runs(2 * m);
-      std::vector<char> ok(2 * m, 0);
-      std::vector<double> steps(m);
-      for (std::size_t j = 0; j < m; ++j) steps[j] = layout_.step(x, j);
-      simulation::parallel_for(2 * m, static_cast<unsigned>(threads_), [&](std::size_t task) {
-        const std::size_t j = task / 2;
-        std::vector<double> xp(x, x + m);
-        xp[j] += task % 2 == 0 ? steps[j] : -steps[j];
-        try {
-          ok[task] = output(xp.data(), runs[task]);
-        } catch (const std::exception&) {
-          ok[task] = 0;
-        }
-      });
-      for (std::size_t j = 0; j < m; ++j) {
-        const bool up = ok[2 * j], down = ok[2 * j + 1];
-        const std::vector<double>&plus = runs[2 * j], &minus = runs[2 * j + 1];
-        const double h = steps[j];
-        if (!up && !down) return false;
-        for (std::size_t i = 0; i < n; ++i)
-          jacobians[0][i * m + j] = up && down ? (plus[i] - minus[i]) / (2 * h)
-                                    : up       ? (plus[i] - model[i]) / h
-                                               : (model[i] - minus[i]) / h;
-      }
-    }
+    if (jacobians[0] &&
+        !central_difference_jacobian(
+            layout_, x, model, [this](const double* xp, std::vector<double>& out) { return output(xp, out); },
+            threads_, jacobians[0]))
+      return false;
     if (spec_.fit_offsets && jacobians[1])
       for (std::size_t i = 0; i < n; ++i) jacobians[1][i] = 1.0;
     return true;

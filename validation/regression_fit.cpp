@@ -86,35 +86,11 @@ class TestResidual final : public ceres::CostFunction {
     if (!strain(x, model)) return false;
     for (std::size_t i = 0; i < n; ++i) residuals[i] = model[i] + c - data_[i];
     if (!jacobians) return true;
-    if (jacobians[0]) {
-      // 2m perturbed simulations (x ± h e_j), in parallel.
-      std::vector<std::vector<double>> runs(2 * m);
-      std::vector<char> ok(2 * m, 0);
-      std::vector<double> steps(m);
-      for (std::size_t j = 0; j < m; ++j) steps[j] = layout_.step(x, j);
-      simulation::parallel_for(2 * m, static_cast<unsigned>(threads_), [&](std::size_t task) {
-        const std::size_t j = task / 2;
-        std::vector<double> xp(x, x + m);
-        xp[j] += task % 2 == 0 ? steps[j] : -steps[j];
-        try {
-          ok[task] = layout_.feasible(xp.data()) && strain(xp.data(), runs[task]);
-        } catch (const std::exception&) {
-          ok[task] = 0;
-        }
-      });
-      for (std::size_t j = 0; j < m; ++j) {
-        const bool up = ok[2 * j], down = ok[2 * j + 1];
-        const std::vector<double>&plus = runs[2 * j], &minus = runs[2 * j + 1];
-        const double h = steps[j];
-        if (!up && !down) return false;
-        for (std::size_t i = 0; i < n; ++i) {
-          const double d = up && down ? (plus[i] - minus[i]) / (2 * h)
-                           : up       ? (plus[i] - model[i]) / h
-                                      : (model[i] - minus[i]) / h;
-          jacobians[0][i * m + j] = d;
-        }
-      }
-    }
+    if (jacobians[0] &&
+        !central_difference_jacobian(
+            layout_, x, model, [this](const double* xp, std::vector<double>& out) { return strain(xp, out); },
+            threads_, jacobians[0]))
+      return false;
     if (spec_.fit_offsets && jacobians[1])
       for (std::size_t i = 0; i < n; ++i) jacobians[1][i] = 1.0;
     return true;

@@ -3,6 +3,8 @@
 
 #include "validation/regression_fit_core.h"
 
+#include "simulation/parallel_for.h"
+
 #include <chrono>
 #include <initializer_list>
 #include <tuple>
@@ -55,6 +57,37 @@ std::string parameter_names() {
   std::string s;
   for (const ParameterInfo& p : parameter_table()) s += (s.empty() ? "" : ", ") + std::string(p.name);
   return s;
+}
+
+bool central_difference_jacobian(const Layout& layout, const double* x, const std::vector<double>& model,
+                                 const ModelRun& run, int threads, double* jacobian) {
+  const std::size_t n = model.size(), m = layout.size();
+  // 2m perturbed runs (x ± h e_j), in parallel.
+  std::vector<std::vector<double>> runs(2 * m);
+  std::vector<char> ok(2 * m, 0);
+  std::vector<double> steps(m);
+  for (std::size_t j = 0; j < m; ++j) steps[j] = layout.step(x, j);
+  simulation::parallel_for(2 * m, static_cast<unsigned>(threads), [&](std::size_t task) {
+    const std::size_t j = task / 2;
+    std::vector<double> xp(x, x + m);
+    xp[j] += task % 2 == 0 ? steps[j] : -steps[j];
+    try {
+      ok[task] = run(xp.data(), runs[task]);
+    } catch (const std::exception&) {
+      ok[task] = 0;
+    }
+  });
+  for (std::size_t j = 0; j < m; ++j) {
+    const bool up = ok[2 * j], down = ok[2 * j + 1];
+    const std::vector<double>&plus = runs[2 * j], &minus = runs[2 * j + 1];
+    const double h = steps[j];
+    if (!up && !down) return false;
+    for (std::size_t i = 0; i < n; ++i)
+      jacobian[i * m + j] = up && down ? (plus[i] - minus[i]) / (2 * h)
+                            : up       ? (plus[i] - model[i]) / h
+                                       : (model[i] - minus[i]) / h;
+  }
+  return true;
 }
 
 FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vector<FitBlock> blocks_in,

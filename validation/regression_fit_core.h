@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <iomanip>
 #include <ostream>
 #include <stdexcept>
@@ -238,6 +239,21 @@ class ProgressCallback final : public ceres::IterationCallback {
   std::ostream* out_;
 };
 
+
+/// The model's values at the scaled unknowns x, one per residual of a test
+/// (strain, position, ...); false when x is infeasible or the run failed.
+using ModelRun = std::function<bool(const double* x, std::vector<double>& out)>;
+
+/// The central-difference Jacobian of one test's model values, n × m
+/// row-major into `jacobian` (n = model.size(), m = layout.size()):
+/// ∂model_i/∂x_j = (run(x + h_j e_j)_i − run(x − h_j e_j)_i) / (2 h_j), h_j =
+/// layout.step(x, j); the 2m runs on `threads` threads (a run that throws
+/// counts as failed). Where one of the two runs fails (a step across a bound
+/// or out of the feasible set) the difference is one-sided against `model`,
+/// the run at x. False when both fail for some j. Shared by the IDA paths
+/// of the isobaric and the actuator fits (bitwise the arithmetic both had).
+bool central_difference_jacobian(const Layout& layout, const double* x, const std::vector<double>& model,
+                                 const ModelRun& run, int threads, double* jacobian);
 
 /// One residual block of a fit: a test's cost function (owned by the
 /// problem once given) and its offset's start.
