@@ -480,3 +480,48 @@ TEST_F(RegressionTest, FitSpecificationErrorsNameTheKey) {
   EXPECT_TRUE(spec.fit_offsets);
   EXPECT_FALSE(spec.start_from_data);  // the search starts at the parameter file's values
 }
+
+// ------------------------------------------------------------ active set ---
+
+// A bound the data push against (eps_L ≤ 0.035, the truth 0.042): the fit
+// must end on the bound at the optimum of the others with eps_L held there
+// (solve_fit's active set), which is the fit with eps_L fixed at 0.035 from
+// the start: the same cost and the same values. Ceres alone projects its
+// unconstrained step onto the box, which at such a bound creeps or stops
+// short: measured before the active set, this fit stopped "converged" on
+// its parameter tolerance at cost 3.77e-3 (start eps_L = 0.03) or 7.83e-3
+// (start 0.035) against the optimum's 1.824e-3; the PWM actuator fit at
+// 9.6e-4 against 3.07e-4 (issue 12).
+TEST_F(RegressionTest, AParameterWhoseOptimumLiesBeyondItsBoundIsHeldThereAtTheOthersOptimum) {
+  std::string text = slurp(kDefaultFit);
+  const std::string line = "eps_L = { lower = 0.005, upper = 0.12 }";
+  ASSERT_NE(text.find(line), std::string::npos);
+  models::PlantParameters start = validation::synthetic_isobaric_parameters();
+  start.material.max_recoverable_strain = 0.03;
+  const validation::FitSpecification bounded = validation::parse_fit_specification(
+      std::string(text).replace(text.find(line), line.size(), "eps_L = { lower = 0.005, upper = 0.035 }"),
+      "bounded.toml", start);
+  const validation::FitResult r = validation::fit_isobaric(synthetic_tests(), bounded, start);
+  ASSERT_TRUE(r.converged) << r.termination;
+  ASSERT_EQ(r.held_at_bound, std::vector<std::string>{"eps_L"}) << r.termination;
+  // Fixed at the bound from the start (eps_L not fitted).
+  models::PlantParameters at_bound = start;
+  at_bound.material.max_recoverable_strain = 0.035;
+  const validation::FitSpecification fixed =
+      validation::parse_fit_specification(std::string(text).replace(text.find(line), line.size(), ""), "fixed.toml", at_bound);
+  const validation::FitResult f = validation::fit_isobaric(synthetic_tests(), fixed, at_bound);
+  ASSERT_TRUE(f.converged) << f.termination;
+  EXPECT_TRUE(f.held_at_bound.empty());
+  EXPECT_EQ(r.parameters.material.max_recoverable_strain, 0.035);
+  EXPECT_NEAR(r.final_cost, f.final_cost, 1e-7 * f.final_cost);
+  // The bound binds: without it the fit reaches the noise (cost ≈ N σ²/2).
+  const validation::FitResult free =
+      validation::fit_isobaric(synthetic_tests(), validation::parse_fit_specification(text, "free.toml", start), start);
+  ASSERT_TRUE(free.converged) << free.termination;
+  EXPECT_GT(r.final_cost, 2 * free.final_cost);
+  for (const validation::FittedValue& v : f.values)
+    for (const validation::FittedValue& w : r.values)
+      if (v.name == w.name) {
+        EXPECT_NEAR(w.value, v.value, 0.01 * v.standard_error) << v.name;
+      }
+}

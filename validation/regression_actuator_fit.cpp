@@ -127,7 +127,7 @@ ActuatorFitResult fit_actuator(const io::ActuatorDataset& data, const FitSpecifi
   result.fit = solve_fit(spec, layout, std::move(blocks), data.tests.empty() ? "m" : io::si_unit(data.tests.front().source.output.quantity),
                          "full plant (IDA) driven by the measured inputs, central-difference Jacobian on " +
                              std::to_string(threads) + " threads",
-                         progress, x, offsets);
+                         true, progress, x, offsets);
   for (std::size_t k = 0; k < data.tests.size(); ++k)
     result.comparisons.push_back(compare_actuator_test(
         data.tests[k], result.fit.parameters, result.options, spec.fit_offsets ? offsets[k] : rest[k],

@@ -446,7 +446,8 @@ FitResult fit_isobaric(const std::vector<io::MeasuredTest>& tests, const FitSpec
       spec.regression.fit_path == FitModelPath::closed_form
           ? std::string("closed-form path with its exact Jacobian (validation/isobaric_fast.h)")
           : "IDA with a central-difference Jacobian on " + std::to_string(threads) + " threads";
-  FitResult result = solve_fit(spec, layout, std::move(blocks), "1", method, progress, x, offsets);
+  FitResult result = solve_fit(spec, layout, std::move(blocks), "1", method,
+                               spec.regression.fit_path == FitModelPath::ida, progress, x, offsets);
   result.from_data = from_data;
   for (std::size_t k = 0; k < tests.size(); ++k)
     result.comparisons.push_back(compare_test(tests[k], result.parameters, spec.regression,

@@ -133,7 +133,10 @@ struct FitResult {
   double covariance_time_s = 0.0;
   double wall_time_s = 0.0;             ///< whole fit incl. covariance and final comparison
   bool converged = false;               ///< Ceres reported CONVERGENCE
-  std::string termination;              ///< Ceres' termination type and message
+  std::string termination;              ///< Ceres' termination type and message (of the last solve)
+  /// Unknowns held at a bound by the active set (solve_fit: their cost
+  /// gradient points out of the box), by label; empty when none was.
+  std::vector<std::string> held_at_bound;
   std::string covariance_message;       ///< empty when the covariance was computed
   std::string report;                   ///< Ceres' BriefReport
   std::vector<TestComparison> comparisons;  ///< each test at the optimum

@@ -5,7 +5,11 @@
 
 #include "simulation/parallel_for.h"
 
+#include <algorithm>
 #include <chrono>
+#include <iterator>
+#include <memory>
+#include <optional>
 #include <initializer_list>
 #include <tuple>
 
@@ -90,28 +94,85 @@ bool central_difference_jacobian(const Layout& layout, const double* x, const st
   return true;
 }
 
+namespace {
+
+/// The unknowns at a bound of the box whose cost gradient points out of it
+/// (lower bound: ∂cost/∂z_j > 0; upper: < 0), in index order: g = Σ J_kᵀ r_k
+/// over every test's cost function at (x, offsets), the derivative one-sided
+/// at the bound (central_difference_jacobian). Nothing is evaluated unless
+/// some unknown is at a bound; nothing is returned when an evaluation fails.
+std::optional<std::vector<int>> outward_bounds(const Layout& layout, const std::vector<double>& x,
+                                const std::vector<double>& offsets,
+                                const std::vector<std::unique_ptr<ceres::CostFunction>>& costs, bool fit_offsets) {
+  const std::size_t m = layout.size();
+  std::vector<int> side(m, 0);  // -1 at the lower bound, +1 at the upper
+  bool any = false;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double lo = layout.lower(j), hi = layout.upper(j), tol = 1e-9 * (hi - lo);
+    side[j] = x[j] - lo <= tol ? -1 : hi - x[j] <= tol ? 1 : 0;
+    any = any || side[j] != 0;
+  }
+  std::vector<int> out;
+  if (!any) return out;
+  std::vector<double> g(m, 0.0);
+  for (std::size_t k = 0; k < costs.size(); ++k) {
+    const ceres::CostFunction& f = *costs[k];
+    const auto n = static_cast<std::size_t>(f.num_residuals());
+    std::vector<double> r(n), jac(n * m);
+    std::vector<const double*> parameters{x.data()};
+    if (fit_offsets) parameters.push_back(&offsets[k]);
+    std::vector<double*> jacobians{jac.data()};
+    if (fit_offsets) jacobians.push_back(nullptr);
+    if (!f.Evaluate(parameters.data(), r.data(), jacobians.data())) return std::nullopt;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < m; ++j) g[j] += jac[i * m + j] * r[i];
+  }
+  for (std::size_t j = 0; j < m; ++j)
+    if ((side[j] < 0 && g[j] > 0) || (side[j] > 0 && g[j] < 0)) out.push_back(static_cast<int>(j));
+  return out;
+}
+
+}  // namespace
+
 FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vector<FitBlock> blocks_in,
-                    const std::string& offset_units, const std::string& method, std::ostream* progress,
-                    std::vector<double>& x, std::vector<double>& offsets) {
+                    const std::string& offset_units, const std::string& method, bool costly_jacobian,
+                    std::ostream* progress, std::vector<double>& x, std::vector<double>& offsets) {
   x = layout.initial();
   offsets.assign(blocks_in.size(), 0.0);
   for (std::size_t k = 0; k < blocks_in.size(); ++k) offsets[k] = blocks_in[k].initial_offset;
-  ceres::Problem problem;
-  problem.AddParameterBlock(x.data(), static_cast<int>(x.size()));
-  for (std::size_t j = 0; j < layout.size(); ++j) {
-    problem.SetParameterLowerBound(x.data(), static_cast<int>(j), layout.lower(j));
-    problem.SetParameterUpperBound(x.data(), static_cast<int>(j), layout.upper(j));
-  }
-  for (std::size_t k = 0; k < blocks_in.size(); ++k) {
-    std::vector<double*> blocks{x.data()};
-    if (spec.fit_offsets) {
-      problem.AddParameterBlock(&offsets[k], 1);
-      problem.SetParameterLowerBound(&offsets[k], 0, spec.offset_lower);
-      problem.SetParameterUpperBound(&offsets[k], 0, spec.offset_upper);
-      blocks.push_back(&offsets[k]);
+  // The cost functions stay ours: each round of the active-set loop below
+  // builds its own ceres::Problem over them.
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  for (FitBlock& b : blocks_in) costs.emplace_back(b.cost);
+  const std::size_t m = layout.size();
+  // The problem with the unknowns `held` fixed (a SubsetManifold of x).
+  auto make_problem = [&](const std::vector<int>& held) {
+    ceres::Problem::Options po;
+    po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    auto problem = std::make_unique<ceres::Problem>(po);
+    problem->AddParameterBlock(x.data(), static_cast<int>(x.size()));
+    for (std::size_t j = 0; j < m; ++j) {
+      problem->SetParameterLowerBound(x.data(), static_cast<int>(j), layout.lower(j));
+      problem->SetParameterUpperBound(x.data(), static_cast<int>(j), layout.upper(j));
     }
-    problem.AddResidualBlock(blocks_in[k].cost, nullptr, blocks);
-  }
+    if (!held.empty()) {
+      if (held.size() == m)
+        problem->SetParameterBlockConstant(x.data());
+      else
+        problem->SetManifold(x.data(), new ceres::SubsetManifold(static_cast<int>(m), held));
+    }
+    for (std::size_t k = 0; k < blocks_in.size(); ++k) {
+      std::vector<double*> blocks{x.data()};
+      if (spec.fit_offsets) {
+        problem->AddParameterBlock(&offsets[k], 1);
+        problem->SetParameterLowerBound(&offsets[k], 0, spec.offset_lower);
+        problem->SetParameterUpperBound(&offsets[k], 0, spec.offset_upper);
+        blocks.push_back(&offsets[k]);
+      }
+      problem->AddResidualBlock(costs[k].get(), nullptr, blocks);
+    }
+    return problem;
+  };
 
   const std::vector<double> initial_offsets = offsets;
   FitResult result;
@@ -120,11 +181,19 @@ FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vec
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = spec.max_iterations;
   options.function_tolerance = spec.function_tolerance;
   options.gradient_tolerance = spec.gradient_tolerance;
   options.parameter_tolerance = spec.parameter_tolerance;
   options.max_num_consecutive_invalid_steps = 20;
+  // With bounds, Ceres follows every trust-region step with a projected
+  // Armijo line search along it. Its default cubic interpolation evaluates
+  // the gradient, i.e. the whole Jacobian, at every trial point: through
+  // IDA 2m + 1 simulations per test for a value that needs one (measured on
+  // the PWM actuator fit: a rejected step cost 15 s instead of 1.5 s).
+  // Quadratic interpolation needs the cost there and the known slope at the
+  // start only. The closed-form path's exact Jacobian costs about one
+  // evaluation, so it keeps the cubic one (and its results as they were).
+  if (costly_jacobian) options.line_search_interpolation_type = ceres::QUADRATIC;
   // One thread: the closed-form path evaluates a test in milliseconds, and
   // Ceres' multi-threaded evaluation would sum the cost in a varying order
   // (a fit must give the same digits on every run). The IDA path runs its
@@ -133,22 +202,79 @@ FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vec
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;
   options.callbacks.push_back(&callback);
-  ceres::Solver::Summary summary;
   if (progress)
     *progress << "fit: " << layout.size() << " unknowns + "
               << (spec.fit_offsets ? blocks_in.size() : 0) << " offsets over " << blocks_in.size()
               << " tests, Levenberg-Marquardt (Ceres), "
               << method << "\n";
-  const auto solve_start = std::chrono::steady_clock::now();
-  ceres::Solve(options, &problem, &summary);
-  result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
 
-  result.initial_cost = summary.initial_cost;
+  // Active set. Ceres treats a bound by projecting its unconstrained step
+  // onto the box (ceres-solver issue #187). When the optimum has an unknown
+  // at a bound whose gradient points out of the box, the Gauss-Newton step
+  // keeps pushing it out and moves the others as if it had gone there; the
+  // projected step is then poor, is rejected or cut short, and the fit
+  // creeps (tens of iterations) or stops on its parameter tolerance short of
+  // the optimum (measured on the PWM actuator fit with Theta at 0). So when
+  // Ceres stops with unknowns at a bound, those whose cost gradient points
+  // outward (the KKT sign) are held there and the others solved again from
+  // that point; a held unknown whose gradient turns inward is released.
+  // Until the set no longer changes (a fit with nothing at a bound runs
+  // once, as before).
+  // Each round starts afresh (Ceres' initial trust region): the radius a
+  // stalled round ends with is tiny, and would stop the next one on its
+  // parameter tolerance at once.
+  constexpr int kMaxRounds = 4;
+  std::vector<int> held;
+  std::unique_ptr<ceres::Problem> problem;
+  ceres::Solver::Summary summary;
+  int iterations_left = spec.max_iterations;
+  double solve_time = 0.0;
+  for (int round = 0;; ++round) {
+    problem = make_problem(held);
+    options.max_num_iterations = iterations_left;
+    const auto solve_start = std::chrono::steady_clock::now();
+    ceres::Solve(options, problem.get(), &summary);
+    solve_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+    if (round == 0) result.initial_cost = summary.initial_cost;
+    const int steps = summary.num_successful_steps + summary.num_unsuccessful_steps;
+    result.iterations += steps;
+    result.successful_steps += summary.num_successful_steps;
+    iterations_left -= steps;
+    if (summary.termination_type != ceres::CONVERGENCE || iterations_left <= 0 || round + 1 == kMaxRounds) break;
+    const std::optional<std::vector<int>> active = outward_bounds(layout, x, offsets, costs, spec.fit_offsets);
+    if (!active || *active == held) break;
+    std::vector<int> added, released;
+    std::set_difference(active->begin(), active->end(), held.begin(), held.end(), std::back_inserter(added));
+    std::set_difference(held.begin(), held.end(), active->begin(), active->end(), std::back_inserter(released));
+    held = *active;
+    for (const int j : held) {  // exactly on its bound (Ceres' projection puts it there)
+      const auto u = static_cast<std::size_t>(j);
+      x[u] = x[u] - layout.lower(u) <= layout.upper(u) - x[u] ? layout.lower(u) : layout.upper(u);
+    }
+    if (progress) {
+      auto names = [&](const std::vector<int>& set) {
+        std::string list;
+        for (const int j : set) list += (list.empty() ? "" : ", ") + layout.unknowns()[static_cast<std::size_t>(j)].label;
+        return list;
+      };
+      *progress << "fit: ";
+      if (!added.empty()) *progress << "held at its bound (the cost's gradient points out of the box): " << names(added) << "; ";
+      if (!released.empty()) *progress << "released (its gradient points into the box): " << names(released) << "; ";
+      *progress << "solving on\n";
+    }
+    if (held.size() == m && !spec.fit_offsets) break;  // nothing left to solve
+  }
+  result.solve_time_s = solve_time;
+  for (const int j : held) result.held_at_bound.push_back(layout.unknowns()[static_cast<std::size_t>(j)].label);
+
   result.final_cost = summary.final_cost;
-  result.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
-  result.successful_steps = summary.num_successful_steps;
   result.converged = summary.termination_type == ceres::CONVERGENCE;
   result.termination = std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " + summary.message;
+  if (!held.empty()) {
+    std::string names;
+    for (const std::string& n : result.held_at_bound) names += (names.empty() ? "" : ", ") + n;
+    result.termination += " (with " + names + " held at its bound: the cost's gradient points out of the box there)";
+  }
   result.report = summary.BriefReport();
   for (const FitBlock& t : blocks_in) result.residual_count += t.rows;
   const std::size_t n_spec = spec.parameters.size(), n_off = spec.fit_offsets ? blocks_in.size() : 0;
@@ -168,13 +294,16 @@ FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vec
     co.algorithm_type = ceres::DENSE_SVD;
     co.num_threads = options.num_threads;
     ceres::Covariance covariance(co);
+    // The covariance of every unknown, the held ones too (their
+    // curvature as if free), as a fit without a held unknown has it.
+    if (!held.empty()) problem = make_problem({});
     std::vector<const double*> blocks{x.data()};
     for (std::size_t k = 0; k < n_off; ++k) blocks.push_back(&offsets[k]);
     std::vector<std::pair<const double*, const double*>> pairs;
     for (std::size_t a = 0; a < blocks.size(); ++a)
       for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
     std::vector<double> c(nz * nz, kNaN);
-    if (covariance.Compute(pairs, &problem) && covariance.GetCovarianceMatrix(blocks, c.data())) {
+    if (covariance.Compute(pairs, problem.get()) && covariance.GetCovarianceMatrix(blocks, c.data())) {
       std::vector<double> a(nphys * nz, 0.0);
       const std::vector<double> ax = layout.jacobian();
       for (std::size_t i = 0; i < n_spec; ++i)
@@ -262,6 +391,9 @@ io::RunRecord fit_record(const FitResult& r, const FitSpecification& spec, const
     fit.metrics.push_back({name, v, units});
   fit.attributes["parameter_order"] = order;
   fit.attributes["termination"] = r.termination;
+  std::string held;
+  for (const std::string& n : r.held_at_bound) held += (held.empty() ? "" : ",") + n;
+  fit.attributes["held_at_bound"] = held;  // the active set's unknowns (solve_fit), "" for none
   fit.attributes["report"] = r.report;
   fit.attributes["covariance"] = r.covariance_message.empty()
                                      ? "ceres::Covariance (dense SVD) at the optimum, scaled by sigma^2 = 2 cost/(N-p)"

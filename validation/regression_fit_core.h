@@ -268,11 +268,19 @@ struct FitBlock {
 /// `blocks`, its covariance (dense SVD, scaled by σ² = 2 cost/(N − p)) mapped
 /// to the physical parameters, and the fitted values (FitResult without
 /// comparisons and wall_time_s). `offset_units` names the offsets' unit;
-/// `method` is printed before the first iteration. `x` and `offsets` return
-/// the optimum (scaled unknowns; one offset per block when spec.fit_offsets).
+/// `method` is printed before the first iteration; `costly_jacobian` (the
+/// IDA paths' central differences) makes Ceres' bound line search use no
+/// gradient. `x` and `offsets` return the optimum (scaled unknowns; one
+/// offset per block when spec.fit_offsets).
+///
+/// Active set: when Ceres stops with unknowns on a bound whose cost
+/// gradient points out of the box, they are held there (a SubsetManifold)
+/// and the rest solved again, until the set no longer changes (at most 4
+/// solves; FitResult::held_at_bound). Ceres alone projects its
+/// unconstrained step onto the box and stalls there (the .cpp says how).
 FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vector<FitBlock> blocks,
-                    const std::string& offset_units, const std::string& method, std::ostream* progress,
-                    std::vector<double>& x, std::vector<double>& offsets);
+                    const std::string& offset_units, const std::string& method, bool costly_jacobian,
+                    std::ostream* progress, std::vector<double>& x, std::vector<double>& offsets);
 
 /// The /fit group of a fit's output: values, standard errors, correlation,
 /// cost history, the solver's summary, `parameters_out` (= `text`, the
