@@ -513,6 +513,11 @@ RecordedSignal read_signal(const SignalDescription& s) {
                                      "sample " + std::to_string(i + 1) + " (t = " + format_value(raw.time[i]) +
                                          "): a duty cycle must be in [0, 1] (or [0, 100] %), got " +
                                          format_value(raw.values[i]) + " " + s.unit));
+    if (s.quantity == ActuatorQuantity::power && v < 0.0)
+      throw InputError(input_problem(source, where,
+                                     "sample " + std::to_string(i + 1) + " (t = " + format_value(raw.time[i]) +
+                                         "): a wire's Joule power is >= 0, got " + format_value(raw.values[i]) +
+                                         " " + s.unit + (s.map_a != 1.0 || s.map_b != 0.0 ? " (before the map)" : "")));
     out.values.push_back(v);
   }
   return out;

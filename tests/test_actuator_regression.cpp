@@ -9,9 +9,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <sstream>
 #include <string>
@@ -268,6 +270,65 @@ TEST_F(ActuatorRegressionTest, CompareOnThePwmDatasetStoresTheRmseOfItsTrajector
   EXPECT_NE(log.str().find("RMSE [mm]"), std::string::npos) << log.str();
 }
 
+// A measured electrical power drives the plant with that power: a wire
+// driven by a held voltage history V(t) and the same wire driven by the
+// power P = V²/R_e (R_e = r_e L_w, independent of the temperature, MODEL.md
+// §1.3) follow the same trajectory, through the voltage drive and the
+// duty-cycle drive the power is mapped onto (regression_actuator.h); and a
+// held power piece keeps the measured energy (the mean power).
+TEST(ActuatorInput, APowerHistoryDrivesThePlantAsTheVoltageThatDissipatesIt) {
+  const models::PlantParameters p = rig_parameters();
+  const double resistance = models::derive(p).electrical_resistance;
+  io::ActuatorTest by_voltage;
+  by_voltage.name = "v";
+  by_voltage.source.input.quantity = io::ActuatorQuantity::voltage;
+  by_voltage.source.input.interpolation = io::Interpolation::previous;
+  by_voltage.source.output.quantity = io::ActuatorQuantity::displacement;
+  by_voltage.input.time_s = times(2001, 0.01);  // 20 s at 100 Hz
+  // 0, a 10 s pulse rising in steps to 11 V (the rig's mean d V_s² = 0.2 · 25²
+  // is 125 V², 11.2 V RMS), then cooling.
+  for (const double t : by_voltage.input.time_s)
+    by_voltage.input.values.push_back(t < 1.0 || t >= 11.0 ? 0.0 : std::min(11.0, 4.0 + 7.0 * std::floor(t - 1.0) / 3.0));
+  by_voltage.time_s = times(401, 0.05);
+  by_voltage.output_on_time_base.assign(by_voltage.time_s.size(), 0.0);
+  io::ActuatorTest by_power = by_voltage;
+  by_power.name = "P";
+  by_power.source.input.quantity = io::ActuatorQuantity::power;
+  for (double& u : by_power.input.values) u = u * u / resistance;
+
+  validation::ActuatorOptions options;
+  options.input_tolerance = 0.0;  // a piece per held value in both (the merge tolerance is relative to V or P)
+  const validation::ActuatorSimulation v = validation::simulate_actuator_test(by_voltage, p, options);
+  const validation::ActuatorSimulation w = validation::simulate_actuator_test(by_power, p, options);
+  ASSERT_TRUE(v.completed()) << v.driver.message;
+  ASSERT_TRUE(w.completed()) << w.driver.message;
+  ASSERT_EQ(v.input_profile.times_s, w.input_profile.times_s);
+  double stroke = 0.0, worst = 0.0, worst_temperature = 0.0;
+  for (std::size_t i = 0; i < v.output_model.size(); ++i) {
+    stroke = std::max(stroke, std::abs(v.output_model[i]));
+    worst = std::max(worst, std::abs(v.output_model[i] - w.output_model[i]));
+    worst_temperature = std::max(worst_temperature, std::abs(v.temperature_c[i] - w.temperature_c[i]));
+  }
+  std::cout << "voltage vs power drive: stroke " << stroke * 1e3 << " mm, max |dx| " << worst * 1e6
+            << " um, max |dT| " << worst_temperature << " K\n";
+  EXPECT_GT(stroke, 1e-3);  // the wire contracted (mm), so the comparison means something
+  EXPECT_LT(worst, 1e-6) << "of a " << stroke << " m stroke";  // IDA at rtol 1e-6, atol 1e-7
+  EXPECT_LT(worst_temperature, 1e-3);
+  // The power channel the plant was driven by is P itself.
+  for (std::size_t i = 0; i < w.input.size(); ++i)
+    ASSERT_NEAR(w.input[i], v.input[i] * v.input[i] / resistance, 1e-12 * (1.0 + w.input[i])) << i;
+
+  // Reduced pieces keep the energy: the mean power over each piece.
+  const validation::PiecewiseInput reduced = validation::piecewise_input(by_power, 0.2);
+  EXPECT_LT(reduced.times_s.size(), validation::piecewise_input(by_power, 0.0).times_s.size());
+  double reduced_energy = 0.0, energy = 0.0;
+  for (std::size_t k = 0; k < reduced.times_s.size(); ++k)
+    reduced_energy += reduced.values[k] * ((k + 1 < reduced.times_s.size() ? reduced.times_s[k + 1] : 20.0) - reduced.times_s[k]);
+  for (std::size_t k = 0; k + 1 < by_power.input.time_s.size(); ++k)
+    energy += by_power.input.values[k] * (by_power.input.time_s[k + 1] - by_power.input.time_s[k]);
+  EXPECT_NEAR(reduced_energy, energy, 1e-9 * energy);
+}
+
 TEST_F(ActuatorRegressionTest, BadSpecificationsNameTheirFileAndKey) {
   // A dataset start that is no phase.
   const std::string bad_start = std::string(kSyntheticDescription) + "start = { phase = \"lukewarm\" }\n";
@@ -323,6 +384,39 @@ TEST_F(ActuatorRegressionTest, BadSpecificationsNameTheirFileAndKey) {
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("one.toml"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("tests.pulse.output.quantity"), std::string::npos) << e.what();
+  }
+  // T_amb fitted while every test's start (= ambient) temperature is given.
+  const io::ActuatorDataset given_start =
+      io::load_actuator_dataset(write("given_start.toml", one_test + "[start]\ntemperature_c = 24.0\n"));
+  const validation::FitSpecification ambient =
+      validation::parse_fit_specification("[parameters]\nT_amb = {}\nh = {}\n", "ambient.toml", rig);
+  try {
+    (void)validation::fit_actuator(given_start, ambient, rig);
+    FAIL() << "accepted T_amb with every start temperature given";
+  } catch (const io::InputError& e) {
+    std::cout << e.what() << "\n";
+    EXPECT_NE(std::string(e.what()).find("ambient.toml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("parameters.T_amb"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("given_start.toml"), std::string::npos) << e.what();
+  }
+  // A negative measured power (a resistor only dissipates).
+  {
+    std::vector<test::MatValue> power;
+    std::vector<double> watts(t.size(), 1.0);
+    watts[3] = -0.5;
+    power.push_back(test::simulink_structure_with_time("Duty", t, watts));
+    test::write_mat_file(dir_ / "data" / "in_pulse.mat", test::mat_formats()[0], std::move(power));
+    std::string by_power = one_test;
+    by_power.replace(by_power.find("quantity = \"pwm_duty\""), 21, "quantity = \"power\"");
+    by_power.replace(by_power.find("unit = \"1\"\nsupply_voltage_v = 25.0\n"), 35, "unit = \"W\"\n");
+    try {
+      (void)io::load_actuator_dataset(write("power.toml", by_power));
+      FAIL() << "accepted a negative power";
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("in_pulse.mat"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("Duty"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("sample 4"), std::string::npos) << e.what();
+    }
   }
   // A thermal parameter in an isobaric fit.
   const validation::FitSpecification thermal =

@@ -64,11 +64,6 @@ std::vector<double> interpolate(const std::vector<double>& t, const std::vector<
 
 PiecewiseInput piecewise_input(const io::ActuatorTest& test, double tolerance) {
   const io::SignalDescription& d = test.source.input;
-  if (d.quantity == ActuatorQuantity::power)
-    throw io::InputError(io::input_problem(
-        d.file.string(), io::mat_path(d.variable, d.field),
-        "test \"" + test.name + "\": a measured power cannot drive the actuator simulation yet (its drive "
-        "prescribes a voltage, a current or a PWM duty cycle: quantity = \"voltage\", \"current\" or \"pwm_duty\")"));
   const std::vector<double>& ts = test.input.time_s;
   const std::vector<double>& us = test.input.values;
   const double t0 = test.time_s.front(), t_end = test.time_s.back() - t0;
@@ -82,9 +77,10 @@ PiecewiseInput piecewise_input(const io::ActuatorTest& test, double tolerance) {
   double largest = 0.0;
   for (std::size_t k = first; k <= last; ++k) largest = std::max(largest, std::abs(us[k]));
   const double allowed = tolerance * largest;
-  // The Joule energy of a held piece is exact with the mean of d (power ∝ d)
-  // or the RMS of V, I (power ∝ u²).
-  const bool squared = d.quantity != ActuatorQuantity::pwm_duty;
+  // The Joule energy of a held piece is exact with the mean of d or P
+  // (power ∝ d, = P) or the RMS of V, I (power ∝ u²; R_e does not depend
+  // on the temperature, MODEL.md §1.3).
+  const bool squared = d.quantity != ActuatorQuantity::pwm_duty && d.quantity != ActuatorQuantity::power;
   auto start_of = [&](std::size_t k) { return std::max(ts[k] - t0, 0.0); };
   auto end_of = [&](std::size_t k) { return k == last ? std::max(t_end, start_of(k)) : ts[k + 1] - t0; };
   if (d.interpolation == io::Interpolation::previous) {
@@ -154,7 +150,7 @@ ActuatorTestStart actuator_start(const io::ActuatorTest& test, const models::Pla
     s.temperature_source = "the first measured temperature";
   } else {
     s.temperature_c = p.rig.ambient_temperature_c;
-    s.temperature_source = "T_amb of the parameters";
+    s.temperature_source = kStartFromAmbient;
   }
   switch (d.phase) {
     case io::StartPhase::from_cold: s.phase.rule = models::InitialPhaseRule::from_cold; break;
@@ -179,11 +175,6 @@ void require_actuator_tests(const io::ActuatorDataset& data, const models::Plant
           "\"" + io::to_string(o.quantity) + "\" does not suit the parameter file's " +
               models::to_string(p.load.kind) + " load (the rotary load's output is an angle, a linear or "
               "dead-weight load's a displacement)"));
-    try {
-      (void)piecewise_input(t, 0.0);
-    } catch (const io::InputError& e) {
-      problems.push_back(e.what());
-    }
   }
   if (!problems.empty()) throw io::InputError(io::join(problems));
 }
@@ -217,6 +208,17 @@ ActuatorSimulation simulate_actuator_test(const io::ActuatorTest& test, const mo
       sc.electrical = {.quantity = models::ElectricalQuantity::current};
       sc.drive_table = "current";
       break;
+    case ActuatorQuantity::power: {
+      // A measured Joule power P [W] drives the plant as a duty cycle d = P/(1 W)
+      // of a supply V_s = sqrt(R_e · 1 W): the plant's duty-cycle power
+      // d V_s²/R_e is then P exactly, linear in the input as P is (so a
+      // piecewise-linear P stays exact too), and the wire's voltage sqrt(d) V_s
+      // = sqrt(P R_e). R_e = r_e L_w of these parameters (a fitted r_e moves it).
+      const double resistance = models::derive(p).electrical_resistance;
+      sc.electrical = {.quantity = models::ElectricalQuantity::duty_cycle, .supply_voltage = std::sqrt(resistance)};
+      sc.drive_table = "power";
+      break;
+    }
     default: sc.drive_table = "voltage"; break;
   }
   sc.voltage = models::InputProfile(s.input_profile.times_s, s.input_profile.values, s.input_profile.interpolation);
@@ -338,8 +340,8 @@ io::RunRecord to_record(const ActuatorComparison& c, const std::string& group_pa
   rec.channels = {
       {"t", "s (from the test's first sample)", s.time_s},
       {"input", c.simulation.input_profile.interpolation == models::Interpolation::constant
-                    ? "SI (the piecewise input the plant is driven by: duty 1, V or A)"
-                    : "SI (the piecewise-linear input: V or A)",
+                    ? "SI (the piecewise input the plant is driven by: duty 1, V, A or W)"
+                    : "SI (the piecewise-linear input: V, A or W)",
        s.input},
       {"output_measured", c.units, c.measured},
       {"output_simulated", c.units + " (model + offset)", c.simulated},

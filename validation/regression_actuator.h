@@ -5,16 +5,19 @@
 /// load, angle of a rotary one) compared with the measured one.
 ///
 /// The input. The measured samples (a PWM duty cycle at 1 kHz, a voltage,
-/// a current) are held between samples (interpolation "previous") or
+/// a current, an electrical power) are held between samples (interpolation "previous") or
 /// joined linearly ("linear"). IDA restarts at every breakpoint of its
 /// input, so the history is first reduced to as few pieces as the
 /// tolerance allows (piecewise_input): consecutive samples are merged into
 /// one piece while they differ by at most `input_tolerance` × the test's
 /// largest input, and a held piece takes the value that keeps its Joule
-/// energy exact (the mean duty, the RMS voltage or current). With tolerance
+/// energy exact (the mean duty or power, the RMS voltage or current). With tolerance
 /// 0 a breakpoint sits exactly where the sampled value changes. A PWM duty
 /// heats with its mean power d V_s²/R_e (the 1 kHz switching is far faster
-/// than the wire's thermal time constant, seconds).
+/// than the wire's thermal time constant, seconds). A measured power P
+/// heats with P itself (the thermal model sees only the power, MODEL.md
+/// §1.3): the plant is driven by the duty d = P/(1 W) of a supply
+/// sqrt(R_e · 1 W), whose mean power d V_s²/R_e is P.
 ///
 /// The start. Every test starts at rest (x = 0 or θ = 0, the initial
 /// equilibrium at the preload) at its start temperature, which is also the
@@ -81,10 +84,13 @@ struct PiecewiseInput {
 };
 
 /// The input of `test` (its own samples, shifted so that the test's time
-/// base starts at 0) reduced as the header says. Throws io::InputError
-/// naming the data file for an input the plant cannot take (power:
-/// the actuator drive prescribes a voltage, current or duty cycle).
+/// base starts at 0) reduced as the header says.
 PiecewiseInput piecewise_input(const io::ActuatorTest& test, double tolerance);
+
+/// ActuatorTestStart::temperature_source of a test that starts (and runs)
+/// at the parameters' T_amb: neither a start.temperature_c nor a measured
+/// temperature.
+inline constexpr const char* kStartFromAmbient = "T_amb of the parameters";
 
 /// Where a test starts, and why (the header's rules).
 struct ActuatorTestStart {
@@ -119,8 +125,7 @@ struct ActuatorSimulation {
 ActuatorSimulation simulate_actuator_test(const io::ActuatorTest& test, const models::PlantParameters& p,
                                           const ActuatorOptions& options);
 
-/// io::InputError unless every test's output suits p's load and every
-/// input can drive the plant.
+/// io::InputError unless every test's output suits p's load.
 void require_actuator_tests(const io::ActuatorDataset& data, const models::PlantParameters& p);
 
 struct ActuatorErrorMetrics {

@@ -83,6 +83,24 @@ void check_actuator_fit_start(const io::ActuatorDataset& data, const FitSpecific
                                            "tangent temperatures; an actuator fit starts from the "
                                            "parameter file and the `initial` entries (set it false)"));
   std::vector<std::string> problems;
+  // T_amb acts on a run only as its start temperature, which is also its
+  // ambient (regression_actuator.h, "The start"). A test whose start
+  // temperature is given (start.temperature_c, or its first measured
+  // temperature) runs at that ambient whatever T_amb is: when every test
+  // does, T_amb changes no residual, its Jacobian column is zero and the
+  // fit could only return it where it started with a NaN standard error.
+  const bool fits_ambient = std::any_of(spec.parameters.begin(), spec.parameters.end(),
+                                        [](const FitParameter& f) { return f.name == "T_amb"; });
+  if (fits_ambient && !data.tests.empty() &&
+      std::none_of(data.tests.begin(), data.tests.end(), [&](const io::ActuatorTest& t) {
+        return actuator_start(t, start).temperature_source == kStartFromAmbient;
+      }))
+    problems.push_back(io::input_problem(
+        spec.source, "parameters.T_amb",
+        "has no effect on these tests: every test's start temperature, which is also its run's ambient, is "
+        "given (" + data.description.source + ": start.temperature_c, or the test's first measured "
+        "temperature), so T_amb cannot be identified; remove it from [parameters] (or drop the start "
+        "temperature of the tests that should start at T_amb)"));
   const Layout layout(spec, start, problems);
   if (!problems.empty()) throw io::InputError(io::join(problems));
   const std::vector<double> x = layout.initial();
