@@ -12,6 +12,8 @@
 ///                                   rows streamed to a file, all or every
 ///                                   20th kept (issue 13 §5: time linear in
 ///                                   t_end); counters rows and file_bytes
+///   fit/…                           the fits of issue 12 (bench_fits.cpp,
+///                                   registered statically)
 ///
 /// Every integrator of the registry (solver::integrator_labels) at rtol 1e-6
 /// and 1e-8 (atol = rtol/100, validation::sweep_settings); the fixed-step

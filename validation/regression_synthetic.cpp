@@ -101,7 +101,6 @@ SyntheticTest write_synthetic_test(const fs::path& dir, const std::string& file_
   return st;
 }
 
-constexpr std::size_t kHotStartLegRows = 40;
 constexpr double kHotStartHighC = 340.0, kHotStartLowC = 140.0;
 
 /// The README's table of the true material constants and the list of the
@@ -220,17 +219,19 @@ models::PlantParameters synthetic_hot_start_parameters() {
   return p;
 }
 
-std::vector<SyntheticTest> write_synthetic_hot_start_dataset(const fs::path& dir, std::uint64_t seed) {
+std::vector<SyntheticTest> write_synthetic_hot_start_dataset(const fs::path& dir, std::uint64_t seed,
+                                                             std::size_t leg_rows) {
+  if (leg_rows == 0) throw std::invalid_argument("write_synthetic_hot_start_dataset: leg_rows must be at least 1");
   fs::create_directories(dir);
   const models::PlantParameters p = synthetic_hot_start_parameters();
   Gaussian noise(seed);
   const RegressionOptions options;  // nominal stress, modified, IDA
-  // Hot → cold → hot → cold → hot, kHotStartLegRows rows per leg.
+  // Hot → cold → hot → cold → hot, leg_rows rows per leg.
   std::vector<double> temperature{kHotStartHighC};
   for (int leg = 0; leg < 4; ++leg) {
     const double from = leg % 2 == 0 ? kHotStartHighC : kHotStartLowC, to = leg % 2 == 0 ? kHotStartLowC : kHotStartHighC;
-    for (std::size_t i = 1; i <= kHotStartLegRows; ++i)
-      temperature.push_back(from + (to - from) * static_cast<double>(i) / kHotStartLegRows);
+    for (std::size_t i = 1; i <= leg_rows; ++i)
+      temperature.push_back(from + (to - from) * static_cast<double>(i) / static_cast<double>(leg_rows));
   }
   std::vector<SyntheticTest> tests;
   for (double stress : {100.0, 200.0, 300.0})
@@ -275,9 +276,10 @@ std::vector<SyntheticTest> write_synthetic_hot_start_dataset(const fs::path& dir
             "## What it is\n"
             "Three tests at 100, 200 and 300 MPa (`hot_start_<stress>MPa.txt`, header\n"
             "`Temperature Strain Stress`; °C, strain as a fraction relative to the hot state, MPa),\n"
-         << 4 * kHotStartLegRows + 1 << " rows each: T = " << kHotStartHighC << " → " << kHotStartLowC << " → "
-         << kHotStartHighC << " → " << kHotStartLowC << " → " << kHotStartHighC << " °C, " << kHotStartLegRows
-         << " rows per leg (5 °C per row),\nplus N(0, " << kTemperatureNoiseC
+         << 4 * leg_rows + 1 << " rows each: T = " << kHotStartHighC << " → " << kHotStartLowC << " → "
+         << kHotStartHighC << " → " << kHotStartLowC << " → " << kHotStartHighC << " °C, " << leg_rows
+         << " rows per leg (" << general((kHotStartHighC - kHotStartLowC) / static_cast<double>(leg_rows))
+         << " °C per row),\nplus N(0, " << kTemperatureNoiseC
          << " °C) jitter. The first temperature change cools, so compare and fit\n"
             "start each test with the rule `from_hot` (`initial_phase = \"from_data\"`, the default).\n\n"
             "How each file is made: as `../synthetic_isobaric/README.md` says (the model at the\n"

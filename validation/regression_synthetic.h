@@ -1,5 +1,6 @@
 #pragma once
 /// Regression, stage synthetic data: the dataset of data/measured/synthetic_isobaric.
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -42,13 +43,19 @@ std::vector<SyntheticTest> write_synthetic_isobaric_dataset(const std::filesyste
 /// 190-230 °C (M) and 240-280 °C (A).
 models::PlantParameters synthetic_hot_start_parameters();
 
+/// The rows per leg of data/measured/synthetic_hot_start.
+inline constexpr std::size_t kHotStartLegRows = 40;
+
 /// Writes the hot-start dataset into `dir`: hot_start_{100,200,300}MPa.txt,
-/// each 161 rows, T = 340 → 140 → 340 → 140 → 340 °C (40 rows per leg) plus
+/// each 4·leg_rows + 1 rows (161 as shipped), T = 340 → 140 → 340 → 140 →
+/// 340 °C (leg_rows rows per leg; more rows make the large dataset the fit
+/// benchmark times, bench/bench_fits.cpp) plus
 /// N(0, 0.05 °C) jitter, made as write_synthetic_isobaric_dataset makes
 /// its tests (model at the nominal stress, here started by the rule the
 /// data implies, from_hot; strain and stress noise as there); and
 /// dataset.toml, true_parameters.toml, README.md.
 std::vector<SyntheticTest> write_synthetic_hot_start_dataset(const std::filesystem::path& dir,
-                                                             std::uint64_t seed = kSyntheticSeed);
+                                                             std::uint64_t seed = kSyntheticSeed,
+                                                             std::size_t leg_rows = kHotStartLegRows);
 
 }  // namespace smasim::validation
