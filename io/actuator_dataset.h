@@ -66,7 +66,8 @@
 /// allowed there; every problem is reported at once
 /// (`<file>: tests[1].input.unit: ...`). When reading the data: times must
 /// be finite and strictly increasing (Simulink's fixed-step logs are),
-/// values finite after conversion, a duty cycle within [0, 1], and the
+/// values finite after conversion, a duty cycle within [0, 1], a power
+/// ≥ 0 (the electrical power a wire dissipates), and the
 /// common time base inside every other signal's time range (no
 /// extrapolation); InputError naming the data file, the MATLAB path, the
 /// sample and the value otherwise.
