@@ -39,8 +39,11 @@ struct ActuatorFitResult {
 ActuatorOptions actuator_options(const FitSpecification& spec);
 
 /// Fits `spec` over every test of `data` from `start`. Throws io::InputError
-/// (before simulating) for a layout or start that is not feasible, or tests
-/// that do not suit the load; `progress` gets one line per iteration.
+/// (before simulating) for a layout or start that is not feasible, tests
+/// that do not suit the load, or a fitted T_amb when every test's start
+/// temperature is given (a test runs at its start temperature as its
+/// ambient, so T_amb then changes no residual); `progress` gets one line
+/// per iteration.
 ActuatorFitResult fit_actuator(const io::ActuatorDataset& data, const FitSpecification& spec,
                                const models::PlantParameters& start, std::ostream* progress = nullptr);
 
