@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <iomanip>
 #include <ostream>
 #include <stdexcept>
@@ -239,6 +240,21 @@ class ProgressCallback final : public ceres::IterationCallback {
 };
 
 
+/// The model's values at the scaled unknowns x, one per residual of a test
+/// (strain, position, ...); false when x is infeasible or the run failed.
+using ModelRun = std::function<bool(const double* x, std::vector<double>& out)>;
+
+/// The central-difference Jacobian of one test's model values, n × m
+/// row-major into `jacobian` (n = model.size(), m = layout.size()):
+/// ∂model_i/∂x_j = (run(x + h_j e_j)_i − run(x − h_j e_j)_i) / (2 h_j), h_j =
+/// layout.step(x, j); the 2m runs on `threads` threads (a run that throws
+/// counts as failed). Where one of the two runs fails (a step across a bound
+/// or out of the feasible set) the difference is one-sided against `model`,
+/// the run at x. False when both fail for some j. Shared by the IDA paths
+/// of the isobaric and the actuator fits (bitwise the arithmetic both had).
+bool central_difference_jacobian(const Layout& layout, const double* x, const std::vector<double>& model,
+                                 const ModelRun& run, int threads, double* jacobian);
+
 /// One residual block of a fit: a test's cost function (owned by the
 /// problem once given) and its offset's start.
 struct FitBlock {
@@ -252,11 +268,19 @@ struct FitBlock {
 /// `blocks`, its covariance (dense SVD, scaled by σ² = 2 cost/(N − p)) mapped
 /// to the physical parameters, and the fitted values (FitResult without
 /// comparisons and wall_time_s). `offset_units` names the offsets' unit;
-/// `method` is printed before the first iteration. `x` and `offsets` return
-/// the optimum (scaled unknowns; one offset per block when spec.fit_offsets).
+/// `method` is printed before the first iteration; `costly_jacobian` (the
+/// IDA paths' central differences) makes Ceres' bound line search use no
+/// gradient. `x` and `offsets` return the optimum (scaled unknowns; one
+/// offset per block when spec.fit_offsets).
+///
+/// Active set: when Ceres stops with unknowns on a bound whose cost
+/// gradient points out of the box, they are held there (a SubsetManifold)
+/// and the rest solved again, until the set no longer changes (at most 4
+/// solves; FitResult::held_at_bound). Ceres alone projects its
+/// unconstrained step onto the box and stalls there (the .cpp says how).
 FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vector<FitBlock> blocks,
-                    const std::string& offset_units, const std::string& method, std::ostream* progress,
-                    std::vector<double>& x, std::vector<double>& offsets);
+                    const std::string& offset_units, const std::string& method, bool costly_jacobian,
+                    std::ostream* progress, std::vector<double>& x, std::vector<double>& offsets);
 
 /// The /fit group of a fit's output: values, standard errors, correlation,
 /// cost history, the solver's summary, `parameters_out` (= `text`, the
