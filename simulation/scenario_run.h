@@ -35,7 +35,9 @@ void check_runnable(const Scenario& s);
 
 /// Simulates the scenario with one variant; `pid_zn` runs its ultimate-gain
 /// search first (reported on `log`). The rows are kept in memory (every
-/// `[output] every`-th, the event rows and the last).
+/// `[output] every`-th, the event rows and the last): a scenario storing
+/// more than kMaxRowsInMemory rows is refused before it starts
+/// (io::InputError, simulation/simulation.h require_rows_fit_in_memory).
 ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant variant,
                                const std::string& group_path, std::ostream& log);
 

@@ -1,10 +1,12 @@
 #include "simulation/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <utility>
 
+#include "io/input_error.h"
 #include "io/toml_support.h"
 #include "models/material_point.h"
 #include "models/rotary_actuator.h"
@@ -57,20 +59,36 @@ void SimulationResult::append_actuator_row(double time, std::span<const double> 
 }
 
 void SimulationResult::append(const TrajectoryRow& row, const TrajectoryChannels& channels) {
-  t.push_back(row.t);
-  temperature.push_back(row.temperature);
-  sigma.push_back(row.sigma);
-  xi.push_back(row.xi);
-  process.push_back(row.process);
-  memory.push_back(row.memory);
-  row_kind.push_back(static_cast<int>(row.kind));
-  if (channels.mechanics) {
-    theta.push_back(row.theta);
-    omega.push_back(row.omega);
+  // The whole row or none of it, as the streamed path (one
+  // RunStream::append per row): a row is the channels' values at one t,
+  // and channels of unequal length would pair values with a t that is not
+  // theirs. A push_back that throws (out of memory) mid-row takes back
+  // those before it.
+  const std::size_t n = t.size();
+  try {
+    t.push_back(row.t);
+    temperature.push_back(row.temperature);
+    sigma.push_back(row.sigma);
+    xi.push_back(row.xi);
+    process.push_back(row.process);
+    memory.push_back(row.memory);
+    row_kind.push_back(static_cast<int>(row.kind));
+    if (channels.mechanics) {
+      theta.push_back(row.theta);
+      omega.push_back(row.omega);
+    }
+    if (channels.voltage) voltage.push_back(row.voltage);
+    if (channels.input) input.push_back(row.input);
+    if (channels.strain) strain.push_back(row.strain);
+  } catch (...) {
+    const auto back_to_n = [n](auto& channel) {
+      if (channel.size() > n) channel.resize(n);
+    };
+    back_to_n(t), back_to_n(temperature), back_to_n(sigma), back_to_n(xi), back_to_n(process);
+    back_to_n(memory), back_to_n(row_kind), back_to_n(theta), back_to_n(omega), back_to_n(voltage);
+    back_to_n(input), back_to_n(strain);
+    throw;
   }
-  if (channels.voltage) voltage.push_back(row.voltage);
-  if (channels.input) input.push_back(row.input);
-  if (channels.strain) strain.push_back(row.strain);
 }
 
 // ------------------------------------------------------------ decimation ---
@@ -205,7 +223,48 @@ class KeptRows final : public RowSink {
 
 }  // namespace
 
+namespace {
+/// The output grid's rows: t = 0, interval, 2 interval, ... up to t_end;
+/// a closed loop's samples t_k = k L < t_end (the trajectory has one more
+/// row, at t_end).
+double grid_rows(const Scenario& s) {
+  if (s.controller) return std::ceil(s.t_end_s / s.controller->period_s);
+  return std::floor(s.t_end_s / s.output_interval_s) + 1.0;
+}
+
+/// A row count as people write it: "1e7" for a power of ten, else digits.
+std::string count_text(double n) {
+  const double exponent = std::round(std::log10(n));
+  if (n >= 10.0 && n == std::pow(10.0, exponent)) return "1e" + std::to_string(static_cast<int>(exponent));
+  return std::to_string(static_cast<long long>(n));
+}
+}  // namespace
+
+double stored_grid_rows(const Scenario& s) {
+  // DecimatingSink: every `every`-th grid row from the first, and the last.
+  const double every = static_cast<double>(std::max<std::size_t>(s.output_every, 1));
+  const double grid = grid_rows(s);
+  return std::ceil(grid / every) + (std::fmod(grid - 1.0, every) != 0.0 ? 1.0 : 0.0);
+}
+
+void require_rows_fit_in_memory(const Scenario& s, const std::string& where, double max_rows) {
+  const double rows = stored_grid_rows(s);
+  if (rows <= max_rows) return;
+  const std::string key = s.controller ? "controller.period" : "output.interval";
+  const std::string what = s.controller ? "samples (one row each)" : "output rows";
+  // The smallest k with ceil(grid / k) + 1 ≤ max_rows.
+  const double every_needed = std::max(2.0, std::ceil(grid_rows(s) / (max_rows - 1.0)));
+  throw io::InputError(io::input_problem(
+      s.source, key,
+      "the run stores " + count_text(rows) + " " + what + " (t_end = " + io::format_float(s.t_end_s) +
+          " s, every = " + std::to_string(s.output_every) + "), more than the " + count_text(max_rows) +
+          " that " + where + " may keep in memory (about 180 bytes a row): run it with `smasim run`, which "
+          "streams its rows to the file (up to 1e8), or store fewer with [output] every = " +
+          count_text(every_needed) + " or more (event rows and the last are always kept)"));
+}
+
 SimulationResult simulate(const Scenario& scenario, models::KineticsVariant variant) {
+  require_rows_fit_in_memory(scenario, "a run kept in memory (the Python package, a sweep, a study)");
   SimulationResult r;
   KeptRows kept(r, trajectory_channels(scenario));
   DecimatingSink rows(kept, scenario.output_every);

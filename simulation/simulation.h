@@ -139,8 +139,32 @@ struct SimulationResult {
 /// The optional channels a run of `scenario` has (open loop).
 TrajectoryChannels trajectory_channels(const Scenario& scenario);
 
+/// The stored rows (samples of a closed loop) a run kept in memory may
+/// have: each costs about 180 bytes there (13 channels of a closed loop's
+/// trajectory and samples, with vector growth), so 1e7 rows are about
+/// 2 GB. `smasim run` and `rerun` stream their rows to the file instead
+/// (simulation/scenario_run.h, stream_scenario) and have only the file
+/// limit kMaxOutputRows (simulation/scenario.h).
+inline constexpr double kMaxRowsInMemory = 1e7;
+
+/// The rows a run of `s` stores: the output grid (or one row per control
+/// sample) from 0 to t_end, every `[output] every`-th of them, plus the
+/// last; event rows come on top (two per process change).
+double stored_grid_rows(const Scenario& s);
+
+/// Refuses (io::InputError naming the scenario file, the key that sets the
+/// row count, the limit and the two ways around it: `smasim run`, which
+/// streams, or `[output] every`) a scenario whose stored rows would exceed
+/// `max_rows` in a run kept in memory; `where` names that path in the
+/// message (e.g. "smasim.run (the Python package)"). Checked before the
+/// run starts, on stored_grid_rows: the event rows a run adds are not
+/// known in advance and are not counted.
+void require_rows_fit_in_memory(const Scenario& s, const std::string& where,
+                                double max_rows = kMaxRowsInMemory);
+
 /// The run, its rows kept in the result (every `[output] every`-th, with
-/// every event row and the last).
+/// every event row and the last). Refuses (require_rows_fit_in_memory) a
+/// scenario whose rows exceed kMaxRowsInMemory.
 SimulationResult simulate(const Scenario& scenario, models::KineticsVariant variant);
 /// The run, its rows given to `rows` as they are produced (undecimated; the
 /// caller decimates); the result holds everything but the rows.

@@ -391,6 +391,78 @@ TEST(Decimation, EveryMustBeAPositiveInteger) {
   }
 }
 
+// ----------------------------------------------- rows kept in memory ---
+
+/// Rows whose kind is `output` (not an event row).
+std::size_t grid_rows_in(const simulation::SimulationResult& r) {
+  return static_cast<std::size_t>(std::count(r.row_kind.begin(), r.row_kind.end(), 0));
+}
+
+TEST(RowLimit, TheCountCheckedBeforeARunIsTheRowsItStores) {
+  // stored_grid_rows is what require_rows_fit_in_memory compares with its
+  // limit: it must be the rows the decimating sink keeps, events aside.
+  for (const std::size_t every : {std::size_t{1}, std::size_t{7}, std::size_t{8}}) {
+    SCOPED_TRACE(every);
+    simulation::Scenario s = shipped("minor_actuator.toml");
+    s.output_every = every;
+    const simulation::SimulationResult r = simulation::simulate(s, s.variants.front());
+    EXPECT_EQ(static_cast<double>(grid_rows_in(r)), simulation::stored_grid_rows(s));
+  }
+  for (const char* every : {"1", "20", "21"}) {
+    SCOPED_TRACE(every);
+    const simulation::Scenario s =
+        shipped("step_tdc.toml", "interval = 0.05", std::string("interval = 0.05\nevery = ") + every);
+    std::ostringstream log;
+    const io::RunRecord rec = simulation::run_scenario(s, s.variants.front(), "x", log).record;
+    EXPECT_EQ(static_cast<double>(channel(rec, "t_sample").values.size()), simulation::stored_grid_rows(s));
+  }
+}
+
+TEST(RowLimit, ARunKeptInMemoryBeyondTheLimitIsRefusedWithTheWaysAroundIt) {
+  // A small limit injected (the real one, 1e7, is checked below without a run).
+  simulation::Scenario s = shipped("minor_actuator.toml");
+  const double rows = simulation::stored_grid_rows(s);
+  ASSERT_GT(rows, 100.0);
+  EXPECT_NO_THROW(simulation::require_rows_fit_in_memory(s, "this test", rows));
+  try {
+    simulation::require_rows_fit_in_memory(s, "this test", rows - 1.0);
+    ADD_FAILURE() << "accepted " << rows << " rows with a limit of " << rows - 1.0;
+  } catch (const io::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("minor_actuator.toml: output.interval: the run stores " +
+                        std::to_string(static_cast<long long>(rows)) + " output rows"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("that this test may keep in memory"), std::string::npos) << what;
+    EXPECT_NE(what.find("`smasim run`, which streams"), std::string::npos) << what;
+    EXPECT_NE(what.find("[output] every = 2 or more"), std::string::npos) << what;
+  }
+  // The `every` the message names is enough.
+  s.output_every = 2;
+  EXPECT_NO_THROW(simulation::require_rows_fit_in_memory(s, "this test", rows - 1.0));
+
+  // The real limit: a 1e6 s closed loop at 20 Hz is 2e7 samples. The file
+  // limit (1e8) accepts it for `smasim run`; a run kept in memory refuses
+  // it before it starts, naming the limit and the `every` that fits.
+  const simulation::Scenario long_loop = shipped("step_tdc.toml", "t_end = 100.0", "t_end = 1e6");
+  ASSERT_EQ(long_loop.t_end_s, 1e6);
+  try {
+    std::ostringstream log;
+    (void)simulation::run_scenario(long_loop, long_loop.variants.front(), "x", log);
+    ADD_FAILURE() << "2e7 samples accepted";
+  } catch (const io::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("controller.period: the run stores 20000000 samples"), std::string::npos) << what;
+    EXPECT_NE(what.find("more than the 1e7"), std::string::npos) << what;
+    EXPECT_NE(what.find("every = 3 or more"), std::string::npos) << what;
+  }
+  // The open-loop path of every in-memory caller (studies, Python, sweeps).
+  simulation::Scenario long_open = shipped("major_loop.toml");
+  long_open.t_end_s = 1e6;
+  long_open.output_interval_s = 0.05;
+  EXPECT_THROW((void)simulation::simulate(long_open, long_open.variants.front()), io::InputError);
+}
+
 // ------------------------------------------------- metrics as they come ---
 
 TEST(StepMetricsAccumulator, EqualsTheWholeRecordAlgorithmAtEveryLength) {

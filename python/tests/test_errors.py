@@ -85,3 +85,16 @@ def test_a_failed_run_is_returned_with_its_message(tmp_path):
     r.to_hdf5(tmp_path / "failed.h5")
     back = smasim.load(tmp_path / "failed.h5")
     assert back["/"]["status"] == "failed" and not back["stiff_rk4/modified"].completed
+
+
+def test_a_run_too_long_to_keep_in_memory_is_refused_before_it_starts():
+    # 1e6 s at the default 0.05 s interval: 2e7 rows, within the file limit
+    # of `smasim run` (which streams) but above the 1e7 the package keeps
+    # in memory. Refused at once, with both ways around it.
+    long = smasim.Scenario.build("long", 1e6, voltage=0.0)
+    with pytest.raises(smasim.InputError) as e:
+        smasim.run(long)
+    text = str(e.value)
+    assert "output.interval: the run stores 20000001 output rows" in text
+    assert "more than the 1e7 that smasim.run" in text
+    assert "`smasim run`, which streams" in text and "[output] every = 3 or more" in text
