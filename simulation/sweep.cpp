@@ -15,10 +15,13 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <condition_variable>
 #include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
+#include <thread>
 
 #include "io/hdf5_file.h"
 #include "io/input_error.h"
@@ -333,6 +336,17 @@ int launcher_rank() {
 
 // ------------------------------------------------------------- session ---
 
+/// Batched journal syncs (data/sweeps/README.md, "Crash safety"): a record
+/// is written (pwrite) when its case finishes, which is all a rerun after
+/// the process is killed needs (the written bytes are the kernel's, not
+/// the process's); fdatasync, which only a crash of the machine needs, is
+/// done by a flusher thread at most kSyncInterval after a record, or at
+/// once when kSyncCases records wait, and always before the final file is
+/// written. One fdatasync costs ~6 ms under load (measured): per case, it
+/// capped the sweep at ~90–175 cases/s.
+constexpr auto kSyncInterval = std::chrono::milliseconds(200);
+constexpr std::size_t kSyncCases = 256;
+
 struct SweepSession::State {
   const SweepDefinition& d;
   SweepOptions options;
@@ -344,12 +358,59 @@ struct SweepSession::State {
   std::mutex mutex;
   std::optional<ProgressLine> progress;
   Clock::time_point start = Clock::now();
+  // The flusher (guarded by `mutex`): records written but not yet synced,
+  // why a sync failed (the next record() or finish() throws it).
+  std::size_t unsynced = 0;
+  std::string sync_error;
+  bool stopping = false;
+  std::condition_variable wake;
+  std::thread flusher;
 
   State(const SweepDefinition& def, const SweepOptions& o) : d(def), options(o) {}
+  /// A sweep ended by an error keeps its written cases durable too.
+  ~State() {
+    stop_flusher();
+    if (fd >= 0) ::close(fd);
+  }
+  State(const State&) = delete;
+  State& operator=(const State&) = delete;
   void open_journal();
   void scan_journal();
   std::optional<std::string> read_record(std::uint64_t offset);
+  void flush_loop();
+  /// Stops the flusher after a last sync of what is written. Never throws;
+  /// a failed sync is left in sync_error.
+  void stop_flusher() noexcept;
 };
+
+void SweepSession::State::flush_loop() {
+  std::unique_lock lock(mutex);
+  while (true) {
+    wake.wait_for(lock, kSyncInterval,
+                  [&] { return stopping || (unsynced >= kSyncCases && sync_error.empty()); });
+    if (unsynced > 0 && sync_error.empty()) {
+      const std::size_t covered = unsynced;  // written before this sync starts
+      lock.unlock();                          // record() goes on meanwhile
+      const int rc = ::fdatasync(fd);
+      const int error = errno;
+      lock.lock();
+      if (rc != 0)
+        sync_error = journal.string() + ": cannot sync the journal: " + std::strerror(error);
+      else
+        unsynced -= covered;
+    }
+    if (stopping) return;
+  }
+}
+
+void SweepSession::State::stop_flusher() noexcept {
+  {
+    std::lock_guard lock(mutex);
+    stopping = true;
+  }
+  wake.notify_one();
+  if (flusher.joinable()) flusher.join();
+}
 
 std::optional<std::string> SweepSession::State::read_record(std::uint64_t offset) {
   std::string frame;
@@ -424,13 +485,16 @@ SweepSession::SweepSession(const SweepDefinition& d, const SweepOptions& options
   s.journal = journal_path(options.output);
   s.offsets.resize(d.cases);
   s.open_journal();
+  try {
+    s.flusher = std::thread([&s] { s.flush_loop(); });
+  } catch (const std::system_error&) {
+    // No thread to spare: record() syncs each record itself.
+  }
   if (!options.quiet && options.progress && ::isatty(STDERR_FILENO))
     s.progress.emplace(std::cerr, "sweep", d.cases, s.resumed);
 }
 
-SweepSession::~SweepSession() {
-  if (state_ && state_->fd >= 0) ::close(state_->fd);
-}
+SweepSession::~SweepSession() = default;
 
 std::vector<std::size_t> SweepSession::pending() const {
   std::vector<std::size_t> out;
@@ -449,11 +513,14 @@ void SweepSession::record(const CaseResult& r) {
   ByteWriter sum;
   sum.u64(fnv1a64(payload));
   bytes += sum.take();
-  std::lock_guard lock(s.mutex);
+  std::unique_lock lock(s.mutex);
+  if (!s.sync_error.empty()) throw io::OutputError(s.sync_error);
   if (r.index >= s.offsets.size() || s.offsets[r.index]) return;  // never twice
+  // Written: a rerun after this process is killed finds it. Synced (made
+  // safe from a crash of the machine) by the flusher within kSyncInterval.
   write_all(s.fd, s.end, bytes, s.journal);
-  // fdatasync: the record is on disk before the case counts as done.
-  if (::fdatasync(s.fd) != 0) fail_io(s.journal, "cannot sync the journal");
+  if (!s.flusher.joinable() && ::fdatasync(s.fd) != 0) fail_io(s.journal, "cannot sync the journal");
+  if (s.flusher.joinable() && ++s.unsynced >= kSyncCases) s.wake.notify_one();
   s.offsets[r.index] = s.end;
   s.end += bytes.size();
   ++s.ran;
@@ -465,6 +532,10 @@ SweepSummary SweepSession::finish() {
   State& s = *state_;
   const SweepDefinition& d = s.d;
   if (s.progress) s.progress->done();
+  // Every record on disk before the final file is built from them (and
+  // the journal removed).
+  s.stop_flusher();
+  if (!s.sync_error.empty()) throw io::OutputError(s.sync_error);
   for (std::size_t k = 0; k < d.cases; ++k)
     if (!s.offsets[k]) throw std::logic_error("sweep: case " + std::to_string(k) + " is not in the journal");
   const auto load = [&](std::size_t k) {

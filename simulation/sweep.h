@@ -11,7 +11,8 @@
 ///
 /// Crash safety: every finished case is appended to `<OUT>.journal`
 /// (a header with the definition's digest, then one checksummed record per
-/// case, fsync'ed), so a sweep killed at any point and run again with the
+/// case; synced in batches, at most 0.2 s after it is written), so a sweep
+/// killed at any point and run again with the
 /// same command continues with the cases not in the journal; a torn last
 /// record is dropped. The HDF5 file is written from the journal when every
 /// case is in it, atomically (io/hdf5_file.h), and only then is the
@@ -105,8 +106,11 @@ class SweepSession {
 
   /// The cases not yet in the journal, in increasing order.
   std::vector<std::size_t> pending() const;
-  /// Journals a finished case (thread-safe; flushed and synced before it
-  /// returns) and advances the progress line.
+  /// Journals a finished case (thread-safe; written before it returns, so
+  /// that a rerun after the process is killed finds it; synced to disk by
+  /// a flusher thread within 0.2 s, see data/sweeps/README.md "Crash
+  /// safety") and advances the progress line. Throws io::OutputError when
+  /// the journal cannot be written or an earlier sync failed.
   void record(const CaseResult& r);
   /// Writes the HDF5 file from the journal (every case must be in it),
   /// then removes the journal.

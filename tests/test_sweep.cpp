@@ -12,10 +12,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <regex>
 #include <set>
 #include <string>
@@ -50,6 +52,26 @@ std::string sweep_text(const std::string& design, const std::string& vary, doubl
                        const std::string& set = "") {
   return "scenario = \"" + kBase + "\"\n[set]\nscenario.t_end = " + std::to_string(t_end) + "\n" + set + "[design]\n" +
          design + "\n" + vary;
+}
+
+/// The whole case records in a journal: after its text header ("…end\n"),
+/// records of a 16-byte frame (magic, length), the payload and an 8-byte
+/// checksum (simulation/sweep.cpp). A torn last record is not counted.
+std::size_t journal_records(const fs::path& journal) {
+  std::ifstream in(journal, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t at = bytes.find("\nend\n");
+  if (at == std::string::npos) return 0;
+  at += 5;
+  std::size_t n = 0;
+  while (at + 16 <= bytes.size()) {
+    std::uint64_t length = 0;
+    for (int i = 7; i >= 0; --i) length = (length << 8) | static_cast<unsigned char>(bytes[at + 8 + i]);
+    if (bytes.compare(at, 7, "SMSCAS1") != 0 || at + 16 + length + 8 > bytes.size()) break;
+    at += 16 + length + 8;
+    ++n;
+  }
+  return n;
 }
 
 /// Runs a shell command; its exit status, and its stdout in `out`.
@@ -248,6 +270,11 @@ TEST(SweepBadInput, ProblemsNameTheFileTheKeyAndWhatIsAllowed) {
       {sweep_text(grid, "[[vary]]\nkey = \"scenario.t_end\"\nvalues = [1.0]\n[[vary]]\nkey = \"scenario.output.interval\"\n"
                         "values = [1.0]\n") + "[output]\ntrajectory = true\n",
        {"output.trajectory: unknown key; allowed here: trajectories"}},
+      // A case's rows are kept in memory while it runs: at most 1e7 (the
+      // 1e6 s case is 2e7 samples), refused before anything runs.
+      {sweep_text(grid, "[[vary]]\nkey = \"scenario.t_end\"\nvalues = [1.0, 1e6]\n"),
+       {"case 1 (scenario.t_end = ", "controller.period: the run stores 20000000 samples", "more than the 1e7",
+        "`smasim run`, which streams", "[output] every = 3 or more"}},
       {"scenario = \"missing.toml\"\n[design]\nkind = \"grid\"\n[[vary]]\nkey = \"scenario.t_end\"\nvalues = [1.0]\n",
        {"scenario: names a scenario that cannot be used", "missing.toml"}},
   };
@@ -380,6 +407,11 @@ TEST(Sweep, ResumesAfterSigkillWithoutRedoingOrLosingACase) {
   ASSERT_TRUE(WIFSIGNALED(status)) << "the sweep finished before it could be killed";
   EXPECT_FALSE(fs::exists(killed));  // no output that looks finished
   ASSERT_TRUE(fs::exists(journal));
+  // Every case written when the process died is resumed, synced or not
+  // (the journal's syncs are batched: a kill of the process loses no
+  // written record; only a crash of the machine can lose the last 0.2 s).
+  const std::size_t written = journal_records(journal);
+  EXPECT_GE(written, 2u);
   // A record torn by the kill (here: appended by hand) is dropped.
   std::ofstream(journal, std::ios::app | std::ios::binary) << "SMSCAS1 torn";
 
@@ -387,7 +419,7 @@ TEST(Sweep, ResumesAfterSigkillWithoutRedoingOrLosingACase) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(out, m, std::regex("16 cases, ([0-9]+) from the journal, ([0-9]+) run now"))) << out;
   const int resumed = std::stoi(m[1]), ran = std::stoi(m[2]);
-  EXPECT_GE(resumed, 2);
+  EXPECT_EQ(static_cast<std::size_t>(resumed), written);
   EXPECT_EQ(resumed + ran, 16);  // none redone, none lost
   EXPECT_FALSE(fs::exists(journal));
   const std::vector<double> index = column(killed, "cases", "index");
@@ -539,6 +571,51 @@ TEST(SweepMpi, AFailureOnRankZeroDuringTheCasesAbortsTheJobAndTheJournalResumes)
   EXPECT_GE(std::stoi(m[1]), 1);
   EXPECT_EQ(std::stoi(m[1]) + std::stoi(m[2]), 12);
   EXPECT_EQ(io::read_file_status(out), "complete");
+#endif
+}
+
+TEST(SweepMpi, AFailureOnAWorkerRankAbortsTheJobAndTheJournalResumes) {
+#ifndef SMASIM_TEST_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  // Rank 1 fails outside a case after one (work()'s error path, reached
+  // through the testing aid of simulation/mpi/sweep_mpi.h): it must print
+  // its rank and the case, end the job at once (rank 0 included, which is
+  // busy coordinating and running cases), and leave the journal with the
+  // cases finished so far, which the same command then completes.
+  const fs::path dir = fresh_dir("mpi_worker_abort");
+  write(dir / "s.toml", sweep_text("kind = \"grid\"", "[[vary]]\nkey = \"gains.tdc.omega_n\"\n"
+                                   "values = [2.0, 2.25, 2.5, 2.75, 3.0, 3.25, 3.5, 3.75, 4.0, 4.25, 4.5, 4.75]\n",
+                                   1.0));
+  const fs::path out = dir / "out.h5";
+  const std::string command = sweep_command(dir / "s.toml", out, "-q");
+  const auto start = std::chrono::steady_clock::now();
+  std::string text;
+  const int status = run(mpirun(60) + rank_part(command) + " : " +
+                             rank_part("env SMASIM_SWEEP_TEST_WORKER_FAILS_AFTER=1 " + command),
+                         &text);
+  EXPECT_NE(status, 0) << text;
+  EXPECT_NE(status, 124) << "timed out: a rank hung\n" << text;
+  EXPECT_LT(seconds_since(start), 30.0);
+  EXPECT_TRUE(std::regex_search(
+      text, std::regex("smasim: sweep: rank 1, case [0-9]+: injected failure \\(SMASIM_SWEEP_TEST_WORKER_FAILS_AFTER = 1\\)")))
+      << text;
+  EXPECT_NE(text.find("ending every rank (MPI_Abort); run the same command again"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out));
+  ASSERT_TRUE(fs::exists(simulation::journal_path(out)));
+  // Rank 1's first result reached rank 0 with its request for a second case.
+  const std::size_t journaled = journal_records(simulation::journal_path(out));
+  EXPECT_GE(journaled, 1u);
+
+  ASSERT_EQ(run(mpirun(120) + "-n 2 " + sweep_command(dir / "s.toml", out), &text), 0) << text;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("12 cases, ([0-9]+) from the journal, ([0-9]+) run now"))) << text;
+  EXPECT_EQ(static_cast<std::size_t>(std::stoi(m[1])), journaled);
+  EXPECT_EQ(std::stoi(m[1]) + std::stoi(m[2]), 12);
+  EXPECT_EQ(io::read_file_status(out), "complete");
+  const std::vector<double> index = column(out, "cases", "index");
+  ASSERT_EQ(index.size(), 12u);
+  for (std::size_t k = 0; k < 12; ++k) EXPECT_EQ(index[k], static_cast<double>(k));
 #endif
 }
 

@@ -187,9 +187,24 @@ SweepSummary coordinate(const MpiSession& mpi, const SweepDefinition& d, SweepSe
   return session.finish();
 }
 
+/// SMASIM_SWEEP_TEST_WORKER_FAILS_AFTER (sweep_mpi.h): the cases a worker
+/// runs before it fails; −1 when unset.
+long injected_failure_after() {
+  const char* v = std::getenv("SMASIM_SWEEP_TEST_WORKER_FAILS_AFTER");
+  if (!v || !*v) return -1;
+  char* end = nullptr;
+  const long n = std::strtol(v, &end, 10);
+  if (*end != '\0' || n < 0)
+    throw std::runtime_error(std::string("SMASIM_SWEEP_TEST_WORKER_FAILS_AFTER must be a count >= 0, got \"") + v +
+                             "\"");
+  return n;
+}
+
 void work(const MpiSession& mpi, const SweepDefinition& d) {
   std::int64_t k = -1;
   try {
+    const long fail_after = injected_failure_after();
+    long cases_run = 0;
     std::string bytes;  // nothing to report yet
     while (true) {
       if (bytes.size() > static_cast<std::size_t>(INT_MAX))
@@ -199,6 +214,9 @@ void work(const MpiSession& mpi, const SweepDefinition& d) {
       k = -1;
       check(MPI_Recv(&k, 1, MPI_INT64_T, 0, kTagWork, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "receive work");
       if (k < 0) return;
+      if (fail_after >= 0 && cases_run++ == fail_after)
+        throw std::runtime_error("injected failure (SMASIM_SWEEP_TEST_WORKER_FAILS_AFTER = " +
+                                 std::to_string(fail_after) + ")");
       bytes = encode_case(run_case(d, static_cast<std::size_t>(k)));
     }
   } catch (...) {

@@ -22,6 +22,13 @@
 ///    result that cannot be decoded, memory) is printed naming the rank and
 ///    the case, and the job is ended with MPI_Abort (exit code 1). A case
 ///    that fails in the simulation is recorded as failed, as on threads.
+///
+/// Testing aid: a worker rank (not rank 0) started with the environment
+/// variable SMASIM_SWEEP_TEST_WORKER_FAILS_AFTER = n fails as a rank whose
+/// MPI or memory fails would, by an exception in place of its (n+1)-th case
+/// (tests/test_sweep.cpp, SweepMpi.AFailureOnAWorkerRankAbortsTheJob...):
+/// the only way to reach that error path on demand, since Open MPI's
+/// default error handler ends the job itself before smasim sees an error.
 
 #include <functional>
 #include <optional>
