@@ -1271,7 +1271,16 @@ void RunStream::append(std::size_t table_index, std::span<const double> row) {
   if (row.size() != table.specs.size())
     refuse(impl_->p, "RunStream::append: a row of table " + std::to_string(table_index) + " has " +
                          std::to_string(table.specs.size()) + " values, got " + std::to_string(row.size()));
-  for (std::size_t c = 0; c < row.size(); ++c) table.buffers[c].push_back(row[c]);
+  // The whole row or none (as SimulationResult::append): a push_back that
+  // throws mid-row takes back the values before it, so that the buffers
+  // written at an abandonment stay of equal length.
+  std::size_t c = 0;
+  try {
+    for (; c < row.size(); ++c) table.buffers[c].push_back(row[c]);
+  } catch (...) {
+    while (c-- > 0) table.buffers[c].pop_back();
+    throw;
+  }
   ++table.rows;
   if (table.rows - table.written < kChannelChunkElements) return;
   try {

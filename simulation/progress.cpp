@@ -25,6 +25,14 @@ ProgressLine::ProgressLine(std::ostream& out, std::string label, std::size_t tot
   draw(false);
 }
 
+ProgressLine::~ProgressLine() {
+  try {
+    done();
+  } catch (...) {
+    // A stream that throws (exceptions() set) must not end the unwinding.
+  }
+}
+
 void ProgressLine::update(std::size_t done, std::size_t failed) {
   std::lock_guard lock(mutex_);
   done_ = done;

@@ -18,6 +18,12 @@ class ProgressLine {
   /// `already_done` of `total` were done before this process started (a
   /// resumed sweep): the estimate uses only the rate seen now.
   ProgressLine(std::ostream& out, std::string label, std::size_t total, std::size_t already_done = 0);
+  /// Without done() (the work ended by an exception): the line as it
+  /// stands, and the newline, so that the error printed next starts a
+  /// line of its own instead of overwriting the progress.
+  ~ProgressLine();
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
   /// `done` of total finished, `failed` of them failed.
   void update(std::size_t done, std::size_t failed);
   /// One more finished (and failed, when `failed`).
