@@ -104,7 +104,7 @@ RunFile run(const simulation::Scenario& s, const py::object& controller) {
   simulation::check_runnable(s);
   // The package keeps every run in memory (Run.record); the CLI's
   // `smasim run` streams instead.
-  simulation::require_rows_fit_in_memory(s, "smasim.run (the Python package keeps the rows in memory)");
+  simulation::require_rows_fit_in_memory(s, "smasim.run");
   if (!controller.is_none()) {
     if (!s.controller)
       throw py::value_error("smasim.run: controller= needs a closed-loop scenario (a [controller] table); " +

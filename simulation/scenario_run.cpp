@@ -173,7 +173,7 @@ ScenarioRunResult run_scenario(const Scenario& s, models::KineticsVariant varian
   }
   // simulate() checks the open loop's rows; the closed loop's are checked
   // here, before pid_zn's search.
-  require_rows_fit_in_memory(s, "a run kept in memory (the Python package, a sweep, a study)");
+  require_rows_fit_in_memory(s, "this command (the Python package, a sweep or a study)");
   const std::optional<ClosedLoopSettings> prepared = prepared_closed_loop(s, variant, group_path, log, out);
   if (!prepared) return out;
   const ClosedLoopSettings& settings = *prepared;

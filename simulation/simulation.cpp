@@ -257,14 +257,14 @@ void require_rows_fit_in_memory(const Scenario& s, const std::string& where, dou
   throw io::InputError(io::input_problem(
       s.source, key,
       "the run stores " + count_text(rows) + " " + what + " (t_end = " + io::format_float(s.t_end_s) +
-          " s, every = " + std::to_string(s.output_every) + "), more than the " + count_text(max_rows) +
-          " that " + where + " may keep in memory (about 180 bytes a row): run it with `smasim run`, which "
+          " s, every = " + std::to_string(s.output_every) + "); " + where + " keeps its rows in memory, at most " +
+          count_text(max_rows) + " (about 180 bytes a row): run it with `smasim run`, which "
           "streams its rows to the file (up to 1e8), or store fewer with [output] every = " +
           count_text(every_needed) + " or more (event rows and the last are always kept)"));
 }
 
 SimulationResult simulate(const Scenario& scenario, models::KineticsVariant variant) {
-  require_rows_fit_in_memory(scenario, "a run kept in memory (the Python package, a sweep, a study)");
+  require_rows_fit_in_memory(scenario, "this command (the Python package, a sweep or a study)");
   SimulationResult r;
   KeptRows kept(r, trajectory_channels(scenario));
   DecimatingSink rows(kept, scenario.output_every);

@@ -589,7 +589,7 @@ SweepDefinition load_sweep(const std::filesystem::path& path) {
       check_runnable(s);
       // A case's rows are kept in memory while it runs (run_case), and in
       // the file's journal too with trajectories = true.
-      require_rows_fit_in_memory(s, "a sweep case (its rows are kept in memory while it runs)");
+      require_rows_fit_in_memory(s, "a sweep case");
       if (s.variants.size() != 1)
         throw io::InputError(io::input_problem(d.scenario_path.string(), "variants",
                                                "a sweep case runs one kinetics variant, got " +

@@ -433,7 +433,9 @@ TEST(RowLimit, ARunKeptInMemoryBeyondTheLimitIsRefusedWithTheWaysAroundIt) {
                         std::to_string(static_cast<long long>(rows)) + " output rows"),
               std::string::npos)
         << what;
-    EXPECT_NE(what.find("that this test may keep in memory"), std::string::npos) << what;
+    EXPECT_NE(what.find("; this test keeps its rows in memory, at most " + std::to_string(static_cast<long long>(rows - 1.0))),
+              std::string::npos)
+        << what;
     EXPECT_NE(what.find("`smasim run`, which streams"), std::string::npos) << what;
     EXPECT_NE(what.find("[output] every = 2 or more"), std::string::npos) << what;
   }
@@ -453,7 +455,9 @@ TEST(RowLimit, ARunKeptInMemoryBeyondTheLimitIsRefusedWithTheWaysAroundIt) {
   } catch (const io::InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("controller.period: the run stores 20000000 samples"), std::string::npos) << what;
-    EXPECT_NE(what.find("more than the 1e7"), std::string::npos) << what;
+    EXPECT_NE(what.find("this command (the Python package, a sweep or a study) keeps its rows in memory, at most 1e7"),
+              std::string::npos)
+        << what;
     EXPECT_NE(what.find("every = 3 or more"), std::string::npos) << what;
   }
   // The open-loop path of every in-memory caller (studies, Python, sweeps).

@@ -272,8 +272,9 @@ TEST(SweepBadInput, ProblemsNameTheFileTheKeyAndWhatIsAllowed) {
        {"output.trajectory: unknown key; allowed here: trajectories"}},
       // A case's rows are kept in memory while it runs: at most 1e7 (the
       // 1e6 s case is 2e7 samples), refused before anything runs.
-      {sweep_text(grid, "[[vary]]\nkey = \"scenario.t_end\"\nvalues = [1.0, 1e6]\n"),
-       {"case 1 (scenario.t_end = ", "controller.period: the run stores 20000000 samples", "more than the 1e7",
+      {sweep_text(grid, "[[vary]]\nkey = \"scenario.controller.period\"\nvalues = [0.05]\n", 1e6),
+       {"case 0 (scenario.controller.period = ", "controller.period: the run stores 20000000 samples",
+        "a sweep case keeps its rows in memory, at most 1e7",
         "`smasim run`, which streams", "[output] every = 3 or more"}},
       {"scenario = \"missing.toml\"\n[design]\nkind = \"grid\"\n[[vary]]\nkey = \"scenario.t_end\"\nvalues = [1.0]\n",
        {"scenario: names a scenario that cannot be used", "missing.toml"}},

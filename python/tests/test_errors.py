@@ -96,5 +96,5 @@ def test_a_run_too_long_to_keep_in_memory_is_refused_before_it_starts():
         smasim.run(long)
     text = str(e.value)
     assert "output.interval: the run stores 20000001 output rows" in text
-    assert "more than the 1e7 that smasim.run" in text
+    assert "; smasim.run keeps its rows in memory, at most 1e7" in text
     assert "`smasim run`, which streams" in text and "[output] every = 3 or more" in text
