@@ -15,6 +15,7 @@
 #include "simulation/embedded_data.h"
 #include "simulation/gains_file.h"
 #include "simulation/scenario_run.h"
+#include "validation/paper_study.h"
 
 #include <sstream>
 
@@ -160,11 +161,64 @@ TEST(GainsFile, DefaultGainsAreTheTunedOnesAndBadFilesAreRejected) {
   EXPECT_EQ(back.phi, g.phi);
 }
 
+namespace {
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// The paper study on two threads (`dir`/threads, by the command) equals
+/// the serial one (`dir`/serial, in process) bit for bit, wall times aside
+/// (each independent run writes its own slot: simulation/parallel_for.h).
+void expect_paper_serial_equals_threads(const fs::path& dir) {
+  EXPECT_EQ(read_text(dir / "serial" / "table1.txt"), read_text(dir / "threads" / "table1.txt"));
+  const fs::path a = dir / "serial" / "paper.h5", b = dir / "threads" / "paper.h5";
+  const std::vector<std::string> runs = io::list_runs(a);
+  ASSERT_EQ(runs, io::list_runs(b));
+  ASSERT_GE(runs.size(), 10u);  // the hysteresis runs, the search, six loops
+  for (const std::string& path : runs) {
+    SCOPED_TRACE(path);
+    const io::RunRecord x = io::read_run(a, path), y = io::read_run(b, path);
+    ASSERT_EQ(x.channels.size(), y.channels.size());
+    for (std::size_t c = 0; c < x.channels.size(); ++c) {
+      EXPECT_EQ(x.channels[c].name, y.channels[c].name);
+      EXPECT_EQ(x.channels[c].values, y.channels[c].values) << x.channels[c].name;  // bitwise
+    }
+    ASSERT_EQ(x.events.size(), y.events.size());
+    for (std::size_t e = 0; e < x.events.size(); ++e) {
+      EXPECT_EQ(x.events[e].t, y.events[e].t);
+      EXPECT_EQ(x.events[e].xi_after, y.events[e].xi_after);
+    }
+    ASSERT_EQ(x.metrics.size(), y.metrics.size());
+    for (std::size_t k = 0; k < x.metrics.size(); ++k) EXPECT_EQ(x.metrics[k].value, y.metrics[k].value) << x.metrics[k].name;
+    ASSERT_EQ(x.stats.size(), y.stats.size());
+    for (std::size_t k = 0; k < x.stats.size(); ++k) {
+      if (x.stats[k].name != "wall_time") {
+        EXPECT_EQ(x.stats[k].value, y.stats[k].value) << x.stats[k].name;
+      }
+    }
+    EXPECT_EQ(x.attributes, y.attributes);
+  }
+}
+}  // namespace
+
 TEST(PaperCommand, EveryControllerGroupHoldsItsTrajectoriesAndMetrics) {
-  const fs::path dir = fs::temp_directory_path() / ("smasim_paper_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  const std::string command = std::string(SMASIM_BINARY) + " paper --no-plots -o " + dir.string() + " > /dev/null 2>&1";
+  // One study run by the command on two threads, checked here, and
+  // compared with a serial run (the study is run twice in all: it is among
+  // the suite's dearest tests, under the sanitizers most of all).
+  const fs::path root = fs::temp_directory_path() / ("smasim_paper_" + std::to_string(getpid()));
+  const fs::path dir = root / "threads";
+  fs::remove_all(root);
+  const std::string command =
+      std::string(SMASIM_BINARY) + " paper --no-plots --threads 2 -o " + dir.string() + " > /dev/null 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0);
+  std::ostringstream serial_log;
+  ASSERT_EQ(validation::run_paper_study({.output_directory = root / "serial", .plots = false, .threads = 1}, serial_log),
+            0)
+      << serial_log.str();
+  expect_paper_serial_equals_threads(root);
   const fs::path file = dir / "paper.h5";
   EXPECT_EQ(io::read_file_status(file), "complete");
   EXPECT_TRUE(fs::exists(dir / "table1.txt"));
@@ -224,7 +278,7 @@ TEST(PaperCommand, EveryControllerGroupHoldsItsTrajectoriesAndMetrics) {
   // The metrics are attributes of the group too, for h5dump -a / h5py .attrs.
   const std::string dump = "h5dump -a /tdc/t_settle " + file.string() + " > /dev/null 2>&1";
   EXPECT_EQ(std::system(dump.c_str()), 0);
-  fs::remove_all(dir);
+  fs::remove_all(root);
 }
 
 TEST(ClosedLoopScenario, AntiWindupAndPidFormAreScenarioOptions) {

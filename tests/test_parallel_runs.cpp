@@ -65,53 +65,10 @@ TEST(ParallelRuns, ATaskExceptionStopsFurtherTasksAndTheFirstComesBack) {
   }
 }
 
-namespace {
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-}  // namespace
-
-TEST(ParallelRuns, PaperStudyOnTwoThreadsEqualsTheSerialOneBitwise) {
-  const fs::path dir = fs::temp_directory_path() / ("smasim-test-parallel-paper-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  std::ostringstream log1, log2;
-  ASSERT_EQ(validation::run_paper_study({.output_directory = dir / "serial", .plots = false, .threads = 1}, log1), 0)
-      << log1.str();
-  ASSERT_EQ(validation::run_paper_study({.output_directory = dir / "threads", .plots = false, .threads = 2}, log2), 0)
-      << log2.str();
-  EXPECT_EQ(read_text(dir / "serial" / "table1.txt"), read_text(dir / "threads" / "table1.txt"));
-  const fs::path a = dir / "serial" / "paper.h5", b = dir / "threads" / "paper.h5";
-  const std::vector<std::string> runs = io::list_runs(a);
-  ASSERT_EQ(runs, io::list_runs(b));
-  ASSERT_GE(runs.size(), 10u);  // the hysteresis runs, the search, six loops
-  for (const std::string& path : runs) {
-    SCOPED_TRACE(path);
-    const io::RunRecord x = io::read_run(a, path), y = io::read_run(b, path);
-    ASSERT_EQ(x.channels.size(), y.channels.size());
-    for (std::size_t c = 0; c < x.channels.size(); ++c) {
-      EXPECT_EQ(x.channels[c].name, y.channels[c].name);
-      EXPECT_EQ(x.channels[c].values, y.channels[c].values) << x.channels[c].name;  // bitwise
-    }
-    ASSERT_EQ(x.events.size(), y.events.size());
-    for (std::size_t e = 0; e < x.events.size(); ++e) {
-      EXPECT_EQ(x.events[e].t, y.events[e].t);
-      EXPECT_EQ(x.events[e].xi_after, y.events[e].xi_after);
-    }
-    ASSERT_EQ(x.metrics.size(), y.metrics.size());
-    for (std::size_t k = 0; k < x.metrics.size(); ++k) EXPECT_EQ(x.metrics[k].value, y.metrics[k].value) << x.metrics[k].name;
-    ASSERT_EQ(x.stats.size(), y.stats.size());
-    for (std::size_t k = 0; k < x.stats.size(); ++k) {
-      if (x.stats[k].name != "wall_time") {
-        EXPECT_EQ(x.stats[k].value, y.stats[k].value) << x.stats[k].name;
-      }
-    }
-    EXPECT_EQ(x.attributes, y.attributes);
-  }
-  fs::remove_all(dir);
-}
+// The paper study on two threads against the serial one, bitwise: in
+// test_closed_loop.cpp (PaperCommand.EveryControllerGroupHoldsItsTrajectoriesAndMetrics),
+// which compares its `smasim paper --threads 2` file with a serial run
+// instead of running the study a third time here.
 
 namespace {
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
