@@ -84,9 +84,7 @@ simulation::ClosedLoopSettings ideal_sensor() {
   return s;
 }
 
-}  // namespace
-
-TEST(UltimateGain, SearchFollowsItsRuleAndTheUltimateGainTable) {
+void search_follows_its_rule_and_the_ultimate_gain_table() {
   const simulation::ClosedLoopSettings base;
   const simulation::UltimateGainSearch search;
   const simulation::UltimateGainResult& r = search_result();
@@ -137,7 +135,7 @@ TEST(UltimateGain, SearchFollowsItsRuleAndTheUltimateGainTable) {
 // Below K_u the oscillation dies out into the quantizer's dither (the true
 // angle toggles across one or two quanta: ≤ 3 q peak to peak); at K_u and
 // above it persists beyond the dither band (≥ 4 q), not decaying, at P_u.
-TEST(UltimateGain, KuIsTheOnsetOfSustainedOscillation) {
+void ku_is_the_onset_of_sustained_oscillation() {
   const simulation::ClosedLoopSettings base;
   const simulation::UltimateGainSearch search;
   const simulation::UltimateGainResult& r = search_result();
@@ -163,7 +161,7 @@ TEST(UltimateGain, KuIsTheOnsetOfSustainedOscillation) {
 // bounds the swing at about 0.1 deg). It sets in at a gain far below the
 // quantized loop's onset, at a much shorter period, with the floor
 // min_swing_of_step · r as the only threshold.
-TEST(UltimateGain, AnIdealSensorFindsTheLoopsSmallLimitCycle) {
+void an_ideal_sensor_finds_the_loops_small_limit_cycle() {
   const simulation::ClosedLoopSettings base = ideal_sensor();
   const simulation::UltimateGainSearch search;
   const simulation::UltimateGainResult ideal = simulation::find_ultimate_gain(
@@ -181,6 +179,26 @@ TEST(UltimateGain, AnIdealSensorFindsTheLoopsSmallLimitCycle) {
   EXPECT_LT(lower.late_deg, lower.early_deg);  // decaying
   EXPECT_GE(onset.late_deg, ideal.min_swing_deg);
   EXPECT_GT(onset.late_deg, 0.9 * onset.early_deg);
+}
+
+}  // namespace
+
+// One test for the three checks of the default search (ctest runs every
+// test in a process of its own, so a static fixture would be recomputed
+// for each: the search is most of their cost).
+TEST(UltimateGain, SearchFollowsItsRuleKuIsTheOnsetAndAnIdealSensorFindsTheLoopsLimitCycle) {
+  {
+    SCOPED_TRACE("search follows its rule and the ultimate-gain table");
+    search_follows_its_rule_and_the_ultimate_gain_table();
+  }
+  {
+    SCOPED_TRACE("K_u is the onset of sustained oscillation");
+    ku_is_the_onset_of_sustained_oscillation();
+  }
+  {
+    SCOPED_TRACE("an ideal sensor finds the loop's small limit cycle");
+    an_ideal_sensor_finds_the_loops_small_limit_cycle();
+  }
 }
 
 // A plant (or a gain range) on which no gain oscillates is a result with
