@@ -3,7 +3,9 @@
 /// sampled law run every L seconds on the measured angle, whose output u is
 /// a temperature increment [°C] (T_cmd = T_i + u, MODEL.md §2 "Closed loop").
 ///
-/// Every law sees the same sample estimates (MODEL.md §3), in degrees:
+/// Every law sees the same sample estimates (MODEL.md §3), in degrees (the
+/// arithmetic is unit-free: on a linear load the loop feeds the slider's
+/// displacement in metres, and the gains are per metre, simulation/closed_loop.h):
 ///
 ///     e_k        = x_d − x_k
 ///     ẋ_k        = (x_k − x_{k−1}) / L

@@ -31,6 +31,16 @@ std::string_view to_string(ControlLaw law) {
   return "?";
 }
 
+LoopOutput loop_output(models::LoadKind load) {
+  return load == models::LoadKind::rotary ? LoopOutput::angle_deg : LoopOutput::displacement_m;
+}
+
+const char* output_unit(LoopOutput output) { return output == LoopOutput::angle_deg ? "deg" : "m"; }
+
+double loop_reference(const ClosedLoopSettings& s, LoopOutput output) {
+  return output == LoopOutput::angle_deg ? s.reference_deg : s.reference_m;
+}
+
 ControlLaw control_law_from_string(std::string_view name) {
   for (ControlLaw law : {ControlLaw::tdc, ControlLaw::smcte, ControlLaw::smcte_bl, ControlLaw::relay,
                          ControlLaw::pid_zn, ControlLaw::pid_tdc, ControlLaw::proportional})
@@ -84,8 +94,28 @@ ClosedLoopParts make_closed_loop_parts(const models::PlantParameters& p, const C
       d.heat_capacity, d.conductance, p.rig.ambient_temperature_c, d.electrical_resistance,
       p.rig.max_voltage, s.period_s);
   inner_options.anti_windup = s.anti_windup;
+  const LoopOutput output = loop_output(p.load.kind);
+  if (output == LoopOutput::displacement_m) {
+    if (!(s.reference_m != 0) || !std::isfinite(s.reference_m))
+      throw std::invalid_argument("the reference_m of a closed loop on a linear load must be a non-zero "
+                                  "finite displacement [m]");
+    // K_u is searched from 0.5 °C/deg with the angle sensor's swing rule.
+    if (s.law == ControlLaw::pid_zn)
+      throw std::invalid_argument("pid_zn's ultimate-gain search is set up for the rotary load's angle "
+                                  "(simulation/ziegler_nichols.h); on a linear load use tdc, smcte, "
+                                  "smcte_bl, relay or pid_tdc");
+  }
+  // Laws written outside the library take no gains.
+  if (!s.custom_controller && s.gains.output != output) {
+    const bool angle = output == LoopOutput::angle_deg;
+    throw std::invalid_argument(std::string("the controller gains are per ") + (angle ? "metre" : "degree") +
+                                " but the load (" + models::to_string(p.load.kind) + ") is controlled in " +
+                                (angle ? "degrees" : "metres") + ": use a gain file with [tdc] " +
+                                (angle ? "b_hat and [smcte] phi" : "b_hat_m and [smcte] phi_m"));
+  }
   return {.controller = make_controller(s, u_max),
           .sensor = controllers::AngleSensor(s.sensor),
+          .position_sensor = controllers::PositionSensor(s.position_sensor),
           .inner = controllers::InnerTemperatureLoop(inner_options),
           .u_max = u_max};
 }
@@ -97,6 +127,8 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
                      const ClosedLoopSettings& s, RowSink& rows, ClosedLoopResult& out) {
   namespace ix = models::actuator_index;
   const models::RotaryActuator plant(p, variant, {.phase = s.initial_phase});
+  const LoopOutput output = loop_output(p.load.kind);
+  const double reference = loop_reference(s, output);
   models::ActuatorDae system = models::ActuatorDae::with_held_voltage(plant);
 
   const double initial_temperature = p.rig.ambient_temperature_c;
@@ -104,22 +136,26 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
   out.u_max = parts.u_max;
   const auto& controller = parts.controller;
   controllers::AngleSensor& sensor = parts.sensor;
+  controllers::PositionSensor& position_sensor = parts.position_sensor;
   controllers::InnerTemperatureLoop& inner = parts.inner;
   // MODEL.md §4 on every sample, decimated or not, without keeping them.
-  StepMetricsAccumulator measured_metrics(s.reference_deg), true_metrics(s.reference_deg);
+  StepMetricsAccumulator measured_metrics(reference), true_metrics(reference);
 
   auto on_sample = [&](double t, std::span<const double> y) {
-    const double theta_deg = y[ix::theta] * kDegreesPerRadian;
-    const double measured = sensor.measure(theta_deg);
-    const double u = controller->update(measured, s.reference_deg);
+    // The output in the loop's unit: θ [deg], or a linear load's x [m]
+    // (the DAE's coordinate q, models/load.h).
+    const bool angle = output == LoopOutput::angle_deg;
+    const double y_true = angle ? y[ix::theta] * kDegreesPerRadian : y[ix::theta];
+    const double measured = angle ? sensor.measure(y_true) : position_sensor.measure(y_true);
+    const double u = controller->update(measured, reference);
     // The wire temperature is taken as measured (paper Fig. 5: the inner
     // loop closes on temperature).
     const double voltage = inner.voltage(initial_temperature + u, y[ix::temperature]);
     system.hold_input({t, voltage, 0.0});
-    measured_metrics.add(t, s.reference_deg - measured, u);
-    true_metrics.add(t, s.reference_deg - theta_deg, u);
+    measured_metrics.add(t, reference - measured, u);
+    true_metrics.add(t, reference - y_true, u);
     rows.sample_row({.t = t,
-                     .theta_true_deg = theta_deg,
+                     .theta_true_deg = y_true,
                      .measured_deg = measured,
                      .u = u,
                      .voltage = voltage,
@@ -130,6 +166,7 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
   r.variant = variant;
   r.kind = ScenarioKind::actuator;
   r.drive = models::ThermalDrive::voltage;
+  r.load = p.load.kind;
   r.initial_phase = s.initial_phase;
   r.initial = plant.initial_kinetics();
   r.output_every = s.output_every;
@@ -164,7 +201,7 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
 /// Keeps the rows in a ClosedLoopResult.
 class KeptLoopRows final : public RowSink {
  public:
-  explicit KeptLoopRows(ClosedLoopResult& r) : r_(r), channels_(closed_loop_channels()) {}
+  KeptLoopRows(ClosedLoopResult& r, models::LoadKind load) : r_(r), channels_(closed_loop_channels(load)) {}
   void trajectory_row(const TrajectoryRow& row) override { r_.trajectory.append(row, channels_); }
   void sample_row(const SampleRow& row) override {
     r_.t_sample.push_back(row.t);
@@ -182,13 +219,15 @@ class KeptLoopRows final : public RowSink {
 
 }  // namespace
 
-TrajectoryChannels closed_loop_channels() { return {.mechanics = true, .voltage = true}; }
+TrajectoryChannels closed_loop_channels(models::LoadKind load) {
+  return {.mechanics = true, .voltage = true, .load = load};
+}
 
 ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
                                       models::KineticsVariant variant,
                                       const ClosedLoopSettings& s) {
   ClosedLoopResult out;
-  KeptLoopRows kept(out);
+  KeptLoopRows kept(out, p.load.kind);
   DecimatingSink rows(kept, s.output_every);
   run_closed_loop(p, variant, s, rows, out);
   rows.close();
@@ -202,7 +241,12 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p, models::
   return out;
 }
 
-std::vector<ChannelLayout> sample_layout() {
+std::vector<ChannelLayout> sample_layout(models::LoadKind load) {
+  if (loop_output(load) == LoopOutput::displacement_m)
+    return {{"t_sample", "s", true},   {"x_sample", "m", true},
+            {"measured", "m", true},   {"u", "degC (temperature increment)", true},
+            {"V_sample", "V", true},   {"T_sample", "degC", true},
+            {"reference", "m", true}};
   return {{"t_sample", "s", true},        {"theta_sample_deg", "deg", true},
           {"measured", "deg", true},      {"u", "degC (temperature increment)", true},
           {"V_sample", "V", true},        {"T_sample", "degC", true},
@@ -216,23 +260,29 @@ void sample_values(const SampleRow& row, double reference_deg, std::vector<doubl
 io::RunRecord to_record(const ClosedLoopResult& r, const ClosedLoopSettings& s,
                         const std::string& group_path) {
   io::RunRecord rec = to_record(r.trajectory, group_path);
+  const LoopOutput output = loop_output(r.trajectory.load);
+  const bool angle = output == LoopOutput::angle_deg;
+  const std::string unit = output_unit(output);
   rec.channels.push_back({"t_sample", "s", r.t_sample});
-  rec.channels.push_back({"theta_sample_deg", "deg", r.theta_true_deg});
-  rec.channels.push_back({"measured", "deg", r.measured_deg});
+  rec.channels.push_back({angle ? "theta_sample_deg" : "x_sample", unit, r.theta_true_deg});
+  rec.channels.push_back({"measured", unit, r.measured_deg});
   rec.channels.push_back({"u", "degC (temperature increment)", r.u});
   rec.channels.push_back({"V_sample", "V", r.voltage});
   rec.channels.push_back({"T_sample", "degC", r.temperature_c});
-  rec.channels.push_back({"reference", "deg", std::vector<double>(r.t_sample.size(), s.reference_deg)});
+  rec.channels.push_back(
+      {"reference", unit, std::vector<double>(r.t_sample.size(), loop_reference(s, output))});
   add_closed_loop_details(r, s, rec);
   return rec;
 }
 
 void add_closed_loop_details(const ClosedLoopResult& r, const ClosedLoopSettings& s, io::RunRecord& rec) {
-  auto add = [&rec](const std::string& prefix, const StepMetrics& m) {
+  // MODEL.md §4's metrics in the loop's unit (deg, or m on a linear load).
+  const std::string unit = output_unit(loop_output(r.trajectory.load));
+  auto add = [&rec, &unit](const std::string& prefix, const StepMetrics& m) {
     rec.metrics.push_back({prefix + "t_settle", m.settled ? m.t_settle_s : INFINITY, "s"});
-    rec.metrics.push_back({prefix + "mean_error", m.mean_error_deg, "deg"});
-    rec.metrics.push_back({prefix + "delta_error", m.delta_error_deg, "deg"});
-    rec.metrics.push_back({prefix + "delta_error_dot", m.delta_error_dot_deg_per_s, "deg/s"});
+    rec.metrics.push_back({prefix + "mean_error", m.mean_error_deg, unit});
+    rec.metrics.push_back({prefix + "delta_error", m.delta_error_deg, unit});
+    rec.metrics.push_back({prefix + "delta_error_dot", m.delta_error_dot_deg_per_s, unit + "/s"});
     rec.metrics.push_back({prefix + "chattering", static_cast<double>(m.chattering), "1"});
   };
   add("", r.measured_metrics);

@@ -1,6 +1,8 @@
 #pragma once
 /// The sampled-data closed loop of paper Fig. 5 (MODEL.md §2–3): every
-/// L seconds the sensor samples the angle, the main controller computes the
+/// L seconds the sensor samples the load's output (the rotary load's angle
+/// θ in degrees, as the paper; a linear load's displacement x in metres,
+/// models/load.h), the main controller computes the
 /// temperature increment u, the inner loop turns T_cmd = T_i + u into a
 /// voltage held until the next sample, and the plant (any integrator, with events) runs
 /// on. The plant, the controllers and the integrator meet only here.
@@ -15,6 +17,7 @@
 #include "controllers/angle_sensor.h"
 #include "controllers/inner_temperature_loop.h"
 #include "controllers/pid.h"
+#include "controllers/position_sensor.h"
 #include "controllers/sampled_controller.h"
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
@@ -37,9 +40,21 @@ ControlLaw control_law_from_string(std::string_view name);
 inline const std::initializer_list<std::string_view> scenario_control_law_names = {
     "tdc", "smcte", "smcte_bl", "relay", "pid_zn", "pid_tdc"};
 
+/// What the loop measures and controls, and so the unit of the measured
+/// output, the reference, the sensor and the gains: the rotary load's angle
+/// in degrees (the paper's), or a linear load's (linear, dead_weight)
+/// displacement x in metres.
+enum class LoopOutput { angle_deg, displacement_m };
+LoopOutput loop_output(models::LoadKind load);
+/// "deg" or "m": the units attribute of the loop's output channels.
+const char* output_unit(LoopOutput output);
+
 /// The gains every law is built from (data/gains/default.toml). SMCTE and
 /// relay gains follow from TDC's by Eq. 17 with the boundary layer Φ.
+/// Their unit follows `output`: per degree (below) for the rotary load,
+/// per metre (b̂ [m/s² per °C], Φ [m/s], K [°C/m]) for a linear load.
 struct ControllerGains {
+  LoopOutput output = LoopOutput::angle_deg;  ///< the unit the gains are in
   double b_hat = 350.0;    ///< b̂ [deg/s² per °C]
   double zeta = 1.0;       ///< ζ [-]
   double omega_n = 2.75;   ///< ω_n [rad/s]
@@ -59,12 +74,14 @@ struct ClosedLoopSettings {
   /// outside the library: the Python package's callables, python/); the
   /// sensor, inner loop and clamp are the loop's as for every law.
   ControllerFactory custom_controller;
-  double reference_deg = 80.0;  ///< step at t = 0 [deg]
+  double reference_deg = 80.0;  ///< rotary load: the step at t = 0 [deg]
+  double reference_m = 0.0;     ///< linear load: the step in displacement x at t = 0 [m], ≠ 0
   double t_end_s = 100.0;
   double period_s = 0.05;       ///< L
   ControllerGains gains;
   controllers::PidForm pid_form = controllers::PidForm::parallel;
-  controllers::AngleSensorOptions sensor;
+  controllers::AngleSensorOptions sensor;             ///< rotary load
+  controllers::PositionSensorOptions position_sensor; ///< linear load
   bool anti_windup = true;      ///< inner loop back-calculation
   SolverSettings solver{.relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
   solver::ChatteringGuard chattering;
@@ -75,12 +92,17 @@ struct ClosedLoopSettings {
   std::size_t output_every = 1;
 };
 
-/// Per-sample record (t_k = kL) beside the solver's rows.
+/// The reference the loop runs on: reference_deg or reference_m.
+double loop_reference(const ClosedLoopSettings& s, LoopOutput output);
+
+/// Per-sample record (t_k = kL) beside the solver's rows. On a linear load
+/// (trajectory.load) the output samples are the displacement in metres, as
+/// TrajectoryRow's θ holds x.
 struct ClosedLoopResult {
   SimulationResult trajectory;        ///< rows at every sample and event
   std::vector<double> t_sample;       ///< [s]
-  std::vector<double> theta_true_deg; ///< θ(t_k) [deg]
-  std::vector<double> measured_deg;   ///< sensor output [deg]
+  std::vector<double> theta_true_deg; ///< θ(t_k) [deg]; a linear load's x(t_k) [m]
+  std::vector<double> measured_deg;   ///< sensor output [deg]; a linear load's [m]
   std::vector<double> u;              ///< clamped command [°C]
   std::vector<double> voltage;        ///< held voltage [V]
   std::vector<double> temperature_c;  ///< T(t_k) [°C]
@@ -94,18 +116,22 @@ std::unique_ptr<controllers::SampledController> make_controller(const ClosedLoop
                                                                 double u_max);
 
 /// The sampled-data parts of the loop around the plant (MODEL.md §2):
-/// the law, the sensor and the inner temperature loop, with the command
-/// clamp u_max = T_max − T_i [°C].
+/// the law, the sensor (the angle's or the displacement's, by the load) and
+/// the inner temperature loop, with the command clamp u_max = T_max − T_i [°C].
 struct ClosedLoopParts {
   std::unique_ptr<controllers::SampledController> controller;
   controllers::AngleSensor sensor;
+  controllers::PositionSensor position_sensor;
   controllers::InnerTemperatureLoop inner;
   double u_max;
 };
 
 /// Builds them from the plant's numbers; each constructor checks its
 /// options (std::invalid_argument), so calling this before a run refuses
-/// settings no run could use.
+/// settings no run could use; so are gains in the wrong unit for the load
+/// (per degree on a linear load, or per metre on the rotary one), a zero
+/// reference_m on a linear load and pid_zn on a linear load (its
+/// ultimate-gain search is set up in degrees, simulation/ziegler_nichols.h).
 ClosedLoopParts make_closed_loop_parts(const models::PlantParameters& p, const ClosedLoopSettings& s);
 
 /// The loop, its rows kept in the result (decimated by settings.output_every).
@@ -120,10 +146,11 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
                                       models::KineticsVariant variant,
                                       const ClosedLoopSettings& settings, RowSink& rows);
 
-/// The trajectory channels of a closed loop (θ, ω, V).
-TrajectoryChannels closed_loop_channels();
-/// The sample-grid channels of to_record, in its order (all kept when empty).
-std::vector<ChannelLayout> sample_layout();
+/// The trajectory channels of a closed loop (θ, ω, V; x, x_dot, V on a linear load).
+TrajectoryChannels closed_loop_channels(models::LoadKind load = models::LoadKind::rotary);
+/// The sample-grid channels of to_record, in its order (all kept when
+/// empty); a linear load's are x_sample, measured and reference in m.
+std::vector<ChannelLayout> sample_layout(models::LoadKind load = models::LoadKind::rotary);
 /// `row`'s values in sample_layout's order (`out` is cleared first).
 void sample_values(const SampleRow& row, double reference_deg, std::vector<double>& out);
 /// What to_record adds to the trajectory's record besides the sample
@@ -132,8 +159,9 @@ void add_closed_loop_details(const ClosedLoopResult& r, const ClosedLoopSettings
 
 /// The run as an HDF5 group: the trajectory's channels, the sample-grid
 /// channels (t_sample, theta_sample_deg, measured, u, V_sample, T_sample,
-/// reference) and the §4 metrics (on the measured angle, and `true_*` on the
-/// true angle) as metrics/attributes.
+/// reference; x_sample instead of theta_sample_deg and metres instead of
+/// degrees on a linear load) and the §4 metrics (on the measured output, and
+/// `true_*` on the true output) as metrics/attributes.
 io::RunRecord to_record(const ClosedLoopResult& r, const ClosedLoopSettings& s,
                         const std::string& group_path);
 

@@ -338,12 +338,6 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
             int(has_controller) != 1)
       top.problem("voltage", "an actuator scenario needs exactly one of [voltage], [current], [pwm], "
                              "[temperature] and [controller]");
-    // The controllers measure an angle (MODEL.md §2–3): only the rotary load has one.
-    if (has_controller && s.parameters.load.kind != models::LoadKind::rotary)
-      top.problem("controller", std::string("a closed loop measures the rotary load's angle; the parameters' "
-                                            "load.type is \"") +
-                                    models::to_string(s.parameters.load.kind) +
-                                    "\" (drive it open loop: [voltage], [current] or [pwm])");
     if (has_stress) top.problem("stress", "only a material_point scenario has a [stress] table");
   } else {
     if (has_voltage) {
@@ -387,13 +381,39 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
   if (has_controller && s.kind == ScenarioKind::actuator) {
     if (const TomlValue* t = sub_table("controller")) {
       TableReader r(*t, "controller", source_name, problems);
-      r.reject_unknown({"law", "reference", "period", "gains", "pid_form", "anti_windup", "sensor"});
+      r.reject_unknown({"law", "reference", "reference_m", "period", "gains", "pid_form", "anti_windup",
+                        "sensor"});
       ControllerSpec c;
-      if (auto v = r.choice("law", scenario_control_law_names, true))
+      // The rotary load's loop runs on the angle in degrees, a linear
+      // load's on the displacement in metres (simulation/closed_loop.h);
+      // each refuses the other's keys by name.
+      const models::LoadKind load = s.parameters.load.kind;
+      const bool angle = loop_output(load) == LoopOutput::angle_deg;
+      const std::string load_says =
+          std::string("the parameters' load.type is \"") + models::to_string(load) + "\"";
+      auto refuse = [&](TableReader& reader, const std::string& key, const std::string& instead) {
+        if (!reader.has(key)) return false;
+        reader.problem(key, std::string(angle ? "is a linear load's key (in metres); "
+                                              : "is the rotary load's key (in degrees); ") +
+                                load_says + ": use " + instead);
+        return true;
+      };
+      if (auto v = r.choice("law", scenario_control_law_names, true)) {
         c.law = *v;
+        if (!angle && c.law == "pid_zn")
+          r.problem("law", "pid_zn's ultimate-gain search is set up for the rotary load's angle; " + load_says +
+                               ": use tdc, smcte, smcte_bl, relay or pid_tdc");
+      }
       // The settling band of MODEL.md §4 is 2 % of the reference: a zero
       // step has no settling time.
-      if (auto v = r.number("reference", "deg", 0.0, 180.0, false, true)) c.reference_deg = *v;
+      if (angle) {
+        refuse(r, "reference_m", "reference [deg], in (0, 180]");
+        if (auto v = r.number("reference", "deg", 0.0, 180.0, false, true)) c.reference_deg = *v;
+      } else {
+        // No default: an angle's 80° has no counterpart on a slider.
+        if (!refuse(r, "reference", "reference_m [m], in (0, 1]"))
+          if (auto v = r.number("reference_m", "m", 0.0, 1.0, true, true)) c.reference_m = *v;
+      }
       const auto period = r.number("period", "s", 0.0, 1.0, false, true);
       if (period) c.period_s = *period;
       period_origin = origin(r, "period", period);
@@ -413,10 +433,14 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
       // default is the binary's unless a reader supplies another (smasim
       // rerun: the stored copy).
       c.gains_source = c.gains == "default" ? std::string(kEmbeddedDefaultGains) : c.gains;
-      if (c.gains != "default" || read_file) {
+      if (!angle && c.gains == "default")
+        r.problem("gains", "the default gains are per degree, for the rotary load's angle; " + load_says +
+                               ": name a gain file per metre ([tdc] b_hat_m, zeta, omega_n and [smcte] "
+                               "phi_m; data/gains/linear_pwm.toml)");
+      else if (c.gains != "default" || read_file) {
         try {
           c.gains_text = read(c.gains_source);
-          (void)parse_gains(c.gains_text, c.gains_source);
+          (void)parse_gains(c.gains_text, c.gains_source, loop_output(load));
         } catch (const io::InputError& e) {
           r.problem("gains", std::string("names a gain file that cannot be used:\n") + e.what());
         }
@@ -427,9 +451,18 @@ Scenario parse_scenario(const std::string& text, const std::string& source_name,
           r.problem("sensor", "must be a table, got " + io::describe(sensor));
         } else {
           TableReader sr(sensor, "controller.sensor", source_name, problems);
-          sr.reject_unknown({"resolution", "noise_std", "seed"});
-          if (auto v = sr.number("resolution", "deg", 0.0, 10.0, false)) c.sensor_resolution_deg = *v;
-          if (auto v = sr.number("noise_std", "deg", 0.0, 10.0, false)) c.sensor_noise_std_deg = *v;
+          sr.reject_unknown({"resolution", "noise_std", "resolution_m", "noise_std_m", "seed"});
+          if (angle) {
+            refuse(sr, "resolution_m", "resolution [deg], in [0, 10]");
+            refuse(sr, "noise_std_m", "noise_std [deg], in [0, 10]");
+            if (auto v = sr.number("resolution", "deg", 0.0, 10.0, false)) c.sensor_resolution_deg = *v;
+            if (auto v = sr.number("noise_std", "deg", 0.0, 10.0, false)) c.sensor_noise_std_deg = *v;
+          } else {
+            refuse(sr, "resolution", "resolution_m [m], in [0, 0.01]");
+            refuse(sr, "noise_std", "noise_std_m [m], in [0, 0.01]");
+            if (auto v = sr.number("resolution_m", "m", 0.0, 0.01, false)) c.sensor_resolution_m = *v;
+            if (auto v = sr.number("noise_std_m", "m", 0.0, 0.01, false)) c.sensor_noise_std_m = *v;
+          }
           if (auto v = sr.integer("seed", 0, 4294967295L, false)) c.sensor_seed = *v;
         }
       }

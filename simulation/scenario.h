@@ -62,9 +62,14 @@ struct SolverSettings {
 /// A closed-loop drive (MODEL.md §2–3): the [controller] table with its
 /// [controller.sensor] sub-table. The gains come from a gain file
 /// (data/gains/; "default" is the embedded data/gains/default.toml).
+/// The rotary load's loop is in degrees (reference, resolution, noise_std);
+/// a linear load's (linear, dead_weight) in metres (reference_m,
+/// resolution_m, noise_std_m, a gain file per metre); the keys of the other
+/// load are refused.
 struct ControllerSpec {
   std::string law = "tdc";   ///< tdc, smcte, smcte_bl, relay, pid_zn, pid_tdc
   double reference_deg = 80.0;  ///< (0, 180]: MODEL.md §4's metrics are relative to it
+  double reference_m = 0.0;     ///< linear load, (0, 1] [m]: the step in slider displacement
   double period_s = 0.05;
   std::string gains = "default";  ///< "default" or a gain-file path (resolved)
   /// The gain file's full text, read and checked when the scenario is read
@@ -78,6 +83,8 @@ struct ControllerSpec {
   bool anti_windup = true;
   double sensor_resolution_deg = 360.0 / 4096.0;
   double sensor_noise_std_deg = 0.0;
+  double sensor_resolution_m = 1e-5;  ///< linear load [m]
+  double sensor_noise_std_m = 0.0;    ///< linear load [m]
   long sensor_seed = 1;
 };
 

@@ -15,15 +15,20 @@ ClosedLoopSettings closed_loop_settings(const Scenario& s) {
   ClosedLoopSettings settings;
   settings.law = control_law_from_string(c.law);
   settings.reference_deg = c.reference_deg;
+  settings.reference_m = c.reference_m;
   settings.t_end_s = s.t_end_s;
   settings.period_s = c.period_s;
-  settings.gains = !c.gains_text.empty()    ? parse_gains(c.gains_text, c.gains_source)
+  const LoopOutput output = loop_output(s.parameters.load.kind);
+  settings.gains = !c.gains_text.empty()    ? parse_gains(c.gains_text, c.gains_source, output)
                    : c.gains == "default" ? default_gains()
-                                          : load_gains(c.gains);
+                                          : load_gains(c.gains, output);
   settings.pid_form = c.pid_form == "i_pd" ? controllers::PidForm::i_pd : controllers::PidForm::parallel;
   settings.sensor = {.resolution_deg = c.sensor_resolution_deg,
                      .noise_std_deg = c.sensor_noise_std_deg,
                      .seed = static_cast<std::uint64_t>(c.sensor_seed)};
+  settings.position_sensor = {.resolution_m = c.sensor_resolution_m,
+                              .noise_std_m = c.sensor_noise_std_m,
+                              .seed = static_cast<std::uint64_t>(c.sensor_seed)};
   settings.anti_windup = c.anti_windup;
   settings.solver = s.solver;
   settings.chattering = s.chattering;
@@ -141,10 +146,11 @@ ScenarioRunResult stream_scenario(io::Hdf5Writer& writer, const Scenario& s, mod
     writer.write_run(out.record);
     return out;
   }
-  const TrajectoryChannels channels = closed_loop_channels();
+  const models::LoadKind load = s.parameters.load.kind;
+  const TrajectoryChannels channels = closed_loop_channels(load);
   io::RunStream stream =
-      writer.begin_run(group_path, {specs(trajectory_layout(channels)), specs(sample_layout())});
-  StreamedRows sink(stream, channels, settings->reference_deg);
+      writer.begin_run(group_path, {specs(trajectory_layout(channels)), specs(sample_layout(load))});
+  StreamedRows sink(stream, channels, loop_reference(*settings, loop_output(load)));
   DecimatingSink rows(sink, settings->output_every);
   ClosedLoopResult r = simulate_closed_loop(s.parameters, variant, *settings, rows);
   rows.close();

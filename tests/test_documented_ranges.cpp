@@ -107,12 +107,18 @@ std::vector<DocumentedRange> documented_ranges() {
   return out;
 }
 
-/// A scenario that uses the key: a closed loop for [controller] keys, an
-/// open loop otherwise, with t_end = 1 s (or the value itself).
+/// A scenario that uses the key: a closed loop for [controller] keys (on
+/// the linear PWM rig with its gains per metre for the metre keys, `_m`),
+/// an open loop otherwise, with t_end = 1 s (or the value itself).
 std::string scenario_with(const DocumentedRange& r, const std::string& value) {
   const bool closed_loop = r.table.rfind("controller", 0) == 0;
+  const bool metres = closed_loop && r.key.ends_with("_m");
+  const std::string data = std::string(SMASIM_SOURCE_DIR) + "/data/";
   std::string top = "name = \"ranges\"\n";
+  if (metres) top += "parameters = \"" + data + "params/linear_pwm.toml\"\n";
   std::string tables = closed_loop ? "[controller]\nlaw = \"tdc\"\n" : "[voltage]\ntimes = [0]\nvalues = [1.0]\n";
+  if (metres) tables += "gains = \"" + data + "gains/linear_pwm.toml\"\n";
+  if (metres && r.key != "reference_m") tables += "reference_m = 0.008\n";
   if (r.path() == "t_end") {
     // The work limits of a long run (at most 1e8 output rows).
     top += "t_end = " + value + "\n";
@@ -153,8 +159,9 @@ TEST(DocumentedRanges, TheReadmeDocumentsTheKeysThisTestNeeds) {
   std::vector<std::string> paths;
   for (const DocumentedRange& r : documented_ranges()) paths.push_back(r.path());
   for (const char* needed :
-       {"t_end", "controller.reference", "controller.period", "controller.sensor.resolution",
-        "controller.sensor.noise_std", "controller.sensor.seed", "solver.rtol", "solver.atol",
+       {"t_end", "controller.reference", "controller.reference_m", "controller.period",
+        "controller.sensor.resolution", "controller.sensor.noise_std", "controller.sensor.resolution_m",
+        "controller.sensor.noise_std_m", "controller.sensor.seed", "solver.rtol", "solver.atol",
         "solver.max_steps", "solver.max_step", "solver.step", "events.max_events_in_window",
         "events.window", "output.interval"})
     EXPECT_NE(std::find(paths.begin(), paths.end(), needed), paths.end()) << needed;

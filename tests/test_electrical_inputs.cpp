@@ -214,13 +214,15 @@ TEST(ElectricalInputs, LinearRigRecordNamesItsDisplacement) {
   // scenario's header).
   EXPECT_GT(r.theta.back(), 0.012);
   EXPECT_LT(r.theta.back(), 0.020);
-  // A closed loop measures an angle: refused for a linear load.
+  // A closed loop on a linear load runs in metres (tests/test_linear_closed_loop.cpp):
+  // without reference_m and a gain file per metre it is refused at both keys.
   try {
     simulation::parse_scenario("name = \"c\"\nt_end = 1.0\nparameters = \"../params/linear_pwm.toml\"\n"
                                "[controller]\nlaw = \"tdc\"\n",
                                "<test>", SMASIM_SOURCE_DIR "/data/scenarios");
-    ADD_FAILURE() << "a closed loop on a linear load was accepted";
+    ADD_FAILURE() << "a closed loop on a linear load without reference_m was accepted";
   } catch (const io::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("controller"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("controller.reference_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("controller.gains"), std::string::npos) << e.what();
   }
 }

@@ -192,7 +192,7 @@ TEST(ShippedScenario, EveryFileInTheFolderLoadsAndIsNamedAfterItself) {
     text << in.rdbuf();
     EXPECT_EQ(s.text, text.str());  // stored verbatim in every output
   }
-  EXPECT_EQ(count, 5);  // major_loop, minor_isobaric, minor_actuator, step_tdc, linear_pwm_step
+  EXPECT_EQ(count, 6);  // major_loop, minor_isobaric, minor_actuator, step_tdc, linear_pwm_step, linear_pwm_tdc
 }
 
 // --------------------------------------------------------------------------
