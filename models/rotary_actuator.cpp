@@ -113,8 +113,8 @@ std::optional<AlgebraicState> RotaryActuator::solve_brinson(double theta, double
     return AlgebraicState{brinson_stress(theta, temperature_c, k.xi_hold, k.xi_s0).sigma, k.xi_hold,
                           0.0, k.xi_s0};
   }
-  // g(σ) = σ − σ_B1(θ, T, ξ(T, σ), ξ_S(T, σ)). σ_B1 is bilinear in (ξ, ξ_S)
-  // and both fractions lie in [0, 1], so its values at the four corners
+  // g(σ) = σ − σ_B1(θ, T, ξ(T, σ), ξ_S(T, σ)). σ_B1 is bilinear in (ξ, ξ_S),
+  // so while both fractions lie in [0, 1] its values at the four corners
   // bracket every value g's second term can take: g(lo) ≤ 0 ≤ g(hi). In
   // tension g' = 1 − σ_ξ ∂ξ/∂σ − σ_ξS ∂ξ_S/∂σ ≥ 1 (E_M ≤ E_A, both
   // fractions rise with σ); Newton is used where g' > 0, bisection else.
@@ -130,17 +130,40 @@ std::optional<AlgebraicState> RotaryActuator::solve_brinson(double theta, double
     const BrinsonStress b = brinson_stress(theta, temperature_c, f.xi[0], f.xi[1]);
     return std::pair{sigma - b.sigma, 1.0 - b.d_xi * f.d_sigma[0] - b.d_xi_s * f.d_sigma[1]};
   };
+  // The continuity memories (models/README.md "Brinson") can put a branch's
+  // fractions outside [0, 1] (ξ_S* < 0, ξ_M > 1): then the corners need
+  // not bracket, and each end is moved out, by a doubling step, until g
+  // changes sign across the bracket (g ≥ σ − const grows without bound).
+  // Where the corners bracket, nothing changes: the same iterates.
+  const double step0 = std::max(hi - lo, 1.0);
+  double step = step0;
+  for (int widening = 0; widening < 64 && g(lo).first > 0.0; ++widening, step *= 2.0) lo -= step;
+  step = step0;
+  for (int widening = 0; widening < 64 && g(hi).first < 0.0; ++widening, step *= 2.0) hi += step;
   const double tolerance = 8.0 * std::numeric_limits<double>::epsilon() *
                            (std::abs(hi) + std::abs(lo) + std::abs(d_.omega_mpa));
   double sigma = 0.5 * (lo + hi);
-  for (int iteration = 0; iteration < 200; ++iteration) {
+  bool converged = false;
+  for (int iteration = 0; iteration < 200 && !converged; ++iteration) {
     const auto [value, slope] = g(sigma);
-    if (std::abs(value) <= tolerance) break;
+    if (!std::isfinite(value)) return std::nullopt;
+    if (std::abs(value) <= tolerance) {
+      converged = true;
+      break;
+    }
     (value > 0.0 ? hi : lo) = sigma;
-    if (hi - lo <= tolerance) break;
+    if (hi - lo <= tolerance) {
+      // The bracket cannot shrink: σ is the root to round-off only if g
+      // changes sign across it (a bracket that never held a root ends here too).
+      converged = g(lo).first <= tolerance && g(hi).first >= -tolerance;
+      break;
+    }
     const double newton = slope > 0.0 ? sigma - value / slope : lo - 1.0;
     sigma = newton > lo && newton < hi ? newton : 0.5 * (lo + hi);
   }
+  // Not converged in 200 iterations: no σ, and the caller fails the run
+  // (complete_state: a recoverable failure; a process change: a message).
+  if (!converged) return std::nullopt;
   const FractionValues f = brinson_->fractions(k, temperature_c, sigma);
   return AlgebraicState{sigma, f.xi[0], 0.0, f.xi[1]};
 }

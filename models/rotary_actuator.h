@@ -94,7 +94,8 @@ class RotaryActuator {
 
   /// Solves g(σ) = 0 of MODEL.md §1.6 by a bracketed Newton iteration
   /// (g' ≥ 1, so it converges from any start inside the bracket). Returns
-  /// nothing only if the inputs are not finite.
+  /// nothing if the inputs are not finite, or (Brinson) when the iteration
+  /// ends with the residual above its tolerance.
   std::optional<AlgebraicState> solve_algebraic(double theta, double temperature_c,
                                                 const KineticsState& k) const;
 

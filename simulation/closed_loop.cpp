@@ -170,6 +170,8 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
   r.initial_phase = s.initial_phase;
   r.initial = plant.initial_kinetics();
   r.output_every = s.output_every;
+  // Brinson: the state has ξ_S (models::actuator_state_size).
+  const bool two_fractions = has_stress_induced_fraction(p, variant);
   auto observe = [&](double t, std::span<const double> y, std::span<const double>,
                      const models::KineticsState& k, solver::RowKind kind) {
     rows.trajectory_row({.t = t,
@@ -178,6 +180,7 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
                          .temperature = y[ix::temperature],
                          .sigma = y[ix::sigma],
                          .xi = y[ix::xi],
+                         .xi_s = two_fractions ? y[ix::xi_s] : 0.0,
                          .voltage = system.input_value(t),
                          .process = static_cast<int>(k.process),
                          .memory = models::active_memory(k),
@@ -201,7 +204,7 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
 /// Keeps the rows in a ClosedLoopResult.
 class KeptLoopRows final : public RowSink {
  public:
-  KeptLoopRows(ClosedLoopResult& r, models::LoadKind load) : r_(r), channels_(closed_loop_channels(load)) {}
+  KeptLoopRows(ClosedLoopResult& r, const TrajectoryChannels& channels) : r_(r), channels_(channels) {}
   void trajectory_row(const TrajectoryRow& row) override { r_.trajectory.append(row, channels_); }
   void sample_row(const SampleRow& row) override {
     r_.t_sample.push_back(row.t);
@@ -219,15 +222,15 @@ class KeptLoopRows final : public RowSink {
 
 }  // namespace
 
-TrajectoryChannels closed_loop_channels(models::LoadKind load) {
-  return {.mechanics = true, .voltage = true, .load = load};
+TrajectoryChannels closed_loop_channels(models::LoadKind load, bool stress_induced_fraction) {
+  return {.mechanics = true, .voltage = true, .xi_s = stress_induced_fraction, .load = load};
 }
 
 ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
                                       models::KineticsVariant variant,
                                       const ClosedLoopSettings& s) {
   ClosedLoopResult out;
-  KeptLoopRows kept(out, p.load.kind);
+  KeptLoopRows kept(out, closed_loop_channels(p.load.kind, has_stress_induced_fraction(p, variant)));
   DecimatingSink rows(kept, s.output_every);
   run_closed_loop(p, variant, s, rows, out);
   rows.close();

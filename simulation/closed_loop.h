@@ -146,8 +146,10 @@ ClosedLoopResult simulate_closed_loop(const models::PlantParameters& p,
                                       models::KineticsVariant variant,
                                       const ClosedLoopSettings& settings, RowSink& rows);
 
-/// The trajectory channels of a closed loop (θ, ω, V; x, x_dot, V on a linear load).
-TrajectoryChannels closed_loop_channels(models::LoadKind load = models::LoadKind::rotary);
+/// The trajectory channels of a closed loop (θ, ω, V; x, x_dot, V on a
+/// linear load; and xi_S when the kinetics has two fractions, Brinson).
+TrajectoryChannels closed_loop_channels(models::LoadKind load = models::LoadKind::rotary,
+                                        bool stress_induced_fraction = false);
 /// The sample-grid channels of to_record, in its order (all kept when
 /// empty); a linear load's are x_sample, measured and reference in m.
 std::vector<ChannelLayout> sample_layout(models::LoadKind load = models::LoadKind::rotary);

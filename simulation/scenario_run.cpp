@@ -128,7 +128,7 @@ ScenarioRunResult stream_scenario(io::Hdf5Writer& writer, const Scenario& s, mod
                                   const std::string& group_path, std::ostream& log) {
   ScenarioRunResult out;
   if (!s.controller) {
-    const TrajectoryChannels channels = trajectory_channels(s);
+    const TrajectoryChannels channels = trajectory_channels(s, variant);
     io::RunStream stream = writer.begin_run(group_path, {specs(trajectory_layout(channels))});
     StreamedRows sink(stream, channels, 0.0);
     DecimatingSink rows(sink, s.output_every);
@@ -147,7 +147,7 @@ ScenarioRunResult stream_scenario(io::Hdf5Writer& writer, const Scenario& s, mod
     return out;
   }
   const models::LoadKind load = s.parameters.load.kind;
-  const TrajectoryChannels channels = closed_loop_channels(load);
+  const TrajectoryChannels channels = closed_loop_channels(load, has_stress_induced_fraction(s.parameters, variant));
   io::RunStream stream =
       writer.begin_run(group_path, {specs(trajectory_layout(channels)), specs(sample_layout(load))});
   StreamedRows sink(stream, channels, loop_reference(*settings, loop_output(load)));

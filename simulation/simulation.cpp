@@ -71,6 +71,7 @@ void SimulationResult::append(const TrajectoryRow& row, const TrajectoryChannels
   if (channels.voltage) voltage.push_back(row.voltage);
   if (channels.input) input.push_back(row.input);
   if (channels.strain) strain.push_back(row.strain);
+  if (channels.xi_s) xi_s.push_back(row.xi_s);
 }
 
 // ------------------------------------------------------------ decimation ---
@@ -109,8 +110,13 @@ void DecimatingSink::close() {
 
 // ------------------------------------------------------------------ runs ---
 
-TrajectoryChannels trajectory_channels(const Scenario& scenario) {
+bool has_stress_induced_fraction(const models::PlantParameters& p, models::KineticsVariant variant) {
+  return models::make_kinetics(p.material, variant)->fraction_count() == 2;
+}
+
+TrajectoryChannels trajectory_channels(const Scenario& scenario, models::KineticsVariant variant) {
   TrajectoryChannels c;
+  c.xi_s = has_stress_induced_fraction(scenario.parameters, variant);
   if (scenario.kind == ScenarioKind::material_point) {
     c.strain = true;
     return c;
@@ -138,7 +144,7 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
   r.drive = scenario.drive;
   r.initial_phase = scenario.initial;
   r.output_every = scenario.output_every;
-  const TrajectoryChannels channels = trajectory_channels(scenario);
+  const TrajectoryChannels channels = trajectory_channels(scenario, variant);
   if (scenario.kind == ScenarioKind::material_point) {
     namespace ix = models::material_point_index;
     models::MaterialPointDae system(scenario.parameters, variant, scenario.temperature_c,
@@ -150,10 +156,18 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
                                              .temperature = y[ix::temperature],
                                              .sigma = y[ix::sigma],
                                              .xi = y[ix::xi],
-                                             .strain = system.strain(y[ix::temperature], y[ix::sigma], y[ix::xi]),
                                              .process = static_cast<int>(k.process),
                                              .memory = models::active_memory(k),
                                              .kind = kind};
+                           // Brinson: the strain of the row's own ξ_S (not one
+                           // recomputed from the kinetics state, which at an
+                           // event row is not the row's).
+                           if (channels.xi_s) {
+                             row.xi_s = y[ix::xi_s];
+                             row.strain = system.strain(y[ix::temperature], y[ix::sigma], y[ix::xi], row.xi_s);
+                           } else {
+                             row.strain = system.strain(y[ix::temperature], y[ix::sigma], y[ix::xi]);
+                           }
                            rows.trajectory_row(row);
                          });
     r.changes = system.process_changes();
@@ -186,6 +200,7 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
                                            .kind = kind};
                          if (channels.voltage) row.voltage = system.wire_voltage(t);
                          if (channels.input) row.input = system.input_value(t);
+                         if (channels.xi_s) row.xi_s = y[ix::xi_s];
                          rows.trajectory_row(row);
                        });
   r.changes = system.process_changes();
@@ -207,7 +222,7 @@ class KeptRows final : public RowSink {
 
 SimulationResult simulate(const Scenario& scenario, models::KineticsVariant variant) {
   SimulationResult r;
-  KeptRows kept(r, trajectory_channels(scenario));
+  KeptRows kept(r, trajectory_channels(scenario, variant));
   DecimatingSink rows(kept, scenario.output_every);
   simulate_into(scenario, variant, rows, r);
   rows.close();
@@ -237,6 +252,7 @@ std::vector<ChannelLayout> trajectory_layout(const TrajectoryChannels& c) {
   out.push_back({"T", "degC"});
   out.push_back({"sigma", "MPa"});
   out.push_back({"xi", "1"});
+  if (c.xi_s) out.push_back({"xi_S", "1"});
   if (c.voltage) out.push_back({"V", "V"});
   if (c.input) out.push_back({c.input_name, c.input_unit});
   if (c.strain) out.push_back({"strain", "1"});
@@ -258,6 +274,7 @@ void trajectory_values(const TrajectoryRow& row, const TrajectoryChannels& c, st
   out.push_back(row.temperature);
   out.push_back(row.sigma);
   out.push_back(row.xi);
+  if (c.xi_s) out.push_back(row.xi_s);
   if (c.voltage) out.push_back(row.voltage);
   if (c.input) out.push_back(row.input);
   if (c.strain) out.push_back(row.strain);
@@ -289,6 +306,7 @@ io::RunRecord to_record(const SimulationResult& r, const std::string& group_path
   channel("T", "degC", r.temperature);
   channel("sigma", "MPa", r.sigma);
   channel("xi", "1", r.xi);
+  channel("xi_S", "1", r.xi_s);  // Brinson only (empty otherwise: not written)
   channel("V", "V", r.voltage);
   if (!r.input_name.empty()) channel(r.input_name, r.input_unit, r.input);
   channel("strain", "1", r.strain);

@@ -28,6 +28,7 @@ struct TrajectoryRow {
   double temperature = 0.0;  ///< [°C]
   double sigma = 0.0;        ///< [MPa]
   double xi = 0.0;           ///< [-]
+  double xi_s = 0.0;         ///< ξ_S [-], two-fraction kinetics (Brinson) only
   double voltage = 0.0;      ///< [V]
   double input = 0.0;        ///< the drive's own input (I or d)
   double strain = 0.0;       ///< [-], material point
@@ -53,6 +54,7 @@ struct TrajectoryChannels {
   bool voltage = false;    ///< V
   bool input = false;      ///< the drive's own input, named input_name
   bool strain = false;     ///< material point
+  bool xi_s = false;       ///< ξ_S, when the kinetics has two fractions (Brinson)
   models::LoadKind load = models::LoadKind::rotary;  ///< names θ, ω (x, x_dot if linear)
   std::string input_name, input_unit;                ///< "I" [A] or "duty" [1]
 };
@@ -105,6 +107,7 @@ struct SimulationResult {
   std::vector<double> temperature;  ///< [°C]
   std::vector<double> sigma;        ///< [MPa]
   std::vector<double> xi;           ///< [-]
+  std::vector<double> xi_s;         ///< ξ_S [-], "xi_S" in the record; two-fraction kinetics only
   std::vector<double> voltage;      ///< [V] across the wire (RMS for a PWM duty at mean power)
   /// A [current] or [pwm] drive's own input (I [A] or d [-]), named
   /// `input_name` with `input_unit` in the record; empty for a voltage.
@@ -136,8 +139,11 @@ struct SimulationResult {
   void append(const TrajectoryRow& row, const TrajectoryChannels& channels);
 };
 
-/// The optional channels a run of `scenario` has (open loop).
-TrajectoryChannels trajectory_channels(const Scenario& scenario);
+/// The optional channels a run of `scenario` with kinetics `variant` has (open loop).
+TrajectoryChannels trajectory_channels(const Scenario& scenario, models::KineticsVariant variant);
+/// Whether `variant`'s kinetics has two fractions (ξ and ξ_S: Brinson), so
+/// that its runs write an xi_S channel.
+bool has_stress_induced_fraction(const models::PlantParameters& p, models::KineticsVariant variant);
 
 /// The run, its rows kept in the result (every `[output] every`-th, with
 /// every event row and the last).

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -300,5 +301,96 @@ TEST(BrinsonFitPath, ClosedFormPathRefusesBrinsonNamingTheKey) {
     const std::string what = e.what();
     EXPECT_NE(what.find("[simulation] path"), std::string::npos) << what;
     EXPECT_NE(what.find("\"ida\""), std::string::npos) << what;
+  }
+}
+
+TEST(BrinsonFitPath, FittingEIsRefusedUnderBrinson) {
+  // Brinson's moduli are E_A and E_M ([material.brinson]); `E` is not used.
+  const models::PlantParameters start;
+  const std::string fit_e = "[parameters]\nE = {}\n[simulation]\npath = \"ida\"\nkinetics = ";
+  try {
+    (void)validation::parse_fit_specification(fit_e + "\"brinson\"\n", "spec.toml", start);
+    ADD_FAILURE() << "a fit of E was accepted with brinson";
+  } catch (const io::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("spec.toml: parameters.E: has no effect"), std::string::npos) << m;
+    EXPECT_NE(m.find("E_A and E_M"), std::string::npos) << m;
+  }
+  EXPECT_NO_THROW((void)validation::parse_fit_specification(fit_e + "\"modified\"\n", "spec.toml", start));
+}
+
+// solve_brinson's bracket: the continuity memories may put the fractions
+// outside [0, 1] (here ξ_M = 1.3 on the M→A branch, below A_s, so that
+// ξ = ξ_S = 1.3 at every σ), where the four corners (ξ, ξ_S) ∈ {0, 1}²
+// no longer bracket σ. With the fractions constant the root is explicit:
+// σ = σ_B1(θ, T, 1.3, 1.3).
+TEST(BrinsonSolve, BracketHoldsFractionsOutsideZeroOne) {
+  const models::PlantParameters p;  // MODEL.md §5 with Brinson's defaults
+  const models::RotaryActuator plant(p, KineticsVariant::brinson);
+  const models::BrinsonKinetics law(p.material);
+  models::KineticsState k = plant.initial_kinetics().state;
+  const models::BrinsonReference ref{p.rig.preload_stress_mpa, p.rig.ambient_temperature_c, plant.initial_kinetics().xi,
+                                     k.xi_s0};
+  k.process = TransformationProcess::martensite_to_austenite;
+  k.xi_m = 1.3;
+  k.xi_s0 = 1.0;
+  k.xi_t0 = 0.0;
+  // τ_A = T − σ/C_A < A_s at the root (σ ≈ −200 MPa: E(1.3) is small and
+  // ε_L (ξ_S − 1) large), so the branch is at ξ_M there.
+  const double temperature = p.material.austenite_start_c - 40.0;
+  for (const double theta : {0.0, -0.05, 0.05}) {
+    const auto solved = plant.solve_algebraic(theta, temperature, k);
+    ASSERT_TRUE(solved.has_value()) << "theta = " << theta;
+    EXPECT_DOUBLE_EQ(solved->xi, 1.3);
+    EXPECT_DOUBLE_EQ(solved->xi_s, 1.3);
+    const double strain_change = -p.rig.pulley_radius * theta / p.wire.length;
+    const double expected = law.stress(ref, strain_change, temperature, 1.3, 1.3).sigma;
+    double corner_low = INFINITY;
+    for (const double xi : {0.0, 1.0})
+      for (const double xi_s : {0.0, 1.0})
+        corner_low = std::min(corner_low, law.stress(ref, strain_change, temperature, xi, xi_s).sigma);
+    EXPECT_LT(expected, corner_low) << "the case must lie outside the corners' bracket";
+    EXPECT_NEAR(solved->sigma_mpa, expected, 1e-9 * std::abs(expected)) << "theta = " << theta;
+  }
+  // A branch that has no finite σ (a memory that is not a number) gives no
+  // state instead of an unconverged σ: the run then fails with a message.
+  k.xi_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(plant.solve_algebraic(0.0, temperature, k).has_value());
+}
+
+// ξ_S is a channel of Brinson's runs (actuator and material point), xi_S
+// [1], and the material point's strain row is computed from the row's own
+// ξ_S; the other laws' runs have no such channel.
+TEST(BrinsonOutput, XiSIsWrittenForBrinsonOnly) {
+  for (const char* name : {"minor_actuator", "minor_isobaric"}) {
+    const simulation::Scenario s = simulation::embedded_scenario(name);
+    for (const KineticsVariant v : {KineticsVariant::brinson, KineticsVariant::modified}) {
+      const SimulationResult r = simulation::simulate(s, v);
+      ASSERT_TRUE(r.driver.completed) << name << ": " << r.driver.message;
+      const io::RunRecord rec = simulation::to_record(r, "x");
+      const auto it = std::find_if(rec.channels.begin(), rec.channels.end(),
+                                   [](const io::Channel& c) { return c.name == "xi_S"; });
+      if (v != KineticsVariant::brinson) {
+        EXPECT_EQ(it, rec.channels.end()) << name;
+        EXPECT_TRUE(r.xi_s.empty());
+        continue;
+      }
+      ASSERT_NE(it, rec.channels.end()) << name;
+      EXPECT_EQ(it->units, "1");
+      ASSERT_EQ(r.xi_s.size(), r.t.size());
+      for (std::size_t i = 0; i < r.t.size(); ++i) {
+        EXPECT_GE(r.xi_s[i], -1e-9) << name << " t = " << r.t[i];
+        EXPECT_LE(r.xi_s[i], r.xi[i] + 1e-9) << name << " t = " << r.t[i];  // ξ_T = ξ − ξ_S ≥ 0
+      }
+      if (s.kind != simulation::ScenarioKind::material_point) continue;
+      // ε − ε_0 of Eq. B1 at the row's own (σ, T, ξ, ξ_S), about the
+      // material point's fixed reference (σ_0, T_amb, ξ = ξ_S = 1).
+      const models::BrinsonKinetics law(s.parameters.material);
+      const models::BrinsonReference ref{s.parameters.rig.preload_stress_mpa,
+                                         s.parameters.rig.ambient_temperature_c, 1.0, 1.0};
+      for (std::size_t i = 0; i < r.t.size(); ++i)
+        EXPECT_EQ(r.strain[i], law.strain_change(ref, r.sigma[i], r.temperature[i], r.xi[i], r.xi_s[i]))
+            << name << " t = " << r.t[i];
+    }
   }
 }

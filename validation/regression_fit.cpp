@@ -252,6 +252,13 @@ FitSpecification parse_fit_specification(const std::string& text, const std::str
                 " (linear: stiffness, preload, damping; rotary: K, sigma_0, rho)"));
         continue;
       }
+      // Brinson's moduli are E_A and E_M ([material.brinson]); E is not used.
+      if (key == "E" && spec.regression.variant == models::KineticsVariant::brinson) {
+        problems.push_back(io::input_problem(source_name, where,
+                                             "has no effect under simulation.kinetics = \"brinson\" (its moduli "
+                                             "are [material.brinson] E_A and E_M): fit E with another kinetics"));
+        continue;
+      }
       if (!value.is_table()) {
         problems.push_back(io::input_problem(source_name, where,
                                              "must be a table { initial, lower, upper } (each optional), got " +

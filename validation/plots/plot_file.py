@@ -293,6 +293,20 @@ def loop_figure(runs, out, name, y_panels, title, xlabel):
     out.save(fig, name)
 
 
+def loop_output(run):
+    """(scale, unit, true-output channel) of a closed loop's samples: the
+    rotary load's angle in degrees, a linear load's displacement (stored in
+    m) in mm."""
+    if run.has("x_sample"):
+        return 1000.0, "mm", "x_sample"
+    return 1.0, "deg", "theta_sample_deg"
+
+
+def output_label(runs, angle, displacement):
+    units = {loop_output(r)[1] for r in runs}
+    return " / ".join(([angle] if "deg" in units else []) + ([displacement] if "mm" in units else []))
+
+
 def closed_loop_figure(runs, out, name):
     import matplotlib.pyplot as plt
     from figure_output import PAGE_IN
@@ -300,22 +314,24 @@ def closed_loop_figure(runs, out, name):
     for i, run in enumerate(runs):
         st = style(i)
         t = run.ch("t_sample")
-        axes[0, 0].plot(t, run.ch("measured"), lw=0.9, label=f"{run.label} measured", **st)
+        scale = loop_output(run)[0]
+        axes[0, 0].plot(t, scale * run.ch("measured"), lw=0.9, label=f"{run.label} measured", **st)
         if run.has("reference"):
-            axes[0, 0].plot(t, run.ch("reference"), color=st["color"], ls=":", lw=0.8,
+            axes[0, 0].plot(t, scale * run.ch("reference"), color=st["color"], ls=":", lw=0.8,
                             label=f"{run.label} reference")
         axes[0, 1].plot(t, run.ch("u"), lw=0.9, **st)
         if run.has("V_sample"):
             axes[1, 0].plot(t, run.ch("V_sample"), lw=0.9, **st)
         if run.has("T_sample"):
             axes[1, 1].plot(t, run.ch("T_sample"), lw=0.9, **st)
-    for ax, label in zip(axes.flat, ["angle θ [deg]", "command u = T_cmd − T_i [°C]",
+    for ax, label in zip(axes.flat, [output_label(runs, "angle θ [deg]", "displacement x [mm]"),
+                                     "command u = T_cmd − T_i [°C]",
                                      "voltage V [V]", "wire temperature T [°C]"]):
         ax.set_ylabel(label)
     for ax in axes[1]:
         ax.set_xlabel("time t [s] (samples t_k = kL)")
     axes[0, 0].legend(loc="best")
-    fig.suptitle("Closed loop: measured angle and reference, command, voltage, temperature")
+    fig.suptitle("Closed loop: measured output and reference, command, voltage, temperature")
     note_failures(fig, runs)
     fig.tight_layout()
     out.save(fig, name)
@@ -331,16 +347,18 @@ def limit_cycle_figure(runs, out, name):
         if t.size < 2:
             continue
         keep = t >= t[-1] - LIMIT_CYCLE_WINDOW_S
+        scale, _, true_output = loop_output(run)
         reference = run.ch("reference") if run.has("reference") else np.zeros_like(t)
-        e = (reference - run.ch("theta_sample_deg"))[keep]
+        e = scale * (reference - run.ch(true_output))[keep]
         axes[0].plot(t[keep], e, lw=0.9, label=run.label, **st)
         if e.size > 1:
             L = t[1] - t[0]
             axes[1].plot(e[1:], np.diff(e) / L, lw=0.7, **st)
     axes[0].set_xlabel("time t [s]")
-    axes[0].set_ylabel("error on the true angle e [deg]")
-    axes[1].set_xlabel("error e [deg]")
-    axes[1].set_ylabel("error rate ė [deg/s]")
+    unit = output_label(runs, "deg", "mm")
+    axes[0].set_ylabel(f"error on the true output e [{unit}]")
+    axes[1].set_xlabel(f"error e [{unit}]")
+    axes[1].set_ylabel(f"error rate ė [{unit}/s]")
     axes[0].legend(loc="best")
     fig.suptitle(f"Limit cycle: the last {LIMIT_CYCLE_WINDOW_S:g} s of each run (MODEL.md §4 window)")
     note_failures(fig, runs)
