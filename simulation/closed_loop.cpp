@@ -31,12 +31,6 @@ std::string_view to_string(ControlLaw law) {
   return "?";
 }
 
-LoopOutput loop_output(models::LoadKind load) {
-  return load == models::LoadKind::rotary ? LoopOutput::angle_deg : LoopOutput::displacement_m;
-}
-
-const char* output_unit(LoopOutput output) { return output == LoopOutput::angle_deg ? "deg" : "m"; }
-
 double loop_reference(const ClosedLoopSettings& s, LoopOutput output) {
   return output == LoopOutput::angle_deg ? s.reference_deg : s.reference_m;
 }

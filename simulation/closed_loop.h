@@ -45,9 +45,13 @@ inline const std::initializer_list<std::string_view> scenario_control_law_names 
 /// in degrees (the paper's), or a linear load's (linear, dead_weight)
 /// displacement x in metres.
 enum class LoopOutput { angle_deg, displacement_m };
-LoopOutput loop_output(models::LoadKind load);
+// Inline: the scenario parser uses it, and scripts/fuzz.sh links that
+// parser without this file's .cpp.
+inline LoopOutput loop_output(models::LoadKind load) {
+  return load == models::LoadKind::rotary ? LoopOutput::angle_deg : LoopOutput::displacement_m;
+}
 /// "deg" or "m": the units attribute of the loop's output channels.
-const char* output_unit(LoopOutput output);
+inline const char* output_unit(LoopOutput output) { return output == LoopOutput::angle_deg ? "deg" : "m"; }
 
 /// The gains every law is built from (data/gains/default.toml). SMCTE and
 /// relay gains follow from TDC's by Eq. 17 with the boundary layer Φ.
