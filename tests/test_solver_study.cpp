@@ -28,6 +28,8 @@
 #include <numbers>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "io/hdf5_file.h"
 #include "models/rotary_actuator.h"
 #include "solver/hybrid_driver.h"
@@ -305,7 +307,7 @@ TEST(SolverStudy, LeastWorkTakesTheCheapestQualifyingRun) {
 }
 
 TEST(SolverStudy, StudyWritesOneGroupPerCaseAndSolver) {
-  const auto dir = std::filesystem::temp_directory_path() / "smasim_test_solver_study";
+  const auto dir = std::filesystem::temp_directory_path() / ("smasim_test_solver_study_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::ostringstream log;
   const int status = run_solver_study(

@@ -22,6 +22,8 @@
 #include <sstream>
 #include <vector>
 
+#include <unistd.h>
+
 #include "io/hdf5_file.h"
 #include "validation/solver_study.h"
 #include "validation/stiff_problems.h"
@@ -225,7 +227,7 @@ TEST(StiffProblems, ArkodeDirkOnRobertsonFailsCheaplyAndSaysWhy) {
 }
 
 TEST(StiffProblems, ProblemStudyChecksItselfAndWritesItsFile) {
-  const auto dir = std::filesystem::temp_directory_path() / "smasim_test_problem_study";
+  const auto dir = std::filesystem::temp_directory_path() / ("smasim_test_problem_study_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::ostringstream log;
   const int status = run_solver_study({.output_directory = dir, .plots = false, .problems = true, .repeats = 1}, log);
