@@ -22,7 +22,8 @@
 ///         at the same instant together, each re-evaluated with the fired
 ///         indicators counted as crossed;
 ///   t_{n−1}: recorded, no re-evaluation.
-/// The event log is built by note_reevaluation, exactly as the DAE's.
+/// The event log is built by note_reevaluation and log_process_change,
+/// exactly as the driver builds the DAE's.
 ///
 /// Derivatives: the path is a template on the scalar type of the nine
 /// material constants (double, or an automatic-differentiation type such as
@@ -99,7 +100,7 @@ struct IsobaricPath {
   /// memory traffic than the path itself).
   std::vector<double> xi;
   std::vector<S> strain;  ///< MaterialPointDae::strain at each row: relative to (σ_0, T_amb, ξ = 1) [-]
-  std::vector<ProcessChange> changes;  ///< the event log (value parts), as MaterialPointDae's
+  std::vector<ProcessChange> changes;  ///< the event log (value parts), as the driver keeps MaterialPointDae's
   InitialKinetics initial;             ///< the initial ξ and state (value parts)
   KineticsState start_state;           ///< the state after the "start" re-evaluation at t_0
   std::size_t crossings = 0;           ///< band-edge crossings located (quiet ones included)

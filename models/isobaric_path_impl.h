@@ -262,8 +262,10 @@ IsobaricPath<S> isobaric_path_visit(const IsobaricRows& rows, const PlantParamet
     after.xi_at_cooling_start = value_of(mem.cooling_start);
     state = after;
     const S xi_after = br.branch(state.process, mem, temp, sigma);
-    note_reevaluation(out.changes, time, std::move(cause), before, state, value_of(xi_before),
-                      value_of(xi_after), active_memory(state));
+    if (DiscreteUpdate u = note_reevaluation(time, std::move(cause), before, state, value_of(xi_before),
+                                             value_of(xi_after), active_memory(state));
+        u.event)
+      log_process_change(out.changes, std::move(*u.event));
   };
 
   auto slope = [&](std::span<const double> v, std::size_t k) {

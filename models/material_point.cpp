@@ -143,8 +143,7 @@ EvaluationStatus MaterialPointDae::indicators(double t, std::span<const double> 
              : EvaluationStatus::fatal;
 }
 
-void MaterialPointDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
-  changes_.clear();
+DiscreteUpdate MaterialPointDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
   temperature_piece_ = temperature_.piece_at(t0);
   sigma_piece_ = sigma_.piece_at(t0);
   y[ix::temperature] = temperature_piece_.value(t0);
@@ -153,7 +152,7 @@ void MaterialPointDae::initial_state(double t0, std::span<double> y, std::span<d
   state_ = initial_.state;
   y[ix::xi] = initial_.xi;
   if (size_ > ix::size) y[ix::xi_s] = initial_.state.xi_s0;
-  reevaluate(t0, y, yp, {}, "start");
+  return reevaluate(t0, y, yp, {}, "start");
 }
 
 DiscreteUpdate MaterialPointDae::begin_segment(double t, std::span<double> y,
@@ -245,7 +244,7 @@ DiscreteUpdate MaterialPointDae::reevaluate(double t, std::span<double> y, std::
     return u;
   }
 
-  return note_reevaluation(changes_, t, std::move(cause), before, state_, xi_before, y[ix::xi],
+  return note_reevaluation(t, std::move(cause), before, state_, xi_before, y[ix::xi],
                            active_memory(state_));
 }
 

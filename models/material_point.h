@@ -62,7 +62,10 @@ class MaterialPointDae {
   }
   EvaluationStatus indicators(double t, std::span<const double> y, std::span<const double> yp,
                               std::span<double> g) const;
-  void initial_state(double t0, std::span<double> y, std::span<double> yp);
+  /// The row of the event log a process change returns (as ActuatorDae's).
+  using EventRecord = ProcessChange;
+  /// The state at t0 and its "start" re-evaluation (as ActuatorDae's).
+  DiscreteUpdate initial_state(double t0, std::span<double> y, std::span<double> yp);
   DiscreteUpdate begin_segment(double t, std::span<double> y, std::span<double> yp);
   DiscreteUpdate handle_event(double t, std::span<double> y, std::span<double> yp,
                               std::span<const int> root_directions);
@@ -76,7 +79,6 @@ class MaterialPointDae {
   const Kinetics& kinetics() const { return *kinetics_; }
   const KineticsState& kinetics_state() const { return state_; }
   KineticsState discrete_state() const { return state_; }
-  const std::vector<ProcessChange>& process_changes() const { return changes_; }
   /// The initial ξ and kinetics state of the last initial_state().
   const InitialKinetics& initial_kinetics() const { return initial_; }
   /// Strain of the constitutive law (paper Eq. 1) relative to the fixed
@@ -105,7 +107,6 @@ class MaterialPointDae {
   InitialKinetics initial_;
   KineticsState state_;
   std::vector<IndicatorId> active_indicators_;
-  std::vector<ProcessChange> changes_;
   const BrinsonKinetics* brinson_ = nullptr;  ///< kinetics_ when it is Brinson's
   std::size_t size_;
 };

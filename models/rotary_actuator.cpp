@@ -484,10 +484,9 @@ std::optional<std::string> ActuatorDae::violated_bound(double t, std::span<const
   return violated_actuator_bound(bounds_, plant_.load(), y[ix::theta], y[ix::omega], y[ix::temperature], y[ix::sigma], y[ix::xi]);
 }
 
-void ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
+DiscreteUpdate ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
   const InitialKinetics& initial = plant_.initial_kinetics();
   state_ = initial.state;
-  changes_.clear();
   piece_ = held_piece_ ? *held_piece_ : input_.piece_at(t0);
   y[ix::theta] = 0.0;
   y[ix::omega] = 0.0;
@@ -508,7 +507,7 @@ void ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double
   } else {
     y[ix::sigma] = plant_.constitutive_stress(0.0, y[ix::temperature], initial.xi);
   }
-  reevaluate(t0, y, yp, {}, "start");
+  return reevaluate(t0, y, yp, {}, "start");
 }
 
 DiscreteUpdate ActuatorDae::begin_segment(double t, std::span<double> y, std::span<double> yp) {
@@ -564,7 +563,7 @@ DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<
   if (size_ > ix::size) y[ix::xi_s] = solved->xi_s;
   consistent_rates(t, y, yp);
 
-  return note_reevaluation(changes_, t, std::move(cause), before, state_, xi_before, y[ix::xi],
+  return note_reevaluation(t, std::move(cause), before, state_, xi_before, y[ix::xi],
                            active_memory(state_));
 }
 

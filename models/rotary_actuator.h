@@ -197,11 +197,16 @@ class ActuatorDae {
   }
   EvaluationStatus indicators(double t, std::span<const double> y, std::span<const double> yp,
                               std::span<double> g) const;
+  /// The row of the event log that begin_segment, handle_event and
+  /// initial_state return for a process change (DiscreteUpdate::event); the
+  /// driver keeps the log (solver/hybrid_driver.h).
+  using EventRecord = ProcessChange;
   /// The consistent state at t0: rest at the plant's initial equilibrium
-  /// (RotaryActuator::initial_kinetics, ActuatorStart), process selected,
-  /// input piece frozen. Throws InitialStateMismatch when a prescribed
-  /// T_p(t0) differs from the plant's T_0.
-  void initial_state(double t0, std::span<double> y, std::span<double> yp);
+  /// (RotaryActuator::initial_kinetics, ActuatorStart), process selected
+  /// (its change is the log's "start" row), input piece frozen. Throws
+  /// InitialStateMismatch when a prescribed T_p(t0) differs from the
+  /// plant's T_0.
+  DiscreteUpdate initial_state(double t0, std::span<double> y, std::span<double> yp);
   /// At a sample or input breakpoint: freeze the input piece that starts at
   /// t, re-evaluate the process, restore consistency of y and y'.
   DiscreteUpdate begin_segment(double t, std::span<double> y, std::span<double> yp);
@@ -228,7 +233,6 @@ class ActuatorDae {
   /// The voltage across the wire at t [V] (RMS over a period for a PWM
   /// duty cycle at mean power: sqrt(d) V_s); a voltage drive only.
   double wire_voltage(double t) const;
-  const std::vector<ProcessChange>& process_changes() const { return changes_; }
   /// Replaces the held input piece (closed loop: the inner loop's voltage,
   /// constant until the next sample). Takes effect at the next
   /// begin_segment, which the driver calls right after its sample hook.
@@ -250,7 +254,6 @@ class ActuatorDae {
   std::optional<InputPiece> held_piece_;  ///< set in closed loop; overrides input_
   KineticsState state_;
   std::vector<IndicatorId> active_indicators_;
-  std::vector<ProcessChange> changes_;
   std::size_t size_;
   IndicatorValues all_indicators(double t, std::span<const double> y) const;
 };

@@ -149,14 +149,15 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
 
   // The scenario's integrator (simulation/integrator_choice.h). Every sample
   // is a stop and a re-initialisation (the held voltage changes there).
-  r.driver = with_integrator(system, s.solver, [&](auto& integrator) {
+  auto run = with_integrator(system, s.solver, [&](auto& integrator) {
     return solver::run_hybrid(system, integrator,
                               {.t_start = 0.0, .t_end = s.t_end_s, .output_interval = s.period_s,
                                .sample_period = s.period_s, .chattering = s.chattering,
                                .max_evaluations = s.solver.max_evaluations},
                               observe, on_sample);
   });
-  r.changes = system.process_changes();
+  r.driver = run;
+  r.changes = std::move(run.events);
   out.measured_metrics = measured_metrics.result();
   out.true_metrics = true_metrics.result();
 }

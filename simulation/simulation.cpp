@@ -26,9 +26,9 @@ solver::DriverOptions driver_options(const Scenario& s) {
 
 /// The scenario's integrator (simulation/integrator_choice.h) on the DAE
 /// (ida) or on the reduced ODE (cvode, rk4, dopri5), all through the same
-/// hybrid driver.
+/// hybrid driver; the result holds the driver's event log.
 template <class System, class Record>
-solver::DriverResult integrate(System& system, const Scenario& scenario, Record&& record) {
+auto integrate(System& system, const Scenario& scenario, Record&& record) {
   return with_integrator(system, scenario.solver, [&](auto& integrator) {
     return solver::run_hybrid(system, integrator, driver_options(scenario), record);
   });
@@ -143,7 +143,7 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
     namespace ix = models::material_point_index;
     models::MaterialPointDae system(scenario.parameters, variant, scenario.temperature_c,
                                     scenario.sigma_mpa, scenario.initial);
-    r.driver = integrate(system, scenario,
+    auto run = integrate(system, scenario,
                          [&](double t, std::span<const double> y, std::span<const double>,
                              const models::KineticsState& k, solver::RowKind kind) {
                            TrajectoryRow row{.t = t,
@@ -156,7 +156,8 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
                                              .kind = kind};
                            rows.trajectory_row(row);
                          });
-    r.changes = system.process_changes();
+    r.driver = run;
+    r.changes = std::move(run.events);
     r.initial = system.initial_kinetics();
     return;
   }
@@ -172,7 +173,7 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
   models::ActuatorDae system(plant, scenario.drive,
                              channels.voltage ? scenario.voltage : scenario.temperature_c,
                              scenario.electrical);
-  r.driver = integrate(system, scenario,
+  auto run = integrate(system, scenario,
                        [&](double t, std::span<const double> y, std::span<const double>,
                            const models::KineticsState& k, solver::RowKind kind) {
                          TrajectoryRow row{.t = t,
@@ -188,7 +189,8 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
                          if (channels.input) row.input = system.input_value(t);
                          rows.trajectory_row(row);
                        });
-  r.changes = system.process_changes();
+  r.driver = run;
+  r.changes = std::move(run.events);
 }
 
 /// Keeps the rows in a SimulationResult.

@@ -3,8 +3,8 @@
 /// t_start to t_end, stopping at samples, input breakpoints and located
 /// indicator roots, and letting the system update its discrete state there.
 ///
-///   y⁺, y'⁺ ← system.initial_state(t_start)
-///   sampled: on_sample(t_start, y⁺); y⁺ ← system.begin_segment(t_start)
+///   y⁺, y'⁺ ← system.initial_state(t_start);  log(its event)    (not counted)
+///   sampled: on_sample(t_start, y⁺); y⁺ ← system.begin_segment(t_start); log(its event)
 ///   admissible(y⁺)?; integrator.reinitialize(t_start, y⁺)
 ///   record(t_start, output)
 ///   while t < t_end:
@@ -17,23 +17,34 @@
 ///       failure → record(t, y); return failed(t, state, message)   (what was recorded is kept)
 ///       y not admissible → record(t, y); return failed("diverged: …")
 ///       work > max_evaluations → return failed("too much work: …")
-///       root at t → x⁺ ← system.handle_event(t, x⁻, fired)      (fired counts as crossed)
-///                   update failed or x⁺ not admissible → record(t, x⁻); failed
+///       root at t → update, x⁺ ← system.handle_event(t, x⁻, fired) (fired counts as crossed)
+///                   update failed → record(t, x⁻); failed
+///                   log(update.event)
+///                   x⁺ not admissible → record(t, x⁻); failed
 ///                   integrator.reinitialize(t, x⁺)             (after every root)
-///                   if process changed: record(t, x⁻, before_event), record(t, x⁺,
-///                                       after_event); chattering guard
+///                   if the mode changed: record(t, x⁻, before_event), record(t, x⁺,
+///                                        after_event); count it; chattering guard
 ///       reached t_out → record(t_out, output) when it is an output time
 ///     until t = t_stop
-///     if t < t_end: on_sample(t, y) at samples;  x⁺ ← system.begin_segment(t, x⁻)
-///                   update failed or x⁺ not admissible → record(t, x⁻); failed
+///     if t < t_end: on_sample(t, y) at samples;  update, x⁺ ← system.begin_segment(t, x⁻)
+///                   update failed → record(t, x⁻); failed
+///                   log(update.event)
+///                   x⁺ not admissible → record(t, x⁻); failed
 ///                   at a sample where the discrete state did not change:
 ///                        integrator.resume(t, x⁺)   (only the input may have
 ///                        changed: the integrator restarts when it must, see
 ///                        Resumable; one without resume re-initialises)
 ///                   else integrator.reinitialize(t, x⁺)
-///                   if process changed: record(t, x⁻, before); record(t, x⁺, after);
-///                                       chattering guard
+///                   if the mode changed: record(t, x⁻, before); record(t, x⁺, after);
+///                                        count it; chattering guard
 ///   record(t_end, output)
+///
+/// The event log is the driver's (HybridResult::events): log(e) appends the
+/// system's record e of a mode change (hybrid_system.h, ModeChangeRecord;
+/// a ModeChange {t, cause} for a system that names none), except when e
+/// undoes the last record at the same instant (e.undoes(last), a mode that
+/// lasted no time): then it removes that one, and the count takes the
+/// previous change back. The system keeps no log.
 ///
 /// Any exception from the system, the integrator (a SolverSetupError from a
 /// re-initialisation mid-run), the sample hook or the observer ends the run
@@ -46,27 +57,31 @@
 /// past its stability limit, say), not an answer.
 ///
 /// Work: the integrator's residual/right-hand-side plus root-function
-/// evaluations, plus one for every root stop that changed no process (so a
+/// evaluations, plus one for every root stop that changed no mode (so a
 /// run that stops at roots for ever without doing anything ends too),
 /// checked after every advance against `max_evaluations`.
 ///
 /// The chattering guard stops a run whose events pile up: more than
-/// `max_events` process changes inside `window_s` of simulated time, which a
+/// `max_events` mode changes inside `window_s` of simulated time, which a
 /// physical system does not do (Zeno behaviour or an indicator that sits at
 /// zero). Changes at roots and at segment starts both count. The message
 /// names the indicators that fired ("breakpoint"/"sample" for the latter).
-/// A change the system reports as `undid_previous_change` (a zero-length
-/// process at one instant) takes the previous one back from the count;
-/// the before/after rows of both stay in the trajectory (they are states
-/// the run passed through, at one t).
+/// A change that undoes the previous one at the same instant (see the
+/// event log above: a zero-length mode) takes that one back from the
+/// count; the before/after rows of both stay in the trajectory (they are
+/// states the run passed through, at one t), their records leave the log.
+/// (The messages keep the words "process changes" of the SMA runs that
+/// the output files already hold.)
 
 #include <algorithm>
 #include <cmath>
 #include <concepts>
 #include <deque>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "solver/hybrid_system.h"
@@ -94,7 +109,7 @@ template <class I>
 concept Resumable = Integrator<I> && requires(I& i, double t, std::span<const double> y) { i.resume(t, y, y); };
 
 struct ChatteringGuard {
-  int max_events = 25;     ///< more process changes than this …
+  int max_events = 25;     ///< more mode changes than this …
   double window_s = 1e-6;  ///< … inside this much simulated time stop the run [s]
 };
 
@@ -112,7 +127,7 @@ struct DriverOptions {
   ChatteringGuard chattering;
   /// The run fails ("too much work") once the integrator has made more
   /// residual/right-hand-side plus root-function evaluations (plus root
-  /// stops that changed no process) than this.
+  /// stops that changed no mode) than this.
   long max_evaluations = kDefaultMaxEvaluations;
 };
 
@@ -136,17 +151,31 @@ struct DriverResult {
   static constexpr std::size_t kMaxWarnings = 100;
 };
 
+/// A run's result with its event log: one record per mode change, in the
+/// order they happened (hybrid_system.h, ModeChangeRecord), the system's
+/// own type (S::EventRecord) or ModeChange. It starts with the change of
+/// `initial_state` (if it returned one), then every change at segment
+/// starts and roots; a change that undoes the previous one at the same
+/// instant removes that one instead of being added. A failed run keeps
+/// what was logged up to its failure (the change that failed is not in).
+template <class Record>
+struct HybridResult : DriverResult {
+  std::vector<Record> events;
+};
+
 /// Callbacks: observe(t, y, y', discrete state, RowKind) records a row
 /// (the discrete state is the one that held for that row); on_sample(t, y)
 /// runs a sampled controller (it may change the system's held input).
 template <HybridDae S, Integrator I, class Observer, class OnSample>
-DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, Observer&& observe,
-                        OnSample&& on_sample) {
+HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const DriverOptions& options,
+                                           Observer&& observe, OnSample&& on_sample) {
+  using Record = event_record_t<S>;
+  static_assert(ModeChangeRecord<Record>, "S::EventRecord: see ModeChangeRecord (hybrid_system.h)");
   const std::size_t n = system.size();
   double t = options.t_start;
   std::vector<double> y(n), yp(n);
-  DriverResult result;
-  long process_changes = 0;
+  HybridResult<Record> result;
+  long mode_changes = 0;
   std::deque<std::pair<double, std::string>> recent_events;
 
   auto fired_names = [&](const std::vector<int>& directions) {
@@ -179,7 +208,7 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     result.t_reached = t_fail;
     result.message = msg.str();
     result.statistics = integrator.statistics();
-    result.statistics.events = process_changes;
+    result.statistics.events = mode_changes;
     return result;
   };
   auto fail = [&](double t_fail, const std::string& why) { return fail_with_state(t_fail, y, why); };
@@ -194,7 +223,7 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     return {};
   };
   auto diverged = [&](const std::string& why) { return "diverged: " + why; };
-  long quiet_root_stops = 0;  // root stops that changed no process
+  long quiet_root_stops = 0;  // root stops that changed no mode
   auto work_done = [&] {
     const IntegratorStatistics s = integrator.statistics();
     return s.residual_evaluations + s.indicator_evaluations + quiet_root_stops;
@@ -219,20 +248,38 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     std::copy(integrator.yp().begin(), integrator.yp().end(), yp.begin());
   };
 
-  // Counts a process change at t and applies the chattering guard, to
-  // changes at roots and at segment starts (breakpoints, samples) alike.
-  // A change that undid the previous one at the same instant (the system
-  // says so: `undid_previous_change`, models/process_change.h) takes that
-  // one back instead. Returns false when the guard trips.
-  auto note_process_change = [&](const auto& update, std::string cause) {
-    if constexpr (requires { update.undid_previous_change; }) {
-      if (update.undid_previous_change) {
-        --process_changes;
-        if (!recent_events.empty()) recent_events.pop_back();
-        return true;
-      }
+  // Logs the mode change of `update` (none: nothing) at t: the system's
+  // record (`update.event`), or a ModeChange naming `cause`. A change that
+  // undoes the last logged one at the same instant (Record::undoes)
+  // removes that one instead; returns whether it did.
+  auto log_event = [&](const auto& update, const std::string& cause) {
+    if (!update.mode_changed) return false;
+    std::optional<Record> record;
+    if constexpr (requires { update.event; })
+      record = update.event;
+    else
+      record = Record{t, cause};
+    if (!record) return false;
+    if (!result.events.empty() && result.events.back().t == record->t &&
+        record->undoes(result.events.back())) {
+      result.events.pop_back();
+      return true;
     }
-    ++process_changes;
+    result.events.push_back(std::move(*record));
+    return false;
+  };
+  // Counts a mode change at t and applies the chattering guard, to
+  // changes at roots and at segment starts (breakpoints, samples) alike.
+  // A change that undid the previous one at the same instant (log_event
+  // returned true) takes that one back from the count instead. Returns
+  // false when the guard trips.
+  auto count_mode_change = [&](bool undid_previous, std::string cause) {
+    if (undid_previous) {
+      --mode_changes;
+      if (!recent_events.empty()) recent_events.pop_back();
+      return true;
+    }
+    ++mode_changes;
     recent_events.emplace_back(t, std::move(cause));
     while (!recent_events.empty() && t - recent_events.front().first > options.chattering.window_s)
       recent_events.pop_front();
@@ -253,12 +300,18 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
     observe(t, std::span<const double>(ys), std::span<const double>(yps), discrete, kind);
   };
   try {
-  system.initial_state(t, y, yp);
+  if constexpr (std::is_void_v<decltype(system.initial_state(t, y, yp))>) {
+    system.initial_state(t, y, yp);
+  } else {
+    // The start's change is logged, not counted (it is no event of the run).
+    log_event(system.initial_state(t, y, yp), "start");
+  }
   if (options.sample_period > 0.0) {
     // The first sample is at t_start: the controller acts before anything moves.
     on_sample(t, std::span<const double>(y));
     const auto update = system.begin_segment(t, y, yp);
     if (const std::string why = update_failure(update); !why.empty()) return fail(t, why);
+    log_event(update, "sample");  // logged, not counted, as the start's
   }
   if (const std::string why = inadmissible(y, yp); !why.empty()) {
     record(y, yp, system.discrete_state(), RowKind::output);
@@ -316,6 +369,8 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
           return fail_with_state(t, y_before, "the event (" + fired_names(step.root_directions) +
                                                   ") could not be handled: " + why);
         }
+        const std::string cause = fired_names(step.root_directions);
+        const bool undid_previous = log_event(update, cause);
         if (const std::string why = inadmissible(y, yp); !why.empty()) {
           record(y_before, yp_before, discrete_before, RowKind::output);
           return fail(t, diverged(why) + " (after the event handler)");
@@ -330,10 +385,10 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
         // data/scenarios/adversarial/start_on_band_edge_actuator.toml) does
         // exactly that. The restart costs a few small steps per root.
         integrator.reinitialize(t, y, yp);
-        if (update.process_changed) {
+        if (update.mode_changed) {
           record(y_before, yp_before, discrete_before, RowKind::before_event);
           record(y, yp, system.discrete_state(), RowKind::after_event);
-          if (!note_process_change(update, fired_names(step.root_directions))) return fail(t, chattering_message());
+          if (!count_mode_change(undid_previous, cause)) return fail(t, chattering_message());
         } else {
           ++quiet_root_stops;
         }
@@ -359,6 +414,8 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
                                               (at_sample ? "sample" : "breakpoint") +
                                               ") could not be handled: " + why);
     }
+    const std::string cause = at_sample ? "sample" : "breakpoint";
+    const bool undid_previous = log_event(update, cause);
     if (const std::string why = inadmissible(y, yp); !why.empty()) {
       record(y_before, yp_before, discrete_before, RowKind::output);
       return fail(t, diverged(why) + " (at the segment start)");
@@ -373,10 +430,10 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
       }
     }
     if (!resumed) integrator.reinitialize(t, y, yp);
-    if (update.process_changed) {
+    if (update.mode_changed) {
       record(y_before, yp_before, discrete_before, RowKind::before_event);
       record(y, yp, system.discrete_state(), RowKind::after_event);
-      if (!note_process_change(update, at_sample ? "sample" : "breakpoint")) return fail(t, chattering_message());
+      if (!count_mode_change(undid_previous, cause)) return fail(t, chattering_message());
     }
   }
   // The last row is always at t_end, on the output grid or not.
@@ -390,13 +447,13 @@ DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options, 
   result.completed = true;
   result.t_reached = t;
   result.statistics = integrator.statistics();
-  result.statistics.events = process_changes;
+  result.statistics.events = mode_changes;
   return result;
 }
 
 /// Without a sampled controller.
 template <HybridDae S, Integrator I, class Observer>
-DriverResult run_hybrid(S& system, I& integrator, const DriverOptions& options,
+HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const DriverOptions& options,
                         Observer&& observe) {
   return run_hybrid(system, integrator, options, std::forward<Observer>(observe),
                     [](double, std::span<const double>) {});

@@ -7,7 +7,11 @@
 /// changes only in `begin_segment` (at samples and input breakpoints) and in
 /// `handle_event` (at a located sign change of an indicator). Both may
 /// rewrite y and y' to restore consistency; the integrator is then
-/// re-initialised.
+/// re-initialised. Both return an update: whether the discrete state
+/// changed (`discrete_changed`: the integrator must restart), whether its
+/// mode did (`mode_changed`: an event, with before/after rows, counted by
+/// the chattering guard) and, optionally, the event's record (see
+/// ModeChangeRecord) and a failure.
 ///
 /// User functions return anything `static_cast<int>` turns into SUNDIALS'
 /// convention: 0 ok, > 0 recoverable (retry with a smaller step), < 0 fatal.
@@ -35,11 +39,13 @@ concept HybridDae = requires(S& s, const S& cs, double t, double cj, std::span<c
   { cs.indicator_count() } -> std::convertible_to<std::size_t>;
   { cs.indicator_name(i) } -> std::convertible_to<std::string>;
   static_cast<int>(cs.indicators(t, y, yp, out));
+  /// May return an update too (void is fine): its event, if any, is the
+  /// log's first row.
   s.initial_state(t, y_mut, yp_mut);
   { s.begin_segment(t, y_mut, yp_mut).discrete_changed } -> std::convertible_to<bool>;
-  { s.begin_segment(t, y_mut, yp_mut).process_changed } -> std::convertible_to<bool>;
+  { s.begin_segment(t, y_mut, yp_mut).mode_changed } -> std::convertible_to<bool>;
   { s.handle_event(t, y_mut, yp_mut, root_directions).discrete_changed } -> std::convertible_to<bool>;
-  { s.handle_event(t, y_mut, yp_mut, root_directions).process_changed } -> std::convertible_to<bool>;
+  { s.handle_event(t, y_mut, yp_mut, root_directions).mode_changed } -> std::convertible_to<bool>;
   { cs.next_breakpoint(t) } -> std::convertible_to<double>;
   /// A copy of the discrete state, for recording rows (Drake: the context).
   { cs.discrete_state() } -> std::copy_constructible;
@@ -73,6 +79,42 @@ template <class S>
 concept DeclaresIndicatorDirections = requires(const S& cs, std::size_t i) {
   { cs.indicator_direction(i) } -> std::convertible_to<int>;
 };
+
+/// The record of one mode change in a run's event log, which the driver
+/// keeps (solver/hybrid_driver.h, HybridResult::events). A system names its
+/// own record type `S::EventRecord` (time, cause, mode before and after and
+/// whatever the system wants logged with them: models::ProcessChange) and
+/// returns it in its updates as `event`, a std::optional<EventRecord> set
+/// when the mode changed. `undoes(previous)` says whether this change takes
+/// `previous` back (mode back to what it was, state continuous): the
+/// driver then drops both rows when they are at the same instant.
+template <class R>
+concept ModeChangeRecord = std::copy_constructible<R> && requires(const R& r, const R& previous) {
+  { r.t } -> std::convertible_to<double>;
+  { r.undoes(previous) } -> std::convertible_to<bool>;
+};
+
+/// The record the driver logs for a system that names none: when, and
+/// what caused it (the indicators that fired, "sample", "breakpoint" or
+/// "start"). Such a change never counts as undone.
+struct ModeChange {
+  double t = 0.0;
+  std::string cause;
+  bool undoes(const ModeChange&) const { return false; }
+};
+
+template <class S>
+struct EventRecordOf {
+  using type = ModeChange;
+};
+template <class S>
+  requires requires { typename S::EventRecord; }
+struct EventRecordOf<S> {
+  using type = typename S::EventRecord;
+};
+/// S::EventRecord, or ModeChange for a system without one.
+template <class S>
+using event_record_t = typename EventRecordOf<S>::type;
 
 /// A hybrid DAE whose algebraic components follow from the differential
 /// ones in closed form: the reduced ODE x' = f(t, x), x = the components

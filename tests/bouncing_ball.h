@@ -30,7 +30,7 @@ class BouncingBall {
       : e_(restitution), nan_after_(nan_after), nan_indicator_after_(nan_indicator_after) {}
   struct Update {
     bool discrete_changed;
-    bool process_changed;
+    bool mode_changed;
   };
   std::size_t size() const { return 3; }
   void differential_ids(std::span<double> ids) const { ids[0] = ids[1] = 1, ids[2] = 0; }

@@ -37,7 +37,7 @@ class SweepThroughNarrowBand {
   explicit SweepThroughNarrowBand(double t_late) : t_late_(t_late) {}
   struct Update {
     bool discrete_changed;
-    bool process_changed;
+    bool mode_changed;
   };
   struct Root {
     double t;

@@ -37,7 +37,7 @@ class NarrowBandOnALine {
  public:
   struct Update {
     bool discrete_changed;
-    bool process_changed;
+    bool mode_changed;
   };
   struct Root {
     double t;

@@ -26,7 +26,7 @@ class HeldInputLag {
  public:
   struct Update {
     bool discrete_changed = false;
-    bool process_changed = false;
+    bool mode_changed = false;
   };
   static constexpr double kPeriod = 0.05;
   static double input(int k) { return std::sin(3.0 * k) + 2.0; }

@@ -193,13 +193,16 @@ SmasimRun simulate(double latent_heat, models::KineticsVariant variant, Solver w
   const solver::DriverOptions options{.t_start = 0.0, .t_end = kEnd, .output_interval = kOutput};
   if (which == Solver::cvode) {
     solver::CvodeIntegrator cvode(view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
-    run.result = solver::run_hybrid(system, cvode, options, observe);
+    auto r = solver::run_hybrid(system, cvode, options, observe);
+    run.result = r;
+    run.changes = std::move(r.events);
   } else {
     const solver::DaeView& v = which == Solver::ida ? static_cast<const solver::DaeView&>(view) : hidden;
     solver::IdaIntegrator ida(v, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
-    run.result = solver::run_hybrid(system, ida, options, observe);
+    auto r = solver::run_hybrid(system, ida, options, observe);
+    run.result = r;
+    run.changes = std::move(r.events);
   }
-  run.changes = system.process_changes();
   return run;
 }
 

@@ -27,11 +27,12 @@ struct Row {
   double t, q, q_rate, temperature, sigma, xi;
 };
 
-/// Output-grid rows (no event rows) of `system` on integrator `settings`.
+/// Output-grid rows (no event rows) of `system` on integrator `settings`;
+/// the driver's event log into `events` when given.
 std::vector<Row> run(ActuatorDae& system, const simulation::SolverSettings& settings, double t_end,
-                     double output_interval) {
+                     double output_interval, std::vector<models::ProcessChange>* events = nullptr) {
   std::vector<Row> rows;
-  const solver::DriverResult r = simulation::with_integrator(system, settings, [&](auto& integrator) {
+  const auto r = simulation::with_integrator(system, settings, [&](auto& integrator) {
     return solver::run_hybrid(
         system, integrator, {.t_start = 0.0, .t_end = t_end, .output_interval = output_interval},
         [&](double t, std::span<const double> y, std::span<const double>, const auto&, solver::RowKind kind) {
@@ -40,6 +41,7 @@ std::vector<Row> run(ActuatorDae& system, const simulation::SolverSettings& sett
         });
   });
   EXPECT_TRUE(r.completed) << settings.name << ": " << r.message;
+  if (events) *events = r.events;
   return rows;
 }
 
@@ -118,8 +120,9 @@ TEST(LinearLoad, SpringAndDeadWeightMatchTheClosedFormWithoutTransformation) {
     const RotaryActuator plant(p, models::KineticsVariant::modified);
     const double voltage = 1.5;
     ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(voltage));
-    const std::vector<Row> rows = run(system, tight("ida"), 20.0, 0.01);
-    EXPECT_TRUE(system.process_changes().empty());
+    std::vector<models::ProcessChange> events;
+    const std::vector<Row> rows = run(system, tight("ida"), 20.0, 0.01, &events);
+    EXPECT_TRUE(events.empty());
     const ClosedForm exact(p, voltage);
     const Errors e = against_closed_form(rows, exact);
     // The thermal strain contracts the wire: a few µm at ΔT ≈ 10 °C.
@@ -167,13 +170,14 @@ TEST(LinearLoad, EquivalentSliderReproducesTheRotaryLoad) {
   const RotaryActuator slider_plant(linear, models::KineticsVariant::modified);
   ActuatorDae rotary_system(rotary_plant, models::ThermalDrive::voltage, voltage);
   ActuatorDae linear_system(slider_plant, models::ThermalDrive::voltage, voltage);
-  const std::vector<Row> a = run(rotary_system, tight("ida"), 40.0, 0.05);
-  const std::vector<Row> b = run(linear_system, tight("ida"), 40.0, 0.05);
+  std::vector<models::ProcessChange> rotary_events, linear_events;
+  const std::vector<Row> a = run(rotary_system, tight("ida"), 40.0, 0.05, &rotary_events);
+  const std::vector<Row> b = run(linear_system, tight("ida"), 40.0, 0.05, &linear_events);
   ASSERT_EQ(a.size(), b.size());
-  ASSERT_EQ(rotary_system.process_changes().size(), linear_system.process_changes().size());
-  ASSERT_GE(rotary_system.process_changes().size(), 2u);  // both transformations ran
-  for (std::size_t i = 0; i < rotary_system.process_changes().size(); ++i)
-    EXPECT_NEAR(rotary_system.process_changes()[i].t, linear_system.process_changes()[i].t, 1e-6);
+  ASSERT_EQ(rotary_events.size(), linear_events.size());
+  ASSERT_GE(rotary_events.size(), 2u);  // both transformations ran
+  for (std::size_t i = 0; i < rotary_events.size(); ++i)
+    EXPECT_NEAR(rotary_events[i].t, linear_events[i].t, 1e-6);
   double stroke = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
     stroke = std::max(stroke, R * a[i].q);

@@ -30,7 +30,7 @@ RampRun heat_at_constant_stress(models::KineticsVariant variant, double sigma_mp
   solver::DaeAdapter<models::MaterialPointDae> view(system);
   solver::IdaIntegrator ida(view, {.relative_tolerance = rtol, .absolute_tolerances = {rtol * 1e-2}});
   RampRun run;
-  run.result = solver::run_hybrid(
+  auto r = solver::run_hybrid(
       system, ida, {.t_start = 0.0, .t_end = 60.0, .output_interval = 0.25},
       [&](double, std::span<const double> y, std::span<const double>,
           const models::KineticsState& k, solver::RowKind) {
@@ -39,7 +39,8 @@ RampRun heat_at_constant_stress(models::KineticsVariant variant, double sigma_mp
         run.max_constraint_violation =
             std::max(run.max_constraint_violation, std::abs(y[ix::xi] - xi_br));
       });
-  run.changes = system.process_changes();
+  run.result = r;
+  run.changes = std::move(r.events);
   return run;
 }
 

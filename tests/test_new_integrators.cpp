@@ -308,14 +308,14 @@ TEST(NewIntegrators, MinorLoopsAsIda) {
           {.relative_tolerance = rtol, .absolute_tolerances = {atol}, .method = method,
            .implicit_components = {models::actuator_index::theta, models::actuator_index::omega}});
       std::vector<double> theta;
-      const solver::DriverResult r = solver::run_hybrid(
+      const auto r = solver::run_hybrid(
           system, *integrator, {.t_start = 0.0, .t_end = 70.0, .output_interval = 0.05},
           [&](double, std::span<const double> y, std::span<const double>, const models::KineticsState&,
               RowKind kind) {
             if (kind == RowKind::output) theta.push_back(y[models::actuator_index::theta]);
           });
       EXPECT_TRUE(r.completed) << name << ": " << r.message;
-      return std::make_tuple(system.process_changes(), theta, r.statistics);
+      return std::make_tuple(r.events, theta, r.statistics);
     };
     const auto [ref_changes, ref_theta, ref_stats] = run("ida", "", 1e-10, 1e-12);
     ASSERT_FALSE(ref_changes.empty());

@@ -133,7 +133,7 @@ class Oscillator {
  public:
   struct Update {
     bool discrete_changed;
-    bool process_changed;
+    bool mode_changed;
   };
   std::size_t size() const { return 3; }
   void differential_ids(std::span<double> ids) const { ids[0] = ids[1] = 1, ids[2] = 0; }
@@ -207,7 +207,7 @@ PlantRun run_plant(Scenario scenario, models::KineticsVariant variant, const Opt
   DaeAdapter<models::ActuatorDae> view(system);
   Integrator integrator(view, options);
   PlantRun run;
-  run.result = solver::run_hybrid(
+  auto r = solver::run_hybrid(
       system, integrator,
       {.t_start = 0.0,
        .t_end = t_end(scenario),
@@ -217,7 +217,8 @@ PlantRun run_plant(Scenario scenario, models::KineticsVariant variant, const Opt
           RowKind kind) {
         if (kind == RowKind::output) run.rows.push_back({t, y[models::actuator_index::theta]});
       });
-  run.changes = system.process_changes();
+  run.result = r;
+  run.changes = std::move(r.events);
   return run;
 }
 
@@ -502,12 +503,12 @@ TEST(OdeIntegrators, Rk4IsFourthOrderWithoutEvents) {
   const models::RotaryActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
   auto theta_rows = [&](auto& integrator, models::ActuatorDae& system) {
     std::vector<double> theta;
-    const DriverResult r = solver::run_hybrid(
+    const auto r = solver::run_hybrid(
         system, integrator, {.t_start = 0.0, .t_end = 5.0, .output_interval = 0.05, .chattering = {}},
         [&](double, std::span<const double> y, std::span<const double>, const models::KineticsState&,
             RowKind) { theta.push_back(y[models::actuator_index::theta]); });
     EXPECT_TRUE(r.completed) << r.message;
-    EXPECT_TRUE(system.process_changes().size() <= 1);  // the start only
+    EXPECT_TRUE(r.events.size() <= 1);  // the start only
     return theta;
   };
   std::vector<double> reference;

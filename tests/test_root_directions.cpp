@@ -160,13 +160,14 @@ PlantRun run_plant(const Solver& s, models::KineticsVariant variant, bool direct
   auto integrator = solver::make_integrator(s.name, used, settings_for(s));
   PlantRun out;
   std::vector<double> xi;
-  out.driver = solver::run_hybrid(dae, *integrator, {.t_end = sc.t_end_s, .output_interval = 1.0},
+  auto r = solver::run_hybrid(dae, *integrator, {.t_end = sc.t_end_s, .output_interval = 1.0},
                                   [&](double t, std::span<const double> y, auto, const auto&, solver::RowKind kind) {
                                     if (kind != solver::RowKind::output) return;
                                     out.trajectory.t.push_back(t);
                                     out.trajectory.xi.push_back(y[models::material_point_index::xi]);
                                   });
-  out.changes = dae.process_changes();
+  out.driver = r;
+  out.changes = std::move(r.events);
   return out;
 }
 

@@ -23,11 +23,12 @@ struct Row {
 };
 
 std::vector<Row> run(ActuatorDae& system, double t_end, double rtol, double atol,
-                     double output_interval, solver::DriverResult* result = nullptr) {
+                     double output_interval, solver::DriverResult* result = nullptr,
+                     std::vector<models::ProcessChange>* events = nullptr) {
   std::vector<Row> rows;
   solver::DaeAdapter<ActuatorDae> view(system);
   solver::IdaIntegrator ida(view, {.relative_tolerance = rtol, .absolute_tolerances = {atol}});
-  const solver::DriverResult r = solver::run_hybrid(
+  const auto r = solver::run_hybrid(
       system, ida, {.t_start = 0.0, .t_end = t_end, .output_interval = output_interval},
       [&](double t, std::span<const double> y, std::span<const double>, const auto&,
           solver::RowKind) {
@@ -35,6 +36,7 @@ std::vector<Row> run(ActuatorDae& system, double t_end, double rtol, double atol
       });
   EXPECT_TRUE(r.completed) << r.message;
   if (result) *result = r;
+  if (events) *events = r.events;
   return rows;
 }
 
@@ -49,8 +51,9 @@ TEST(RotaryActuator, LinearCaseMatchesTheClosedForm) {
   const RotaryActuator plant(p, models::KineticsVariant::modified);
   const double voltage = 1.5;
   ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(voltage));
-  const std::vector<Row> rows = run(system, 20.0, 1e-10, 1e-12, 0.01);
-  EXPECT_TRUE(system.process_changes().empty());
+  std::vector<models::ProcessChange> events;
+  const std::vector<Row> rows = run(system, 20.0, 1e-10, 1e-12, 0.01, nullptr, &events);
+  EXPECT_TRUE(events.empty());
 
   const auto d = models::derive(p);
   const double tau = d.heat_capacity / d.conductance;

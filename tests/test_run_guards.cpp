@@ -245,7 +245,7 @@ class Growth {
  public:
   struct Update {
     bool discrete_changed = false;
-    bool process_changed = false;
+    bool mode_changed = false;
     std::string failure;
   };
   double bound = std::numeric_limits<double>::infinity();
@@ -461,7 +461,7 @@ TEST(ReevaluateStatus, AFailedAlgebraicSolveIsReportedNotSkipped) {
   const std::vector<int> none(dae.indicator_count(), 0);
   const auto u = dae.handle_event(0.1, y, yp, none);
   EXPECT_TRUE(contains(u.failure, "algebraic solve for sigma and xi failed")) << u.failure;
-  EXPECT_FALSE(u.process_changed);
+  EXPECT_FALSE(u.mode_changed);
 
   const models::InputProfile temperature({0.0, 10.0}, {20.0, 60.0}, models::Interpolation::linear);
   models::MaterialPointDae point(p, models::KineticsVariant::modified, temperature,

@@ -67,7 +67,7 @@ class Riccati {
       : sign_error_after_(sign_error_after) {}
   struct Update {
     bool discrete_changed;
-    bool process_changed;
+    bool mode_changed;
   };
   std::size_t size() const { return 1; }
   void differential_ids(std::span<double> ids) const { ids[0] = 1.0; }

@@ -179,7 +179,7 @@ TEST(SolverStudy, Rk4OrderWithEventsOnTheMajorLoop) {
     solver::DaeAdapter<models::ActuatorDae> view(system);
     solver::Rk4Integrator rk4(view, {.step = h, .event_time_tolerance = h});
     std::vector<double> theta;
-    const solver::DriverResult d = solver::run_hybrid(
+    const auto d = solver::run_hybrid(
         system, rk4,
         {.t_start = 0.0, .t_end = c.scenario.t_end_s, .output_interval = c.scenario.output_interval_s,
          .chattering = c.scenario.chattering},
@@ -195,9 +195,9 @@ TEST(SolverStudy, Rk4OrderWithEventsOnTheMajorLoop) {
     double e = 0.0, dt = 0.0;
     for (std::size_t i = 0; i < std::min(theta.size(), ref_theta.size()); ++i)
       e = std::max(e, std::abs(theta[i] - ref_theta[i]));
-    EXPECT_EQ(system.process_changes().size(), ref.run.changes.size());
-    for (std::size_t k = 0; k < std::min(system.process_changes().size(), ref.run.changes.size()); ++k)
-      dt = std::max(dt, std::abs(system.process_changes()[k].t - ref.run.changes[k].t));
+    EXPECT_EQ(d.events.size(), ref.run.changes.size());
+    for (std::size_t k = 0; k < std::min(d.events.size(), ref.run.changes.size()); ++k)
+      dt = std::max(dt, std::abs(d.events[k].t - ref.run.changes[k].t));
     return std::pair{e * 180.0 / std::numbers::pi, dt};
   };
   previous = previous_dt = 0.0;

@@ -48,7 +48,7 @@ namespace smasim::validation {
 /// state, so nothing ever changes.
 struct ProblemUpdate {
   bool discrete_changed = false;
-  bool process_changed = false;
+  bool mode_changed = false;
 };
 
 /// The test set's mixed error significant correct digits (see above).
