@@ -26,8 +26,7 @@ MaterialPointDae::MaterialPointDae(const PlantParameters& p,
       temperature_(std::move(temperature_c)),
       sigma_(std::move(sigma_mpa)),
       bounds_(material_point_bounds(temperature_, sigma_)),
-      temperature_piece_(temperature_.piece_at(0.0)),
-      sigma_piece_(sigma_.piece_at(0.0)),
+      x_{KineticsState{}, temperature_.piece_at(0.0), sigma_.piece_at(0.0)},
       initial_phase_(initial_phase),
       brinson_(dynamic_cast<const BrinsonKinetics*>(kinetics_.get())),
       size_(material_point_state_size(*kinetics_)) {
@@ -49,25 +48,26 @@ void MaterialPointDae::differential_ids(std::span<double> ids) const {
   if (size_ > ix::size) ids[ix::xi_s] = 0.0;
 }
 
-EvaluationStatus MaterialPointDae::residual(double t, std::span<const double> y,
+EvaluationStatus MaterialPointDae::residual(const DiscreteState& x, double t, std::span<const double> y,
                                             std::span<const double> yp,
                                             std::span<double> r) const {
   (void)t;
-  r[0] = yp[ix::temperature] - temperature_piece_.slope;
-  r[1] = yp[ix::sigma] - sigma_piece_.slope;
+  r[0] = yp[ix::temperature] - x.temperature.slope;
+  r[1] = yp[ix::sigma] - x.sigma.slope;
   if (brinson_) {
-    const FractionValues f = brinson_->fractions(state_, y[ix::temperature], y[ix::sigma]);
+    const FractionValues f = brinson_->fractions(x.kinetics, y[ix::temperature], y[ix::sigma]);
     r[2] = y[ix::xi] - f.xi[0];
     r[3] = y[ix::xi_s] - f.xi[1];
   } else {
-    r[2] = y[ix::xi] - kinetics_->branch(state_, y[ix::temperature], y[ix::sigma]).xi;
+    r[2] = y[ix::xi] - kinetics_->branch(x.kinetics, y[ix::temperature], y[ix::sigma]).xi;
   }
   return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); })
              ? EvaluationStatus::ok
              : EvaluationStatus::recoverable;
 }
 
-EvaluationStatus MaterialPointDae::jacobian(double t, double cj, std::span<const double> y,
+EvaluationStatus MaterialPointDae::jacobian(const DiscreteState& x, double t, double cj,
+                                            std::span<const double> y,
                                             std::span<const double> yp,
                                             std::span<double> jac) const {
   (void)t;
@@ -78,7 +78,7 @@ EvaluationStatus MaterialPointDae::jacobian(double t, double cj, std::span<const
   at(0, ix::temperature) = cj;
   at(1, ix::sigma) = cj;
   if (brinson_) {
-    const FractionValues f = brinson_->fractions(state_, y[ix::temperature], y[ix::sigma]);
+    const FractionValues f = brinson_->fractions(x.kinetics, y[ix::temperature], y[ix::sigma]);
     for (std::size_t i = 0; i < 2; ++i) {
       at(ix::xi + i, ix::xi + i) = 1.0;
       at(ix::xi + i, ix::temperature) = -f.d_temperature[i];
@@ -87,9 +87,9 @@ EvaluationStatus MaterialPointDae::jacobian(double t, double cj, std::span<const
     return EvaluationStatus::ok;
   }
   at(2, ix::xi) = 1.0;
-  if (state_.process != TransformationProcess::none) {
+  if (x.kinetics.process != TransformationProcess::none) {
     const BranchPartials partials =
-        kinetics_->partial_derivatives(state_, y[ix::temperature], y[ix::sigma]);
+        kinetics_->partial_derivatives(x.kinetics, y[ix::temperature], y[ix::sigma]);
     at(2, ix::temperature) = -partials.dxi_dtemperature;
     at(2, ix::sigma) = -partials.dxi_dsigma;
   }
@@ -100,11 +100,12 @@ std::string MaterialPointDae::indicator_name(std::size_t i) const {
   return std::string(to_string(active_indicators_.at(i)));
 }
 
-IndicatorValues MaterialPointDae::all_indicators(std::span<const double> y) const {
+IndicatorValues MaterialPointDae::all_indicators(const DiscreteState& x,
+                                                 std::span<const double> y) const {
   const auto& m = p_.material;
   const double tau_a = kinetics_->tau_austenite(y[ix::temperature], y[ix::sigma]);
   const double tau_m = kinetics_->tau_martensite(y[ix::temperature], y[ix::sigma]);
-  const double dT = temperature_piece_.slope, dsigma = sigma_piece_.slope;
+  const double dT = x.temperature.slope, dsigma = x.sigma.slope;
   // MODEL.md §2: with no mechanics the direction indicators are the exact
   // rates of the effective temperatures.
   IndicatorValues g{tau_a - m.austenite_start_c,
@@ -130,12 +131,13 @@ IndicatorValues MaterialPointDae::all_indicators(std::span<const double> y) cons
   return g;
 }
 
-EvaluationStatus MaterialPointDae::indicators(double t, std::span<const double> y,
+EvaluationStatus MaterialPointDae::indicators(const DiscreteState& x, double t,
+                                              std::span<const double> y,
                                               std::span<const double> yp,
                                               std::span<double> g) const {
   (void)t;
   (void)yp;
-  const IndicatorValues all = all_indicators(y);
+  const IndicatorValues all = all_indicators(x, y);
   for (std::size_t i = 0; i < active_indicators_.size(); ++i)
     g[i] = all[static_cast<std::size_t>(active_indicators_[i])];
   return std::all_of(g.begin(), g.end(), [](double v) { return std::isfinite(v); })
@@ -143,43 +145,60 @@ EvaluationStatus MaterialPointDae::indicators(double t, std::span<const double> 
              : EvaluationStatus::fatal;
 }
 
+DiscreteTransition<MaterialPointDiscreteState> MaterialPointDae::start(double t0,
+                                                                       std::span<double> y,
+                                                                       std::span<double> yp) const {
+  const DiscreteState x0{KineticsState{}, temperature_.piece_at(t0), sigma_.piece_at(t0)};
+  y[ix::temperature] = x0.temperature.value(t0);
+  y[ix::sigma] = x0.sigma.value(t0);
+  const InitialKinetics initial =
+      kinetics_->initial_kinetics(y[ix::temperature], y[ix::sigma], initial_phase_);
+  const DiscreteState x{initial.state, x0.temperature, x0.sigma};
+  y[ix::xi] = initial.xi;
+  if (size_ > ix::size) y[ix::xi_s] = initial.state.xi_s0;
+  return reevaluate(x, t0, y, yp, {}, "start");
+}
+
 DiscreteUpdate MaterialPointDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
-  temperature_piece_ = temperature_.piece_at(t0);
-  sigma_piece_ = sigma_.piece_at(t0);
-  y[ix::temperature] = temperature_piece_.value(t0);
-  y[ix::sigma] = sigma_piece_.value(t0);
-  initial_ = kinetics_->initial_kinetics(y[ix::temperature], y[ix::sigma], initial_phase_);
-  state_ = initial_.state;
-  y[ix::xi] = initial_.xi;
-  if (size_ > ix::size) y[ix::xi_s] = initial_.state.xi_s0;
-  return reevaluate(t0, y, yp, {}, "start");
+  auto transition = start(t0, y, yp);
+  // The same initial_kinetics call start made, for initial_kinetics().
+  initial_ = kinetics_->initial_kinetics(transition.state.temperature.value(t0),
+                                         transition.state.sigma.value(t0), initial_phase_);
+  return apply(std::move(transition));
 }
 
-DiscreteUpdate MaterialPointDae::begin_segment(double t, std::span<double> y,
-                                               std::span<double> yp) {
-  temperature_piece_ = temperature_.piece_at(t);
-  sigma_piece_ = sigma_.piece_at(t);
-  y[ix::temperature] = temperature_piece_.value(t);
-  y[ix::sigma] = sigma_piece_.value(t);
-  return reevaluate(t, y, yp, {}, "breakpoint");
+DiscreteTransition<MaterialPointDiscreteState> MaterialPointDae::begin_segment(
+    const DiscreteState& x_before, double t, std::span<double> y, std::span<double> yp) const {
+  DiscreteState x = x_before;
+  x.temperature = temperature_.piece_at(t);
+  x.sigma = sigma_.piece_at(t);
+  y[ix::temperature] = x.temperature.value(t);
+  y[ix::sigma] = x.sigma.value(t);
+  return reevaluate(x, t, y, yp, {}, "breakpoint");
 }
 
-DiscreteUpdate MaterialPointDae::handle_event(double t, std::span<double> y,
-                                              std::span<double> yp,
-                                              std::span<const int> root_directions) {
+DiscreteTransition<MaterialPointDiscreteState> MaterialPointDae::handle_event(
+    const DiscreteState& x, double t, std::span<double> y, std::span<double> yp,
+    std::span<const int> root_directions) const {
   std::string cause;
   const std::vector<Crossing> fired = fired_crossings(active_indicators_, root_directions, cause);
-  return reevaluate(t, y, yp, fired, cause);
+  return reevaluate(x, t, y, yp, fired, cause);
 }
 
-EvaluationStatus MaterialPointDae::complete_state(double t, std::span<double> y,
+DiscreteUpdate MaterialPointDae::apply(DiscreteTransition<DiscreteState> transition) {
+  x_ = transition.state;
+  return std::move(transition.update);
+}
+
+EvaluationStatus MaterialPointDae::complete_state(const DiscreteState& x, double t,
+                                                  std::span<double> y,
                                                   std::span<double> yp) const {
   (void)t;
   if (!std::isfinite(y[ix::temperature]) || !std::isfinite(y[ix::sigma]))
     return EvaluationStatus::recoverable;
   if (brinson_) {
-    const FractionValues f = brinson_->fractions(state_, y[ix::temperature], y[ix::sigma]);
-    const double dT = temperature_piece_.slope, dsigma = sigma_piece_.slope;
+    const FractionValues f = brinson_->fractions(x.kinetics, y[ix::temperature], y[ix::sigma]);
+    const double dT = x.temperature.slope, dsigma = x.sigma.slope;
     yp[ix::temperature] = dT;
     yp[ix::sigma] = dsigma;
     for (std::size_t i = 0; i < 2; ++i) {
@@ -188,14 +207,14 @@ EvaluationStatus MaterialPointDae::complete_state(double t, std::span<double> y,
     }
     return EvaluationStatus::ok;
   }
-  const BranchValue b = kinetics_->branch(state_, y[ix::temperature], y[ix::sigma]);
+  const BranchValue b = kinetics_->branch(x.kinetics, y[ix::temperature], y[ix::sigma]);
   y[ix::xi] = b.xi;
-  yp[ix::temperature] = temperature_piece_.slope;
-  yp[ix::sigma] = sigma_piece_.slope;
-  yp[ix::xi] = state_.process == TransformationProcess::none
+  yp[ix::temperature] = x.temperature.slope;
+  yp[ix::sigma] = x.sigma.slope;
+  yp[ix::xi] = x.kinetics.process == TransformationProcess::none
                    ? 0.0
-                   : b.dxi_dtau * (temperature_piece_.slope -
-                                   sigma_piece_.slope / kinetics_->stress_influence(state_.process));
+                   : b.dxi_dtau * (x.temperature.slope -
+                                   x.sigma.slope / kinetics_->stress_influence(x.kinetics.process));
   return EvaluationStatus::ok;
 }
 
@@ -219,7 +238,7 @@ double MaterialPointDae::strain(double temperature_c, double sigma_mpa, double x
 double MaterialPointDae::strain(double temperature_c, double sigma_mpa, double xi) const {
   if (brinson_)
     return strain(temperature_c, sigma_mpa, xi,
-                  brinson_->stress_induced_fraction(state_, temperature_c, sigma_mpa));
+                  brinson_->stress_induced_fraction(x_.kinetics, temperature_c, sigma_mpa));
   const auto& m = p_.material;
   const double omega = -m.max_recoverable_strain * m.youngs_modulus_mpa;
   return (sigma_mpa - p_.rig.preload_stress_mpa - omega * (xi - 1.0) -
@@ -227,25 +246,27 @@ double MaterialPointDae::strain(double temperature_c, double sigma_mpa, double x
          m.youngs_modulus_mpa;
 }
 
-DiscreteUpdate MaterialPointDae::reevaluate(double t, std::span<double> y, std::span<double> yp,
-                                            std::span<const Crossing> fired, std::string cause) {
+DiscreteTransition<MaterialPointDiscreteState> MaterialPointDae::reevaluate(
+    const DiscreteState& x, double t, std::span<double> y, std::span<double> yp,
+    std::span<const Crossing> fired, std::string cause) const {
   const double temperature = y[ix::temperature], sigma = y[ix::sigma];
   // ξ from the closed form of the state before the change, not the
   // solver's interpolated value (see ActuatorDae::reevaluate).
-  const double xi_before = kinetics_->branch(state_, temperature, sigma).xi;
-  const KineticsState before = state_;
-  state_ = kinetics_->reevaluate(before, all_indicators(y), fired, xi_before, temperature, sigma);
-  if (complete_state(t, y, yp) != EvaluationStatus::ok) {
-    // T or σ not finite: there is no consistent state to go on from.
-    state_ = before;
+  const double xi_before = kinetics_->branch(x.kinetics, temperature, sigma).xi;
+  DiscreteState after = x;
+  after.kinetics =
+      kinetics_->reevaluate(x.kinetics, all_indicators(x, y), fired, xi_before, temperature, sigma);
+  if (complete_state(after, t, y, yp) != EvaluationStatus::ok) {
+    // T or σ not finite: there is no consistent state to go on from (the
+    // kinetics state stays what it was).
     DiscreteUpdate u;
     u.failure = "the closed form for xi failed (T = " + format_number(temperature) +
                 " degC, sigma = " + format_number(sigma) + " MPa)";
-    return u;
+    return {std::move(u), x};
   }
-
-  return note_reevaluation(t, std::move(cause), before, state_, xi_before, y[ix::xi],
-                           active_memory(state_));
+  DiscreteUpdate u = note_reevaluation(t, std::move(cause), x.kinetics, after.kinetics, xi_before,
+                                       y[ix::xi], active_memory(after.kinetics));
+  return {std::move(u), after};
 }
 
 }  // namespace smasim::models

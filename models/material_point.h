@@ -31,8 +31,19 @@ inline constexpr std::size_t size = 3;  ///< of a one-fraction law
 /// T, σ and the law's fractions: 3, or 4 with Brinson (ξ, ξ_S).
 inline std::size_t material_point_state_size(const Kinetics& k) { return 2 + k.fraction_count(); }
 
+/// The discrete state of a material-point run (Drake's context, its
+/// discrete part): the kinetics' mode and memory and the pieces of the two
+/// prescribed histories the current segment holds.
+struct MaterialPointDiscreteState {
+  KineticsState kinetics;
+  InputPiece temperature;
+  InputPiece sigma;
+};
+
 class MaterialPointDae {
  public:
+  using DiscreteState = MaterialPointDiscreteState;
+
   /// `initial_phase` gives ξ and the kinetics history at (T(t0), σ(t0))
   /// (LiangKinetics::initial_kinetics).
   MaterialPointDae(const PlantParameters& p, KineticsVariant variant, InputProfile temperature_c,
@@ -45,10 +56,14 @@ class MaterialPointDae {
   std::size_t size() const { return size_; }
   void differential_ids(std::span<double> ids) const;
   EvaluationStatus residual(double t, std::span<const double> y, std::span<const double> yp,
-                            std::span<double> r) const;
+                            std::span<double> r) const {
+    return residual(x_, t, y, yp, r);
+  }
   bool provides_jacobian() const { return true; }
   EvaluationStatus jacobian(double t, double cj, std::span<const double> y,
-                            std::span<const double> yp, std::span<double> jac) const;
+                            std::span<const double> yp, std::span<double> jac) const {
+    return jacobian(x_, t, cj, y, yp, jac);
+  }
   /// Only the kinetics' band edges (g1…g4 for Liang): with prescribed
   /// histories the direction indicators τ_A' = T' − σ'/C_A,
   /// τ_M' = T' − σ'/C_M and T' are constant on a segment and change only at
@@ -61,24 +76,55 @@ class MaterialPointDae {
     return kinetics_->indicator_direction(active_indicators_.at(i));
   }
   EvaluationStatus indicators(double t, std::span<const double> y, std::span<const double> yp,
-                              std::span<double> g) const;
+                              std::span<double> g) const {
+    return indicators(x_, t, y, yp, g);
+  }
   /// The row of the event log a process change returns (as ActuatorDae's).
   using EventRecord = ProcessChange;
   /// The state at t0 and its "start" re-evaluation (as ActuatorDae's).
   DiscreteUpdate initial_state(double t0, std::span<double> y, std::span<double> yp);
-  DiscreteUpdate begin_segment(double t, std::span<double> y, std::span<double> yp);
+  DiscreteUpdate begin_segment(double t, std::span<double> y, std::span<double> yp) {
+    return apply(begin_segment(x_, t, y, yp));
+  }
   DiscreteUpdate handle_event(double t, std::span<double> y, std::span<double> yp,
-                              std::span<const int> root_directions);
+                              std::span<const int> root_directions) {
+    return apply(handle_event(x_, t, y, yp, root_directions));
+  }
   double next_breakpoint(double t) const;
   /// ODE form: given T and σ in y, fills ξ = ξ_br(τ) and all of y'.
-  EvaluationStatus complete_state(double t, std::span<double> y, std::span<double> yp) const;
+  EvaluationStatus complete_state(double t, std::span<double> y, std::span<double> yp) const {
+    return complete_state(x_, t, y, yp);
+  }
   /// The first bound of the admissible region (models/state_bounds.h,
   /// MaterialPointBounds) that y violates, nullopt inside.
   std::optional<std::string> violated_bound(double t, std::span<const double> y) const;
 
+  // --- the model as const functions of an explicit discrete state ---
+  // The members above are these, applied to the discrete state the DAE
+  // holds (x_) and, for the re-evaluations, storing the state they return.
+  EvaluationStatus residual(const DiscreteState& x, double t, std::span<const double> y,
+                            std::span<const double> yp, std::span<double> r) const;
+  EvaluationStatus jacobian(const DiscreteState& x, double t, double cj,
+                            std::span<const double> y, std::span<const double> yp,
+                            std::span<double> jac) const;
+  EvaluationStatus indicators(const DiscreteState& x, double t, std::span<const double> y,
+                              std::span<const double> yp, std::span<double> g) const;
+  EvaluationStatus complete_state(const DiscreteState& x, double t, std::span<double> y,
+                                  std::span<double> yp) const;
+  DiscreteTransition<DiscreteState> start(double t0, std::span<double> y,
+                                          std::span<double> yp) const;
+  DiscreteTransition<DiscreteState> begin_segment(const DiscreteState& x, double t,
+                                                  std::span<double> y, std::span<double> yp) const;
+  DiscreteTransition<DiscreteState> handle_event(const DiscreteState& x, double t,
+                                                 std::span<double> y, std::span<double> yp,
+                                                 std::span<const int> root_directions) const;
+
   const Kinetics& kinetics() const { return *kinetics_; }
-  const KineticsState& kinetics_state() const { return state_; }
-  KineticsState discrete_state() const { return state_; }
+  const KineticsState& kinetics_state() const { return x_.kinetics; }
+  /// The kinetics part of the discrete state, for recording rows.
+  KineticsState discrete_state() const { return x_.kinetics; }
+  /// The whole discrete state the DAE holds.
+  const DiscreteState& state() const { return x_; }
   /// The initial ξ and kinetics state of the last initial_state().
   const InitialKinetics& initial_kinetics() const { return initial_; }
   /// Strain of the constitutive law (paper Eq. 1) relative to the fixed
@@ -92,20 +138,22 @@ class MaterialPointDae {
   double strain(double temperature_c, double sigma_mpa, double xi, double xi_s) const;
 
  private:
-  IndicatorValues all_indicators(std::span<const double> y) const;
-  DiscreteUpdate reevaluate(double t, std::span<double> y, std::span<double> yp,
-                            std::span<const Crossing> fired, std::string cause);
+  IndicatorValues all_indicators(const DiscreteState& x, std::span<const double> y) const;
+  DiscreteTransition<DiscreteState> reevaluate(const DiscreteState& x, double t,
+                                               std::span<double> y, std::span<double> yp,
+                                               std::span<const Crossing> fired,
+                                               std::string cause) const;
+  /// Stores the transition's state; returns its update.
+  DiscreteUpdate apply(DiscreteTransition<DiscreteState> transition);
 
   PlantParameters p_;
   std::shared_ptr<const Kinetics> kinetics_;
   InputProfile temperature_;
   InputProfile sigma_;
   MaterialPointBounds bounds_;
-  InputPiece temperature_piece_;
-  InputPiece sigma_piece_;
+  DiscreteState x_;  ///< the discrete state the member interface runs on
   InitialPhase initial_phase_;
   InitialKinetics initial_;
-  KineticsState state_;
   std::vector<IndicatorId> active_indicators_;
   const BrinsonKinetics* brinson_ = nullptr;  ///< kinetics_ when it is Brinson's
   std::size_t size_;

@@ -66,6 +66,15 @@ struct DiscreteUpdate {
   std::string failure;
 };
 
+/// A re-evaluation as a const function of a discrete state (ActuatorDae,
+/// MaterialPointDae: start, begin_segment, handle_event): what it did and
+/// the discrete state after it (on a failure, the kinetics state before).
+template <class State>
+struct DiscreteTransition {
+  DiscreteUpdate update;
+  State state;
+};
+
 /// The update of a re-evaluation at t from `before` to `after`, with the
 /// row of its process change (if any): ξ before and after the change, and
 /// the new memory.

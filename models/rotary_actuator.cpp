@@ -267,7 +267,7 @@ ActuatorDae::ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputP
       drive_(drive),
       input_(std::move(input)),
       electrical_(electrical),
-      piece_(input_.piece_at(0.0)),
+      x_{KineticsState{}, input_.piece_at(0.0)},
       size_(actuator_state_size(plant.kinetics())) {
   if (plant_.kinetics().fraction_count() == 2 && !plant_.brinson())
     throw std::invalid_argument("ActuatorDae: a two-fraction kinetics law other than Brinson's "
@@ -295,29 +295,30 @@ void ActuatorDae::differential_ids(std::span<double> ids) const {
   if (size_ > ix::size) ids[ix::xi_s] = 0.0;
 }
 
-IndicatorValues ActuatorDae::all_indicators(double t, std::span<const double> y) const {
+IndicatorValues ActuatorDae::all_indicators(const InputPiece& piece, double t,
+                                            std::span<const double> y) const {
   const double temperature = y[ix::temperature];
   if (plant_.brinson())
     return plant_.brinson_indicators(y[ix::omega], temperature, y[ix::sigma], y[ix::xi],
-                                     free_heating_rate(t, temperature));
+                                     free_heating_rate(piece, t, temperature));
   return plant_.indicators(y[ix::omega], temperature, y[ix::sigma],
-                           free_heating_rate(t, temperature));
+                           free_heating_rate(piece, t, temperature));
 }
 
-double ActuatorDae::free_heating_rate(double t, double temperature_c) const {
-  if (drive_ == ThermalDrive::prescribed_temperature) return piece_.slope;
-  return plant_.free_heating_rate_at_power(temperature_c, joule_power(t));
+double ActuatorDae::free_heating_rate(const InputPiece& piece, double t, double temperature_c) const {
+  if (drive_ == ThermalDrive::prescribed_temperature) return piece.slope;
+  return plant_.free_heating_rate_at_power(temperature_c, joule_power(piece, t));
 }
 
-double ActuatorDae::joule_power(double t) const {
-  return electrical_.power(piece_.value(t), plant_.derived().electrical_resistance);
+double ActuatorDae::joule_power(const InputPiece& piece, double t) const {
+  return electrical_.power(piece.value(t), plant_.derived().electrical_resistance);
 }
 
-double ActuatorDae::wire_voltage(double t) const {
-  return electrical_.voltage(piece_.value(t), plant_.derived().electrical_resistance);
+double ActuatorDae::wire_voltage(const DiscreteState& x, double t) const {
+  return electrical_.voltage(x.piece.value(t), plant_.derived().electrical_resistance);
 }
 
-EvaluationStatus ActuatorDae::residual(double t, std::span<const double> y,
+EvaluationStatus ActuatorDae::residual(const DiscreteState& x, double t, std::span<const double> y,
                                        std::span<const double> yp, std::span<double> r) const {
   if (!all_finite(y) || !all_finite(yp)) return EvaluationStatus::recoverable;
   const auto& p = plant_.parameters();
@@ -332,34 +333,34 @@ EvaluationStatus ActuatorDae::residual(double t, std::span<const double> y,
   r[1] = load.inertia * yp[ix::omega] + load.damping * omega + load.stiffness * theta -
          load.transmission * d.wire_area * (sigma - load.preload_stress_mpa) * kPascalPerMegapascal;
   if (drive_ == ThermalDrive::prescribed_temperature) {
-    r[2] = yp[ix::temperature] - piece_.slope;
+    r[2] = yp[ix::temperature] - x.piece.slope;
   } else {
     double latent_term = 0.0;
-    if (p.wire.latent_heat != 0.0 && state_.process != TransformationProcess::none) {
+    if (p.wire.latent_heat != 0.0 && x.kinetics.process != TransformationProcess::none) {
       // F3's m H ξ'(y): ξ' from the closed form at y, not from y', so the
       // DAE stays index 1 (MODEL.md §1.6).
-      const double heating_rate = free_heating_rate(t, temperature);
+      const double heating_rate = free_heating_rate(x.piece, t, temperature);
       StateRates rates{};
       if (brinson) {
-        rates = plant_.brinson_rates(theta, omega, temperature, sigma, xi, y[ix::xi_s], state_, heating_rate, true);
+        rates = plant_.brinson_rates(theta, omega, temperature, sigma, xi, y[ix::xi_s], x.kinetics, heating_rate, true);
       } else {
-        const BranchValue b = plant_.kinetics().branch(state_, temperature, sigma);
-        rates = plant_.rates(theta, omega, AlgebraicState{sigma, xi, b.dxi_dtau}, state_, heating_rate, true);
+        const BranchValue b = plant_.kinetics().branch(x.kinetics, temperature, sigma);
+        rates = plant_.rates(theta, omega, AlgebraicState{sigma, xi, b.dxi_dtau}, x.kinetics, heating_rate, true);
       }
       latent_term = d.wire_mass * p.wire.latent_heat * rates.xi;
     }
-    r[2] = d.heat_capacity * yp[ix::temperature] - joule_power(t) +
+    r[2] = d.heat_capacity * yp[ix::temperature] - joule_power(x.piece, t) +
            d.conductance * (temperature - rig.ambient_temperature_c) - latent_term;
   }
   if (brinson) {
     const double xi_s = y[ix::xi_s];
     r[3] = sigma - plant_.brinson_stress(theta, temperature, xi, xi_s).sigma;
-    const FractionValues f = brinson->fractions(state_, temperature, sigma);
+    const FractionValues f = brinson->fractions(x.kinetics, temperature, sigma);
     r[4] = xi - f.xi[0];
     r[5] = xi_s - f.xi[1];
   } else {
     r[3] = sigma - plant_.constitutive_stress(theta, temperature, xi);
-    r[4] = xi - plant_.kinetics().branch(state_, temperature, sigma).xi;
+    r[4] = xi - plant_.kinetics().branch(x.kinetics, temperature, sigma).xi;
   }
   return all_finite(std::span<const double>(r.data(), r.size())) ? EvaluationStatus::ok
                                                                  : EvaluationStatus::recoverable;
@@ -370,8 +371,9 @@ bool ActuatorDae::provides_jacobian() const {
          plant_.parameters().wire.latent_heat == 0.0;
 }
 
-EvaluationStatus ActuatorDae::jacobian(double t, double cj, std::span<const double> y,
-                                       std::span<const double> yp, std::span<double> jac) const {
+EvaluationStatus ActuatorDae::jacobian(const DiscreteState& x, double t, double cj,
+                                       std::span<const double> y, std::span<const double> yp,
+                                       std::span<double> jac) const {
   (void)t;
   (void)yp;
   const auto& p = plant_.parameters();
@@ -398,7 +400,7 @@ EvaluationStatus ActuatorDae::jacobian(double t, double cj, std::span<const doub
     at(3, ix::sigma) = 1.0;
     at(3, ix::xi) = -s.d_xi;
     at(3, ix::xi_s) = -s.d_xi_s;
-    const FractionValues f = brinson->fractions(state_, y[ix::temperature], y[ix::sigma]);
+    const FractionValues f = brinson->fractions(x.kinetics, y[ix::temperature], y[ix::sigma]);
     for (std::size_t i = 0; i < 2; ++i) {
       const std::size_t row = 4 + i;
       at(row, row) = 1.0;
@@ -414,10 +416,10 @@ EvaluationStatus ActuatorDae::jacobian(double t, double cj, std::span<const doub
   at(3, ix::sigma) = 1.0;
   at(3, ix::xi) = -d.omega_mpa;
   at(4, ix::xi) = 1.0;
-  if (state_.process != TransformationProcess::none) {
+  if (x.kinetics.process != TransformationProcess::none) {
     // F5 = ξ − ξ_br(T, σ).
     const BranchPartials partials =
-        plant_.kinetics().partial_derivatives(state_, y[ix::temperature], y[ix::sigma]);
+        plant_.kinetics().partial_derivatives(x.kinetics, y[ix::temperature], y[ix::sigma]);
     at(4, ix::temperature) = -partials.dxi_dtemperature;
     at(4, ix::sigma) = -partials.dxi_dsigma;
   }
@@ -429,10 +431,11 @@ std::string ActuatorDae::indicator_name(std::size_t i) const {
   return std::string(to_string(active_indicators_.at(i)));
 }
 
-EvaluationStatus ActuatorDae::indicators(double t, std::span<const double> y,
-                                         std::span<const double> yp, std::span<double> g) const {
+EvaluationStatus ActuatorDae::indicators(const DiscreteState& x, double t,
+                                         std::span<const double> y, std::span<const double> yp,
+                                         std::span<double> g) const {
   (void)yp;
-  const IndicatorValues all = all_indicators(t, y);
+  const IndicatorValues all = all_indicators(x.piece, t, y);
   for (std::size_t i = 0; i < active_indicators_.size(); ++i)
     g[i] = all[static_cast<std::size_t>(active_indicators_[i])];
   // A NaN in a root function makes SUNDIALS' root finder loop forever
@@ -441,12 +444,12 @@ EvaluationStatus ActuatorDae::indicators(double t, std::span<const double> y,
                                                                  : EvaluationStatus::fatal;
 }
 
-void ActuatorDae::consistent_rates(double t, std::span<const double> y,
+void ActuatorDae::consistent_rates(const DiscreteState& x, double t, std::span<const double> y,
                                    std::span<double> yp) const {
   if (plant_.brinson()) {
     const StateRates r = plant_.brinson_rates(
-        y[ix::theta], y[ix::omega], y[ix::temperature], y[ix::sigma], y[ix::xi], y[ix::xi_s], state_,
-        free_heating_rate(t, y[ix::temperature]), drive_ == ThermalDrive::voltage);
+        y[ix::theta], y[ix::omega], y[ix::temperature], y[ix::sigma], y[ix::xi], y[ix::xi_s], x.kinetics,
+        free_heating_rate(x.piece, t, y[ix::temperature]), drive_ == ThermalDrive::voltage);
     yp[ix::theta] = r.theta;
     yp[ix::omega] = r.omega;
     yp[ix::temperature] = r.temperature;
@@ -455,10 +458,10 @@ void ActuatorDae::consistent_rates(double t, std::span<const double> y,
     yp[ix::xi_s] = r.xi_s;
     return;
   }
-  const BranchValue b = plant_.kinetics().branch(state_, y[ix::temperature], y[ix::sigma]);
+  const BranchValue b = plant_.kinetics().branch(x.kinetics, y[ix::temperature], y[ix::sigma]);
   const AlgebraicState a{y[ix::sigma], y[ix::xi], b.dxi_dtau};
-  const StateRates r = plant_.rates(y[ix::theta], y[ix::omega], a, state_,
-                                    free_heating_rate(t, y[ix::temperature]),
+  const StateRates r = plant_.rates(y[ix::theta], y[ix::omega], a, x.kinetics,
+                                    free_heating_rate(x.piece, t, y[ix::temperature]),
                                     drive_ == ThermalDrive::voltage);
   yp[ix::theta] = r.theta;
   yp[ix::omega] = r.omega;
@@ -467,14 +470,14 @@ void ActuatorDae::consistent_rates(double t, std::span<const double> y,
   yp[ix::xi] = r.xi;
 }
 
-EvaluationStatus ActuatorDae::complete_state(double t, std::span<double> y,
-                                             std::span<double> yp) const {
-  const auto a = plant_.solve_algebraic(y[ix::theta], y[ix::temperature], state_);
+EvaluationStatus ActuatorDae::complete_state(const DiscreteState& x, double t,
+                                             std::span<double> y, std::span<double> yp) const {
+  const auto a = plant_.solve_algebraic(y[ix::theta], y[ix::temperature], x.kinetics);
   if (!a || !std::isfinite(y[ix::omega])) return EvaluationStatus::recoverable;
   y[ix::sigma] = a->sigma_mpa;
   y[ix::xi] = a->xi;
   if (size_ > ix::size) y[ix::xi_s] = a->xi_s;
-  consistent_rates(t, y, yp);
+  consistent_rates(x, t, y, yp);
   return all_finite(std::span<const double>(yp.data(), yp.size())) ? EvaluationStatus::ok
                                                                    : EvaluationStatus::recoverable;
 }
@@ -484,14 +487,14 @@ std::optional<std::string> ActuatorDae::violated_bound(double t, std::span<const
   return violated_actuator_bound(bounds_, plant_.load(), y[ix::theta], y[ix::omega], y[ix::temperature], y[ix::sigma], y[ix::xi]);
 }
 
-DiscreteUpdate ActuatorDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
+DiscreteTransition<ActuatorDiscreteState> ActuatorDae::start(double t0, std::span<double> y,
+                                                             std::span<double> yp) const {
   const InitialKinetics& initial = plant_.initial_kinetics();
-  state_ = initial.state;
-  piece_ = held_piece_ ? *held_piece_ : input_.piece_at(t0);
+  const DiscreteState x{initial.state, held_piece_ ? *held_piece_ : input_.piece_at(t0)};
   y[ix::theta] = 0.0;
   y[ix::omega] = 0.0;
   y[ix::temperature] = drive_ == ThermalDrive::prescribed_temperature
-                           ? piece_.value(t0)
+                           ? x.piece.value(t0)
                            : plant_.parameters().rig.ambient_temperature_c;
   // The initial phase was chosen at T_0: starting elsewhere would put the
   // run off its own initial equilibrium.
@@ -507,64 +510,73 @@ DiscreteUpdate ActuatorDae::initial_state(double t0, std::span<double> y, std::s
   } else {
     y[ix::sigma] = plant_.constitutive_stress(0.0, y[ix::temperature], initial.xi);
   }
-  return reevaluate(t0, y, yp, {}, "start");
+  return reevaluate(x, t0, y, yp, {}, "start");
 }
 
-DiscreteUpdate ActuatorDae::begin_segment(double t, std::span<double> y, std::span<double> yp) {
-  piece_ = held_piece_ ? *held_piece_ : input_.piece_at(t);
+DiscreteTransition<ActuatorDiscreteState> ActuatorDae::begin_segment(const DiscreteState& x_before,
+                                                                     double t, std::span<double> y,
+                                                                     std::span<double> yp) const {
+  DiscreteState x = x_before;
+  x.piece = held_piece_ ? *held_piece_ : input_.piece_at(t);
   // A prescribed temperature is reset to its exact value so that no
   // integration error accumulates across segments.
-  if (drive_ == ThermalDrive::prescribed_temperature) y[ix::temperature] = piece_.value(t);
-  return reevaluate(t, y, yp, {}, "breakpoint");
+  if (drive_ == ThermalDrive::prescribed_temperature) y[ix::temperature] = x.piece.value(t);
+  return reevaluate(x, t, y, yp, {}, "breakpoint");
 }
 
-DiscreteUpdate ActuatorDae::handle_event(double t, std::span<double> y, std::span<double> yp,
-                                         std::span<const int> root_directions) {
+DiscreteTransition<ActuatorDiscreteState> ActuatorDae::handle_event(
+    const DiscreteState& x, double t, std::span<double> y, std::span<double> yp,
+    std::span<const int> root_directions) const {
   std::string cause;
   const std::vector<Crossing> fired = fired_crossings(active_indicators_, root_directions, cause);
-  return reevaluate(t, y, yp, fired, cause);
+  return reevaluate(x, t, y, yp, fired, cause);
 }
 
-DiscreteUpdate ActuatorDae::reevaluate(double t, std::span<double> y, std::span<double> yp,
-                                       std::span<const Crossing> fired, std::string cause) {
+DiscreteTransition<ActuatorDiscreteState> ActuatorDae::reevaluate(
+    const DiscreteState& x, double t, std::span<double> y, std::span<double> yp,
+    std::span<const Crossing> fired, std::string cause) const {
   const auto& kinetics = plant_.kinetics();
   const double temperature = y[ix::temperature];
   // Project onto the algebraic constraints of the state before the change:
   // an interpolated (σ, ξ) carries the integration error, and a fraction a
   // hair below 0 would otherwise become the held ξ. A solve that fails (a
-  // state that is not finite) leaves nothing to re-evaluate: the run stops.
+  // state that is not finite) leaves nothing to re-evaluate: the run stops,
+  // with the kinetics state it had.
   auto failed_solve = [&](const char* when) {
     DiscreteUpdate u;
     u.failure = std::string("the algebraic solve for sigma and xi failed ") + when +
                 " (" + plant_.load().coordinate_name + " = " + format_number(y[ix::theta]) + " " +
                 plant_.load().coordinate_unit + ", T = " +
                 format_number(temperature) + " degC)";
-    return u;
+    return DiscreteTransition<DiscreteState>{std::move(u), x};
   };
-  const auto projected = plant_.solve_algebraic(y[ix::theta], temperature, state_);
+  const auto projected = plant_.solve_algebraic(y[ix::theta], temperature, x.kinetics);
   if (!projected) return failed_solve("before the re-evaluation");
   y[ix::sigma] = projected->sigma_mpa;
   y[ix::xi] = projected->xi;
   if (size_ > ix::size) y[ix::xi_s] = projected->xi_s;
   const double xi_before = y[ix::xi];
-  const IndicatorValues g = all_indicators(t, y);
-  const KineticsState before = state_;
-  state_ = kinetics.reevaluate(before, g, fired, xi_before, temperature, y[ix::sigma]);
+  const IndicatorValues g = all_indicators(x.piece, t, y);
+  DiscreteState after = x;
+  after.kinetics = kinetics.reevaluate(x.kinetics, g, fired, xi_before, temperature, y[ix::sigma]);
 
   // Re-solve the algebraic pair with the (possibly new) branch: for
   // `modified` this reproduces ξ to round-off, for `original` it is the jump.
-  const auto solved = plant_.solve_algebraic(y[ix::theta], temperature, state_);
-  if (!solved) {
-    state_ = before;
-    return failed_solve("with the new process");
-  }
+  const auto solved = plant_.solve_algebraic(y[ix::theta], temperature, after.kinetics);
+  if (!solved) return failed_solve("with the new process");
   y[ix::sigma] = solved->sigma_mpa;
   y[ix::xi] = solved->xi;
   if (size_ > ix::size) y[ix::xi_s] = solved->xi_s;
-  consistent_rates(t, y, yp);
+  consistent_rates(after, t, y, yp);
 
-  return note_reevaluation(t, std::move(cause), before, state_, xi_before, y[ix::xi],
-                           active_memory(state_));
+  DiscreteUpdate u = note_reevaluation(t, std::move(cause), x.kinetics, after.kinetics, xi_before,
+                                       y[ix::xi], active_memory(after.kinetics));
+  return {std::move(u), after};
+}
+
+DiscreteUpdate ActuatorDae::apply(DiscreteTransition<DiscreteState> transition) {
+  x_ = transition.state;
+  return std::move(transition.update);
 }
 
 }  // namespace smasim::models

@@ -166,8 +166,19 @@ class InitialStateMismatch : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// The discrete state of an actuator run (Drake's context, its discrete
+/// part): the kinetics' mode and memory and the input piece the current
+/// segment holds. ActuatorDae's const functions of it are the model; the
+/// re-evaluations return a new one (DiscreteTransition).
+struct ActuatorDiscreteState {
+  KineticsState kinetics;
+  InputPiece piece;
+};
+
 class ActuatorDae {
  public:
+  using DiscreteState = ActuatorDiscreteState;
+
   /// `electrical` says what a voltage drive's profile prescribes (V, I or a
   /// PWM duty cycle at mean power, models/input_profile.h); it is ignored
   /// under a prescribed temperature.
@@ -182,12 +193,16 @@ class ActuatorDae {
   /// 1 for θ, ω, T (differential), 0 for σ, ξ (and ξ_S) (algebraic).
   void differential_ids(std::span<double> ids) const;
   EvaluationStatus residual(double t, std::span<const double> y, std::span<const double> yp,
-                            std::span<double> r) const;
+                            std::span<double> r) const {
+    return residual(x_, t, y, yp, r);
+  }
   /// Analytic dF/dy + cj dF/dy' (column-major), available when latent heat
   /// is off; with H > 0 the solver's difference quotients are used.
   bool provides_jacobian() const;
   EvaluationStatus jacobian(double t, double cj, std::span<const double> y,
-                            std::span<const double> yp, std::span<double> jac) const;
+                            std::span<const double> yp, std::span<double> jac) const {
+    return jacobian(x_, t, cj, y, yp, jac);
+  }
   std::size_t indicator_count() const { return active_indicators_.size(); }
   std::string indicator_name(std::size_t i) const;
   /// The kinetics' direction of indicator i (Kinetics::indicator_direction):
@@ -196,7 +211,9 @@ class ActuatorDae {
     return plant_.kinetics().indicator_direction(active_indicators_.at(i));
   }
   EvaluationStatus indicators(double t, std::span<const double> y, std::span<const double> yp,
-                              std::span<double> g) const;
+                              std::span<double> g) const {
+    return indicators(x_, t, y, yp, g);
+  }
   /// The row of the event log that begin_segment, handle_event and
   /// initial_state return for a process change (DiscreteUpdate::event); the
   /// driver keeps the log (solver/hybrid_driver.h).
@@ -206,56 +223,94 @@ class ActuatorDae {
   /// (its change is the log's "start" row), input piece frozen. Throws
   /// InitialStateMismatch when a prescribed T_p(t0) differs from the
   /// plant's T_0.
-  DiscreteUpdate initial_state(double t0, std::span<double> y, std::span<double> yp);
+  DiscreteUpdate initial_state(double t0, std::span<double> y, std::span<double> yp) {
+    return apply(start(t0, y, yp));
+  }
   /// At a sample or input breakpoint: freeze the input piece that starts at
   /// t, re-evaluate the process, restore consistency of y and y'.
-  DiscreteUpdate begin_segment(double t, std::span<double> y, std::span<double> yp);
+  DiscreteUpdate begin_segment(double t, std::span<double> y, std::span<double> yp) {
+    return apply(begin_segment(x_, t, y, yp));
+  }
   /// At a located root: re-evaluate with the fired indicators counted as
   /// crossed (MODEL.md §1.7); y, y' are made consistent with the new state.
   DiscreteUpdate handle_event(double t, std::span<double> y, std::span<double> yp,
-                              std::span<const int> root_directions);
+                              std::span<const int> root_directions) {
+    return apply(handle_event(x_, t, y, yp, root_directions));
+  }
   double next_breakpoint(double t) const { return input_.next_breakpoint(t); }
   /// The reduced ODE of MODEL.md §1.6 (x = θ, ω, T): given the differential
   /// components of y, fills σ, ξ by the algebraic solve and all of y'.
   /// Used by the ODE integrators (CVODE, Boost.Odeint).
-  EvaluationStatus complete_state(double t, std::span<double> y, std::span<double> yp) const;
+  EvaluationStatus complete_state(double t, std::span<double> y, std::span<double> yp) const {
+    return complete_state(x_, t, y, yp);
+  }
   /// The first bound of the admissible region (models/state_bounds.h) that
   /// y violates, nullopt inside: the driver fails a run that leaves it.
   std::optional<std::string> violated_bound(double t, std::span<const double> y) const;
 
+  // --- the model as const functions of an explicit discrete state ---
+  // The members above are these, applied to the discrete state the DAE
+  // holds (x_) and, for the re-evaluations, storing the state they return.
+  EvaluationStatus residual(const DiscreteState& x, double t, std::span<const double> y,
+                            std::span<const double> yp, std::span<double> r) const;
+  EvaluationStatus jacobian(const DiscreteState& x, double t, double cj,
+                            std::span<const double> y, std::span<const double> yp,
+                            std::span<double> jac) const;
+  EvaluationStatus indicators(const DiscreteState& x, double t, std::span<const double> y,
+                              std::span<const double> yp, std::span<double> g) const;
+  EvaluationStatus complete_state(const DiscreteState& x, double t, std::span<double> y,
+                                  std::span<double> yp) const;
+  /// The initial state's y, y' and discrete state (see initial_state).
+  DiscreteTransition<DiscreteState> start(double t0, std::span<double> y,
+                                          std::span<double> yp) const;
+  DiscreteTransition<DiscreteState> begin_segment(const DiscreteState& x, double t,
+                                                  std::span<double> y, std::span<double> yp) const;
+  DiscreteTransition<DiscreteState> handle_event(const DiscreteState& x, double t,
+                                                 std::span<double> y, std::span<double> yp,
+                                                 std::span<const int> root_directions) const;
+  /// The voltage across the wire at t [V] in discrete state x (see below).
+  double wire_voltage(const DiscreteState& x, double t) const;
+
   // --- what studies use ---
   const RotaryActuator& plant() const { return plant_; }
   ThermalDrive drive() const { return drive_; }
-  const KineticsState& kinetics_state() const { return state_; }
-  KineticsState discrete_state() const { return state_; }
+  const KineticsState& kinetics_state() const { return x_.kinetics; }
+  /// The kinetics part of the discrete state, for recording rows.
+  KineticsState discrete_state() const { return x_.kinetics; }
+  /// The whole discrete state the DAE holds.
+  const DiscreteState& state() const { return x_; }
   /// The input (V, I, duty cycle or T_p) at t on the current segment.
-  double input_value(double t) const { return piece_.value(t); }
+  double input_value(double t) const { return x_.piece.value(t); }
   /// The voltage across the wire at t [V] (RMS over a period for a PWM
   /// duty cycle at mean power: sqrt(d) V_s); a voltage drive only.
-  double wire_voltage(double t) const;
+  double wire_voltage(double t) const { return wire_voltage(x_, t); }
   /// Replaces the held input piece (closed loop: the inner loop's voltage,
   /// constant until the next sample). Takes effect at the next
   /// begin_segment, which the driver calls right after its sample hook.
   void hold_input(const InputPiece& piece) { held_piece_ = piece; }
 
  private:
-  double free_heating_rate(double t, double temperature_c) const;
-  double joule_power(double t) const;
-  DiscreteUpdate reevaluate(double t, std::span<double> y, std::span<double> yp,
-                            std::span<const Crossing> fired, std::string cause);
-  void consistent_rates(double t, std::span<const double> y, std::span<double> yp) const;
+  double free_heating_rate(const InputPiece& piece, double t, double temperature_c) const;
+  double joule_power(const InputPiece& piece, double t) const;
+  DiscreteTransition<DiscreteState> reevaluate(const DiscreteState& x, double t,
+                                               std::span<double> y, std::span<double> yp,
+                                               std::span<const Crossing> fired,
+                                               std::string cause) const;
+  void consistent_rates(const DiscreteState& x, double t, std::span<const double> y,
+                        std::span<double> yp) const;
+  /// Stores the transition's state; returns its update.
+  DiscreteUpdate apply(DiscreteTransition<DiscreteState> transition);
 
   const RotaryActuator& plant_;
   StateBounds bounds_;
   ThermalDrive drive_;
   InputProfile input_;
   ElectricalInput electrical_;
-  InputPiece piece_;
   std::optional<InputPiece> held_piece_;  ///< set in closed loop; overrides input_
-  KineticsState state_;
+  DiscreteState x_;  ///< the discrete state the member interface runs on
   std::vector<IndicatorId> active_indicators_;
   std::size_t size_;
-  IndicatorValues all_indicators(double t, std::span<const double> y) const;
+  IndicatorValues all_indicators(const InputPiece& piece, double t, std::span<const double> y) const;
 };
 
 }  // namespace smasim::models

@@ -7,6 +7,9 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "solver/hybrid_driver.h"
@@ -116,4 +119,110 @@ TEST(IdaIntegrator, AFailedSetUpCallNamesTheCallTheCodeAndIdasMessage) {
     EXPECT_STREQ(e.what(), "IDA set-up: IDASetMaxOrd failed with IDA_ILL_INPUT: "
                            "IDA/IDASetMaxOrd: maxord <= 0 illegal.");
   }
+}
+
+// ---------------------------------------------------------------------------
+// The event log is the driver's (hybrid_driver.h): a system without a record
+// type gets one ModeChange {t, cause} per mode change; a system's own record
+// that undoes the previous one at the same instant removes both.
+
+TEST(HybridDriverEventLog, OneModeChangePerBounceAtTheClosedFormTimes) {
+  BouncingBall ball(0.8);
+  DaeAdapter<BouncingBall> view(ball);
+  IdaIntegrator ida(view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
+  const HybridResult<ModeChange> r = run_hybrid(
+      ball, ida, {.t_start = 0.0, .t_end = 3.0, .output_interval = 0.1},
+      [](double, std::span<const double>, std::span<const double>, int, RowKind) {});
+  ASSERT_TRUE(r.completed) << r.message;
+  ASSERT_GE(r.events.size(), 4u);
+  EXPECT_EQ(static_cast<long>(r.events.size()), r.statistics.events);
+  for (std::size_t k = 0; k < r.events.size(); ++k) {
+    const double expected = ball.bounce_time(static_cast<int>(k) + 1);
+    EXPECT_NEAR(r.events[k].t, expected, 1e-8 * (1 + expected)) << "bounce " << k + 1;
+    EXPECT_EQ(r.events[k].cause, "height");
+  }
+}
+
+namespace {
+
+/// A mode that flips at every sample, with its own record type: the start
+/// sets mode 1 ("start" row), the first sample at the same instant sets it
+/// back to 0, which undoes the start's row; later samples flip it at
+/// distinct instants. y' = 1 (y = t); one indicator that never crosses.
+struct Flip {
+  double t;
+  std::string cause;
+  int from, to;
+  bool undoes(const Flip& previous) const { return previous.to == from && to == previous.from; }
+};
+
+class Flipper {
+ public:
+  using EventRecord = Flip;
+  struct Update {
+    bool discrete_changed = false;
+    bool mode_changed = false;
+    std::optional<Flip> event;
+  };
+  std::size_t size() const { return 1; }
+  void differential_ids(std::span<double> ids) const { ids[0] = 1.0; }
+  int residual(double, std::span<const double>, std::span<const double> yp, std::span<double> r) const {
+    r[0] = yp[0] - 1.0;
+    return 0;
+  }
+  bool provides_jacobian() const { return true; }
+  int jacobian(double, double cj, std::span<const double>, std::span<const double>,
+               std::span<double> j) const {
+    j[0] = cj;
+    return 0;
+  }
+  std::size_t indicator_count() const { return 1; }
+  std::string indicator_name(std::size_t) const { return "never"; }
+  int indicators(double, std::span<const double>, std::span<const double>, std::span<double> g) const {
+    g[0] = 1.0;
+    return 0;
+  }
+  Update initial_state(double t, std::span<double> y, std::span<double> yp) {
+    y[0] = t, yp[0] = 1.0;
+    mode_ = 1;
+    return {true, true, Flip{t, "start", 0, 1}};
+  }
+  Update begin_segment(double t, std::span<double>, std::span<double>) {
+    const int from = mode_;
+    mode_ = 1 - mode_;
+    return {true, true, Flip{t, "sample", from, mode_}};
+  }
+  Update handle_event(double, std::span<double>, std::span<double>, std::span<const int>) { return {}; }
+  double next_breakpoint(double) const { return std::numeric_limits<double>::infinity(); }
+  int discrete_state() const { return mode_; }
+
+ private:
+  int mode_ = 0;
+};
+
+}  // namespace
+
+TEST(HybridDriverEventLog, AChangeUndoneAtTheSameInstantRemovesBothRows) {
+  Flipper flipper;
+  DaeAdapter<Flipper> view(flipper);
+  IdaIntegrator ida(view, {.relative_tolerance = 1e-8, .absolute_tolerances = {1e-10}});
+  std::vector<std::pair<double, int>> after_rows;  // (t, mode) of every after_event row
+  const HybridResult<Flip> r = run_hybrid(
+      flipper, ida, {.t_start = 0.0, .t_end = 2.5, .output_interval = 0.5, .sample_period = 1.0},
+      [&](double t, std::span<const double>, std::span<const double>, int mode, RowKind kind) {
+        if (kind == RowKind::after_event) after_rows.emplace_back(t, mode);
+      },
+      [](double, std::span<const double>) {});
+  ASSERT_TRUE(r.completed) << r.message;
+  // start (0 → 1) and the sample at t = 0 (1 → 0) cancel; t = 1: 0 → 1, t = 2: 1 → 0.
+  ASSERT_EQ(r.events.size(), 2u);
+  EXPECT_EQ(r.events[0].t, 1.0);
+  EXPECT_EQ(r.events[0].from, 0);
+  EXPECT_EQ(r.events[0].to, 1);
+  EXPECT_EQ(r.events[1].t, 2.0);
+  EXPECT_EQ(r.events[1].from, 1);
+  EXPECT_EQ(r.events[1].to, 0);
+  EXPECT_EQ(r.statistics.events, 2);  // the start and the first sample are not counted
+  const std::vector<std::pair<double, int>> expected{{1.0, 1}, {2.0, 0}};
+  EXPECT_EQ(after_rows, expected);
 }

@@ -149,3 +149,54 @@ TEST(RotaryActuator, IndicatorNaNIsRefusedNotLooped) {
   EXPECT_EQ(system.indicators(0.0, y, yp, g), models::EvaluationStatus::fatal);
   EXPECT_EQ(system.residual(0.0, y, yp, g), models::EvaluationStatus::recoverable);
 }
+
+// The model as const functions of an explicit discrete state
+// (models/README.md): a re-evaluation from a given state changes nothing
+// the DAE holds, and the members are those functions applied to the held
+// state — the same y, y', discrete state and update, bit for bit.
+TEST(RotaryActuator, ConstReevaluationsMatchTheMembersAndLeaveTheHeldStateAlone) {
+  const RotaryActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
+  ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(3.5));
+  std::vector<double> y(5), yp(5), y2(5), yp2(5);
+  const auto start = system.start(0.0, y, yp);
+  system.initial_state(0.0, y2, yp2);
+  EXPECT_EQ(y, y2);
+  EXPECT_EQ(yp, yp2);
+  EXPECT_EQ(start.state.kinetics, system.state().kinetics);
+  EXPECT_EQ(start.update.mode_changed, start.update.event.has_value());
+
+  (void)run(system, 3.0, 1e-10, 1e-12, 0.5);  // heats through M→A
+  const models::ActuatorDiscreteState held = system.state();
+  // From a state at rest with ξ = 0.7 the segment start re-evaluates; the
+  // DAE's own state stays what it was.
+  models::ActuatorDiscreteState rest = held;
+  rest.kinetics.process = models::TransformationProcess::none;
+  rest.kinetics.xi_hold = 0.7;
+  std::vector<double> ya{0.3, 0.0, 60.0, 150.0, 0.7}, ypa(5);
+  const auto from_rest = system.begin_segment(rest, 3.0, ya, ypa);
+  EXPECT_EQ(system.state().kinetics, held.kinetics);
+  ASSERT_TRUE(from_rest.update.failure.empty()) << from_rest.update.failure;
+  EXPECT_EQ(from_rest.update.mode_changed, from_rest.update.event.has_value());
+  if (from_rest.update.event) {
+    EXPECT_EQ(from_rest.update.event->t, 3.0);
+    EXPECT_EQ(from_rest.update.event->from, models::TransformationProcess::none);
+    EXPECT_EQ(from_rest.update.event->to, from_rest.state.kinetics.process);
+    EXPECT_EQ(from_rest.update.event->xi_after, ya[ix::xi]);
+  }
+  // The member is the const function applied to the held state.
+  std::vector<double> yc{0.3, 0.0, 60.0, 150.0, 0.7}, ypc(5), yd = yc, ypd(5);
+  const auto expected = system.begin_segment(held, 3.0, yc, ypc);
+  const models::DiscreteUpdate u = system.begin_segment(3.0, yd, ypd);
+  EXPECT_EQ(yc, yd);
+  EXPECT_EQ(ypc, ypd);
+  EXPECT_EQ(system.state().kinetics, expected.state.kinetics);
+  EXPECT_EQ(u.mode_changed, expected.update.mode_changed);
+  EXPECT_EQ(u.discrete_changed, expected.update.discrete_changed);
+  // And the residual at the new state reads the held state: zero at the
+  // consistent (y, y') the re-evaluation returned.
+  std::vector<double> r(5), r_const(5);
+  ASSERT_EQ(system.residual(3.0, yd, ypd, r), models::EvaluationStatus::ok);
+  ASSERT_EQ(system.residual(expected.state, 3.0, yc, ypc, r_const), models::EvaluationStatus::ok);
+  EXPECT_EQ(r, r_const);
+  for (double v : r) EXPECT_NEAR(v, 0.0, 1e-6);
+}
