@@ -66,10 +66,11 @@ void ida_step(benchmark::State& state) {
   const models::PlantParameters p{};
   const models::RotaryActuator plant(p, models::KineticsVariant::modified);
   models::ActuatorDae system = heated_actuator(plant);
-  const solver::DaeAdapter<models::ActuatorDae> view(system);
+  solver::HybridContext<models::ActuatorDae> context;
+  const solver::DaeAdapter<models::ActuatorDae> view(system, context);
   solver::IdaIntegrator ida(view, {.relative_tolerance = 1e-8, .absolute_tolerances = {1e-10}});
   std::vector<double> y(system.size()), yp(system.size());
-  system.initial_state(0.0, y, yp);
+  context.x = system.start(0.0, y, yp).state;
   ida.reinitialize(0.0, y, yp);
   const double t_end = 5.0;
   for (auto _ : state) {
@@ -77,7 +78,7 @@ void ida_step(benchmark::State& state) {
     const solver::StepResult step = ida.advance(std::nextafter(ida.t(), t_end), t_end);
     if (step.outcome != solver::StepOutcome::reached || ida.t() >= t_end) {
       state.PauseTiming();
-      system.initial_state(0.0, y, yp);
+      context.x = system.start(0.0, y, yp).state;
       ida.reinitialize(0.0, y, yp);
       state.ResumeTiming();
     }

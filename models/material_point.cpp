@@ -151,19 +151,21 @@ DiscreteTransition<MaterialPointDiscreteState> MaterialPointDae::start(double t0
   const DiscreteState x0{KineticsState{}, temperature_.piece_at(t0), sigma_.piece_at(t0)};
   y[ix::temperature] = x0.temperature.value(t0);
   y[ix::sigma] = x0.sigma.value(t0);
-  const InitialKinetics initial =
-      kinetics_->initial_kinetics(y[ix::temperature], y[ix::sigma], initial_phase_);
+  const InitialKinetics initial = initial_kinetics_at(t0);
   const DiscreteState x{initial.state, x0.temperature, x0.sigma};
   y[ix::xi] = initial.xi;
   if (size_ > ix::size) y[ix::xi_s] = initial.state.xi_s0;
   return reevaluate(x, t0, y, yp, {}, "start");
 }
 
+InitialKinetics MaterialPointDae::initial_kinetics_at(double t0) const {
+  return kinetics_->initial_kinetics(temperature_.piece_at(t0).value(t0),
+                                     sigma_.piece_at(t0).value(t0), initial_phase_);
+}
+
 DiscreteUpdate MaterialPointDae::initial_state(double t0, std::span<double> y, std::span<double> yp) {
   auto transition = start(t0, y, yp);
-  // The same initial_kinetics call start made, for initial_kinetics().
-  initial_ = kinetics_->initial_kinetics(transition.state.temperature.value(t0),
-                                         transition.state.sigma.value(t0), initial_phase_);
+  initial_ = initial_kinetics_at(t0);
   return apply(std::move(transition));
 }
 
@@ -235,10 +237,11 @@ double MaterialPointDae::strain(double temperature_c, double sigma_mpa, double x
   return brinson_->strain_change(reference, sigma_mpa, temperature_c, xi, xi_s);
 }
 
-double MaterialPointDae::strain(double temperature_c, double sigma_mpa, double xi) const {
+double MaterialPointDae::strain(const DiscreteState& x, double temperature_c, double sigma_mpa,
+                                double xi) const {
   if (brinson_)
     return strain(temperature_c, sigma_mpa, xi,
-                  brinson_->stress_induced_fraction(x_.kinetics, temperature_c, sigma_mpa));
+                  brinson_->stress_induced_fraction(x.kinetics, temperature_c, sigma_mpa));
   const auto& m = p_.material;
   const double omega = -m.max_recoverable_strain * m.youngs_modulus_mpa;
   return (sigma_mpa - p_.rig.preload_stress_mpa - omega * (xi - 1.0) -

@@ -123,17 +123,25 @@ class MaterialPointDae {
   const KineticsState& kinetics_state() const { return x_.kinetics; }
   /// The kinetics part of the discrete state, for recording rows.
   KineticsState discrete_state() const { return x_.kinetics; }
+  /// The part of x the rows record (solver::NamesRecordedState).
+  const KineticsState& discrete_state(const DiscreteState& x) const { return x.kinetics; }
   /// The whole discrete state the DAE holds.
   const DiscreteState& state() const { return x_; }
   /// The initial ξ and kinetics state of the last initial_state().
   const InitialKinetics& initial_kinetics() const { return initial_; }
+  /// The initial ξ and kinetics state that start(t0) begins from.
+  InitialKinetics initial_kinetics_at(double t0) const;
   /// Strain of the constitutive law (paper Eq. 1) relative to the fixed
   /// reference state (σ_0, T_amb, ξ = 1) of MODEL.md §1.2, ε_0 = 0, whatever
   /// the initial phase: strains of runs that start in different phases (and
   /// a strain offset fitted to measured data) stay on one scale.
   /// Brinson: Eq. B1 relative to the same reference (ξ = ξ_S = 1), with
-  /// ξ_S of the current branch at (T, σ).
-  double strain(double temperature_c, double sigma_mpa, double xi) const;
+  /// ξ_S of the branch of discrete state x at (T, σ).
+  double strain(const DiscreteState& x, double temperature_c, double sigma_mpa, double xi) const;
+  /// The same in the discrete state the DAE holds.
+  double strain(double temperature_c, double sigma_mpa, double xi) const {
+    return strain(x_, temperature_c, sigma_mpa, xi);
+  }
   /// Brinson: the same with ξ_S given.
   double strain(double temperature_c, double sigma_mpa, double xi, double xi_s) const;
 

@@ -270,6 +270,10 @@ class ActuatorDae {
                                                  std::span<const int> root_directions) const;
   /// The voltage across the wire at t [V] in discrete state x (see below).
   double wire_voltage(const DiscreteState& x, double t) const;
+  /// The input (V, I, duty cycle or T_p) at t in discrete state x.
+  double input_value(const DiscreteState& x, double t) const { return x.piece.value(t); }
+  /// The part of x the rows record (solver::NamesRecordedState).
+  const KineticsState& discrete_state(const DiscreteState& x) const { return x.kinetics; }
 
   // --- what studies use ---
   const RotaryActuator& plant() const { return plant_; }

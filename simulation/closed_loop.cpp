@@ -98,6 +98,7 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
   namespace ix = models::actuator_index;
   const models::RotaryActuator plant(p, variant, {.phase = s.initial_phase});
   models::ActuatorDae system = models::ActuatorDae::with_held_voltage(plant);
+  solver::HybridContext<models::ActuatorDae> context;  // the run's discrete state
 
   const double initial_temperature = p.rig.ambient_temperature_c;
   ClosedLoopParts parts = make_closed_loop_parts(p, s);
@@ -141,7 +142,7 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
                          .temperature = y[ix::temperature],
                          .sigma = y[ix::sigma],
                          .xi = y[ix::xi],
-                         .voltage = system.input_value(t),
+                         .voltage = system.input_value(context.x, t),
                          .process = static_cast<int>(k.process),
                          .memory = models::active_memory(k),
                          .kind = kind});
@@ -149,8 +150,8 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
 
   // The scenario's integrator (simulation/integrator_choice.h). Every sample
   // is a stop and a re-initialisation (the held voltage changes there).
-  auto run = with_integrator(system, s.solver, [&](auto& integrator) {
-    return solver::run_hybrid(system, integrator,
+  auto run = with_integrator(system, context, s.solver, [&](auto& integrator) {
+    return solver::run_hybrid(system, context, integrator,
                               {.t_start = 0.0, .t_end = s.t_end_s, .output_interval = s.period_s,
                                .sample_period = s.period_s, .chattering = s.chattering,
                                .max_evaluations = s.solver.max_evaluations},

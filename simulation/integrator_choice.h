@@ -6,8 +6,9 @@
 /// integrator here, so a scenario's [solver] table means the same thing in
 /// either.
 ///
-///   with_integrator(system, settings, [&](auto& integrator) {
-///     return solver::run_hybrid(system, integrator, options, record);
+///   solver::HybridContext<System> context;   (the run's discrete state)
+///   with_integrator(system, context, settings, [&](auto& integrator) {
+///     return solver::run_hybrid(system, context, integrator, options, record);
 ///   });
 ///
 /// The options mapping (SolverSettings → solver::IntegratorSettings):
@@ -15,7 +16,9 @@
 /// call), max_step (0: no limit), step (fixed-step methods' h),
 /// double_crossings, method; each integrator reads those its registry entry
 /// lists. An unknown name throws std::invalid_argument. The integrator (and
-/// the adapter it views the system through) lives only for the call to fn.
+/// the adapter it views the system through, in the discrete state of
+/// `context`, which run_hybrid must be given too) lives only for the call
+/// to fn.
 
 #include <optional>
 #include <stdexcept>
@@ -72,8 +75,9 @@ std::vector<std::size_t> imex_implicit_components(const System&) {
 /// Builds the integrator `s.name` on `system` and returns fn(integrator),
 /// integrator a solver::AnyIntegrator&.
 template <class System, class Fn>
-auto with_integrator(System& system, const SolverSettings& s, Fn&& fn) {
-  solver::DaeAdapter<System> view(system);
+auto with_integrator(System& system, const solver::HybridContext<System>& context,
+                     const SolverSettings& s, Fn&& fn) {
+  solver::DaeAdapter<System> view(system, context);
   solver::IntegratorSettings settings = integrator_settings(s);
   settings.implicit_components = imex_implicit_components(system);
   const std::unique_ptr<solver::AnyIntegrator> integrator = solver::make_integrator(s.name, view, settings);

@@ -28,9 +28,10 @@ solver::DriverOptions driver_options(const Scenario& s) {
 /// (ida) or on the reduced ODE (cvode, rk4, dopri5), all through the same
 /// hybrid driver; the result holds the driver's event log.
 template <class System, class Record>
-auto integrate(System& system, const Scenario& scenario, Record&& record) {
-  return with_integrator(system, scenario.solver, [&](auto& integrator) {
-    return solver::run_hybrid(system, integrator, driver_options(scenario), record);
+auto integrate(System& system, solver::HybridContext<System>& context, const Scenario& scenario,
+               Record&& record) {
+  return with_integrator(system, context, scenario.solver, [&](auto& integrator) {
+    return solver::run_hybrid(system, context, integrator, driver_options(scenario), record);
   });
 }
 
@@ -143,14 +144,15 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
     namespace ix = models::material_point_index;
     models::MaterialPointDae system(scenario.parameters, variant, scenario.temperature_c,
                                     scenario.sigma_mpa, scenario.initial);
-    auto run = integrate(system, scenario,
+    solver::HybridContext<models::MaterialPointDae> context;
+    auto run = integrate(system, context, scenario,
                          [&](double t, std::span<const double> y, std::span<const double>,
                              const models::KineticsState& k, solver::RowKind kind) {
                            TrajectoryRow row{.t = t,
                                              .temperature = y[ix::temperature],
                                              .sigma = y[ix::sigma],
                                              .xi = y[ix::xi],
-                                             .strain = system.strain(y[ix::temperature], y[ix::sigma], y[ix::xi]),
+                                             .strain = system.strain(context.x, y[ix::temperature], y[ix::sigma], y[ix::xi]),
                                              .process = static_cast<int>(k.process),
                                              .memory = models::active_memory(k),
                                              .kind = kind};
@@ -158,7 +160,7 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
                          });
     r.driver = run;
     r.changes = std::move(run.events);
-    r.initial = system.initial_kinetics();
+    r.initial = system.initial_kinetics_at(driver_options(scenario).t_start);
     return;
   }
 
@@ -173,7 +175,8 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
   models::ActuatorDae system(plant, scenario.drive,
                              channels.voltage ? scenario.voltage : scenario.temperature_c,
                              scenario.electrical);
-  auto run = integrate(system, scenario,
+  solver::HybridContext<models::ActuatorDae> context;
+  auto run = integrate(system, context, scenario,
                        [&](double t, std::span<const double> y, std::span<const double>,
                            const models::KineticsState& k, solver::RowKind kind) {
                          TrajectoryRow row{.t = t,
@@ -185,8 +188,10 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
                                            .process = static_cast<int>(k.process),
                                            .memory = models::active_memory(k),
                                            .kind = kind};
-                         if (channels.voltage) row.voltage = system.wire_voltage(t);
-                         if (channels.input) row.input = system.input_value(t);
+                         // The input of the segment the driver is on (for a
+                         // row before a segment start's change too).
+                         if (channels.voltage) row.voltage = system.wire_voltage(context.x, t);
+                         if (channels.input) row.input = system.input_value(context.x, t);
                          rows.trajectory_row(row);
                        });
   r.driver = run;

@@ -82,6 +82,7 @@
 #include <sstream>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "solver/hybrid_system.h"
@@ -167,8 +168,9 @@ struct HybridResult : DriverResult {
 /// (the discrete state is the one that held for that row); on_sample(t, y)
 /// runs a sampled controller (it may change the system's held input).
 template <HybridDae S, Integrator I, class Observer, class OnSample>
-HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const DriverOptions& options,
-                                           Observer&& observe, OnSample&& on_sample) {
+HybridResult<event_record_t<S>> run_hybrid(S& system, HybridContext<S>& context, I& integrator,
+                                           const DriverOptions& options, Observer&& observe,
+                                           OnSample&& on_sample) {
   using Record = event_record_t<S>;
   static_assert(ModeChangeRecord<Record>, "S::EventRecord: see ModeChangeRecord (hybrid_system.h)");
   const std::size_t n = system.size();
@@ -295,12 +297,47 @@ HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const Drive
         << "), indicators " << names;
     return why.str();
   };
+  // The discrete state: the context's (HybridDaeWithExplicitState), which
+  // the re-evaluations below replace with the one they return, or the one
+  // the system holds.
+  auto recorded_state = [&] {
+    if constexpr (NamesRecordedState<S>)
+      return system.discrete_state(std::as_const(context.x));
+    else if constexpr (HybridDaeWithExplicitState<S>)
+      return context.x;
+    else
+      return system.discrete_state();
+  };
+  auto begin_segment = [&] {
+    if constexpr (HybridDaeWithExplicitState<S>) {
+      auto transition = system.begin_segment(std::as_const(context.x), t, std::span<double>(y),
+                                             std::span<double>(yp));
+      context.x = std::move(transition.state);
+      return std::move(transition.update);
+    } else {
+      return system.begin_segment(t, y, yp);
+    }
+  };
+  auto handle_event = [&](std::span<const int> fired) {
+    if constexpr (HybridDaeWithExplicitState<S>) {
+      auto transition = system.handle_event(std::as_const(context.x), t, std::span<double>(y),
+                                            std::span<double>(yp), fired);
+      context.x = std::move(transition.state);
+      return std::move(transition.update);
+    } else {
+      return system.handle_event(t, y, yp, fired);
+    }
+  };
   auto record = [&](const std::vector<double>& ys, const std::vector<double>& yps,
                     const auto& discrete, RowKind kind) {
     observe(t, std::span<const double>(ys), std::span<const double>(yps), discrete, kind);
   };
   try {
-  if constexpr (std::is_void_v<decltype(system.initial_state(t, y, yp))>) {
+  if constexpr (HybridDaeWithExplicitState<S>) {
+    auto transition = system.start(t, std::span<double>(y), std::span<double>(yp));
+    context.x = std::move(transition.state);
+    log_event(transition.update, "start");  // logged, not counted
+  } else if constexpr (std::is_void_v<decltype(system.initial_state(t, y, yp))>) {
     system.initial_state(t, y, yp);
   } else {
     // The start's change is logged, not counted (it is no event of the run).
@@ -309,16 +346,16 @@ HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const Drive
   if (options.sample_period > 0.0) {
     // The first sample is at t_start: the controller acts before anything moves.
     on_sample(t, std::span<const double>(y));
-    const auto update = system.begin_segment(t, y, yp);
+    const auto update = begin_segment();
     if (const std::string why = update_failure(update); !why.empty()) return fail(t, why);
     log_event(update, "sample");  // logged, not counted, as the start's
   }
   if (const std::string why = inadmissible(y, yp); !why.empty()) {
-    record(y, yp, system.discrete_state(), RowKind::output);
+    record(y, yp, recorded_state(), RowKind::output);
     return fail(t, "the initial state is outside the region the model allows: " + why);
   }
   integrator.reinitialize(t, y, yp);
-  record(y, yp, system.discrete_state(), RowKind::output);
+  record(y, yp, recorded_state(), RowKind::output);
 
   const double dt_out = options.output_interval;
   long output_index = 1;
@@ -353,17 +390,17 @@ HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const Drive
       collect_warnings(step);
       if (step.outcome == StepOutcome::failure) {
         // The state where the integrator gave up is the last row kept.
-        record(y, yp, system.discrete_state(), RowKind::output);
+        record(y, yp, recorded_state(), RowKind::output);
         return fail(t, step.message);
       }
       if (const std::string why = inadmissible(y, yp); !why.empty()) {
-        record(y, yp, system.discrete_state(), RowKind::output);
+        record(y, yp, recorded_state(), RowKind::output);
         return fail(t, diverged(why));
       }
       if (step.outcome == StepOutcome::root) {
         const std::vector<double> y_before = y, yp_before = yp;
-        const auto discrete_before = system.discrete_state();
-        const auto update = system.handle_event(t, y, yp, step.root_directions);
+        const auto discrete_before = recorded_state();
+        const auto update = handle_event(step.root_directions);
         if (std::string why = update_failure(update); !why.empty()) {
           record(y_before, yp_before, discrete_before, RowKind::output);
           return fail_with_state(t, y_before, "the event (" + fired_names(step.root_directions) +
@@ -387,7 +424,7 @@ HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const Drive
         integrator.reinitialize(t, y, yp);
         if (update.mode_changed) {
           record(y_before, yp_before, discrete_before, RowKind::before_event);
-          record(y, yp, system.discrete_state(), RowKind::after_event);
+          record(y, yp, recorded_state(), RowKind::after_event);
           if (!count_mode_change(undid_previous, cause)) return fail(t, chattering_message());
         } else {
           ++quiet_root_stops;
@@ -395,7 +432,7 @@ HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const Drive
       }
       while (next_output() <= t + same_time && next_output() <= options.t_end + same_time) {
         if (step.outcome == StepOutcome::reached || std::abs(next_output() - t) <= same_time)
-          record(y, yp, system.discrete_state(), RowKind::output);
+          record(y, yp, recorded_state(), RowKind::output);
         ++output_index;
       }
       if (work_done() > options.max_evaluations) return fail(t, too_much_work());
@@ -406,8 +443,8 @@ HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const Drive
     const bool at_sample = std::abs(t - sample_time) <= same_time;  // never when open-loop (∞)
     if (at_sample) on_sample(t, std::span<const double>(y));
     const std::vector<double> y_before = y, yp_before = yp;
-    const auto discrete_before = system.discrete_state();
-    const auto update = system.begin_segment(t, y, yp);
+    const auto discrete_before = recorded_state();
+    const auto update = begin_segment();
     if (std::string why = update_failure(update); !why.empty()) {
       record(y_before, yp_before, discrete_before, RowKind::output);
       return fail_with_state(t, y_before, std::string("the segment start (") +
@@ -432,13 +469,13 @@ HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const Drive
     if (!resumed) integrator.reinitialize(t, y, yp);
     if (update.mode_changed) {
       record(y_before, yp_before, discrete_before, RowKind::before_event);
-      record(y, yp, system.discrete_state(), RowKind::after_event);
+      record(y, yp, recorded_state(), RowKind::after_event);
       if (!count_mode_change(undid_previous, cause)) return fail(t, chattering_message());
     }
   }
   // The last row is always at t_end, on the output grid or not.
   if (options.t_start + static_cast<double>(output_index - 1) * dt_out < t - same_time)
-    record(y, yp, system.discrete_state(), RowKind::output);
+    record(y, yp, recorded_state(), RowKind::output);
   } catch (const std::exception& e) {
     // Whatever was recorded stays; the state is the last one the driver held.
     return fail(t, std::string("the run stopped on an error: ") + e.what());
@@ -453,9 +490,27 @@ HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const Drive
 
 /// Without a sampled controller.
 template <HybridDae S, Integrator I, class Observer>
+HybridResult<event_record_t<S>> run_hybrid(S& system, HybridContext<S>& context, I& integrator,
+                                           const DriverOptions& options, Observer&& observe) {
+  return run_hybrid(system, context, integrator, options, std::forward<Observer>(observe),
+                    [](double, std::span<const double>) {});
+}
+
+/// A system that holds its own discrete state needs no context.
+template <HybridDae S, Integrator I, class Observer, class OnSample>
+  requires(!HybridDaeWithExplicitState<S>)
 HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const DriverOptions& options,
-                        Observer&& observe) {
-  return run_hybrid(system, integrator, options, std::forward<Observer>(observe),
+                                           Observer&& observe, OnSample&& on_sample) {
+  HybridContext<S> none;
+  return run_hybrid(system, none, integrator, options, std::forward<Observer>(observe),
+                    std::forward<OnSample>(on_sample));
+}
+template <HybridDae S, Integrator I, class Observer>
+  requires(!HybridDaeWithExplicitState<S>)
+HybridResult<event_record_t<S>> run_hybrid(S& system, I& integrator, const DriverOptions& options,
+                                           Observer&& observe) {
+  HybridContext<S> none;
+  return run_hybrid(system, none, integrator, options, std::forward<Observer>(observe),
                     [](double, std::span<const double>) {});
 }
 

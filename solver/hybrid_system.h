@@ -25,30 +25,91 @@
 
 namespace smasim::solver {
 
+/// What every hybrid DAE offers, whichever form its discrete state takes.
 template <class S>
-concept HybridDae = requires(S& s, const S& cs, double t, double cj, std::span<const double> y,
-                             std::span<const double> yp, std::span<double> out,
-                             std::span<double> y_mut, std::span<double> yp_mut,
-                             std::span<const int> root_directions, std::size_t i) {
+concept HybridDaeShape = requires(const S& cs, double t, std::span<double> out, std::size_t i) {
   { cs.size() } -> std::convertible_to<std::size_t>;
   cs.differential_ids(out);
-  static_cast<int>(cs.residual(t, y, yp, out));
   { cs.provides_jacobian() } -> std::convertible_to<bool>;
-  /// Column-major dF/dy + cj dF/dy', size()² entries.
-  static_cast<int>(cs.jacobian(t, cj, y, yp, out));
   { cs.indicator_count() } -> std::convertible_to<std::size_t>;
   { cs.indicator_name(i) } -> std::convertible_to<std::string>;
-  static_cast<int>(cs.indicators(t, y, yp, out));
-  /// May return an update too (void is fine): its event, if any, is the
-  /// log's first row.
-  s.initial_state(t, y_mut, yp_mut);
-  { s.begin_segment(t, y_mut, yp_mut).discrete_changed } -> std::convertible_to<bool>;
-  { s.begin_segment(t, y_mut, yp_mut).mode_changed } -> std::convertible_to<bool>;
-  { s.handle_event(t, y_mut, yp_mut, root_directions).discrete_changed } -> std::convertible_to<bool>;
-  { s.handle_event(t, y_mut, yp_mut, root_directions).mode_changed } -> std::convertible_to<bool>;
   { cs.next_breakpoint(t) } -> std::convertible_to<double>;
-  /// A copy of the discrete state, for recording rows (Drake: the context).
-  { cs.discrete_state() } -> std::copy_constructible;
+};
+
+/// A hybrid DAE that holds its discrete state: the continuous functions
+/// read it, the re-evaluations change it in place.
+template <class S>
+concept HybridDaeWithHeldState =
+    HybridDaeShape<S> &&
+    requires(S& s, const S& cs, double t, double cj, std::span<const double> y,
+             std::span<const double> yp, std::span<double> out, std::span<double> y_mut,
+             std::span<double> yp_mut, std::span<const int> root_directions) {
+      static_cast<int>(cs.residual(t, y, yp, out));
+      /// Column-major dF/dy + cj dF/dy', size()² entries.
+      static_cast<int>(cs.jacobian(t, cj, y, yp, out));
+      static_cast<int>(cs.indicators(t, y, yp, out));
+      /// May return an update too (void is fine): its event, if any, is the
+      /// log's first row.
+      s.initial_state(t, y_mut, yp_mut);
+      { s.begin_segment(t, y_mut, yp_mut).discrete_changed } -> std::convertible_to<bool>;
+      { s.begin_segment(t, y_mut, yp_mut).mode_changed } -> std::convertible_to<bool>;
+      { s.handle_event(t, y_mut, yp_mut, root_directions).discrete_changed } -> std::convertible_to<bool>;
+      { s.handle_event(t, y_mut, yp_mut, root_directions).mode_changed } -> std::convertible_to<bool>;
+      /// A copy of the discrete state, for recording rows.
+      { cs.discrete_state() } -> std::copy_constructible;
+    };
+
+/// A hybrid DAE whose discrete state is an explicit value `S::DiscreteState`
+/// (Drake: the context's discrete state) that the caller holds in a
+/// HybridContext: the continuous functions are const functions of it, and
+/// the re-evaluations return a transition, `.update` (as above) and
+/// `.state`, the discrete state after it, which the driver stores:
+///   start(t0, y, y')                      the consistent initial state
+///   begin_segment(x, t, y, y')            at samples and input breakpoints
+///   handle_event(x, t, y, y', fired)      at a located root
+template <class S>
+concept HybridDaeWithExplicitState =
+    HybridDaeShape<S> && requires { typename S::DiscreteState; } &&
+    std::copy_constructible<typename S::DiscreteState> &&
+    requires(const S& cs, const typename S::DiscreteState& x, double t, double cj,
+             std::span<const double> y, std::span<const double> yp, std::span<double> out,
+             std::span<double> y_mut, std::span<double> yp_mut,
+             std::span<const int> root_directions) {
+      static_cast<int>(cs.residual(x, t, y, yp, out));
+      static_cast<int>(cs.jacobian(x, t, cj, y, yp, out));
+      static_cast<int>(cs.indicators(x, t, y, yp, out));
+      { cs.start(t, y_mut, yp_mut).state } -> std::convertible_to<typename S::DiscreteState>;
+      { cs.start(t, y_mut, yp_mut).update.mode_changed } -> std::convertible_to<bool>;
+      { cs.begin_segment(x, t, y_mut, yp_mut).state } -> std::convertible_to<typename S::DiscreteState>;
+      { cs.begin_segment(x, t, y_mut, yp_mut).update.discrete_changed } -> std::convertible_to<bool>;
+      { cs.begin_segment(x, t, y_mut, yp_mut).update.mode_changed } -> std::convertible_to<bool>;
+      { cs.handle_event(x, t, y_mut, yp_mut, root_directions).state } -> std::convertible_to<typename S::DiscreteState>;
+      { cs.handle_event(x, t, y_mut, yp_mut, root_directions).update.discrete_changed } -> std::convertible_to<bool>;
+      { cs.handle_event(x, t, y_mut, yp_mut, root_directions).update.mode_changed } -> std::convertible_to<bool>;
+    };
+
+template <class S>
+concept HybridDae = HybridDaeWithHeldState<S> || HybridDaeWithExplicitState<S>;
+
+/// Optional, with an explicit discrete state: `discrete_state(x)`, the part
+/// of x the rows record (the observer gets it; without it, x itself).
+template <class S>
+concept NamesRecordedState = HybridDaeWithExplicitState<S> &&
+    requires(const S& cs, const typename S::DiscreteState& x) {
+      { cs.discrete_state(x) } -> std::copy_constructible;
+    };
+
+/// The discrete state of one run of S, which the hybrid driver owns
+/// (run_hybrid writes what start, begin_segment and handle_event return)
+/// and the integrator's view (DaeAdapter) reads. For a system that holds
+/// its own discrete state it is empty. Build it before the adapter and
+/// give the same one to run_hybrid.
+template <class S>
+struct HybridContext {};
+template <class S>
+  requires HybridDaeWithExplicitState<S>
+struct HybridContext<S> {
+  typename S::DiscreteState x{};
 };
 
 /// Optional: a system that declares the region of states its model allows
@@ -119,13 +180,17 @@ using event_record_t = typename EventRecordOf<S>::type;
 /// A hybrid DAE whose algebraic components follow from the differential
 /// ones in closed form: the reduced ODE x' = f(t, x), x = the components
 /// with differential id 1, that ODE integrators (CVODE, Boost.Odeint)
-/// integrate. `complete_state(t, y, y')` reads the differential
+/// integrate. `complete_state(t, y, y')` (`complete_state(x, t, y, y')`
+/// with an explicit discrete state x) reads the differential
 /// components of y, fills the algebraic ones and all of y'.
 template <class S>
-concept HybridOde = HybridDae<S> && requires(const S& cs, double t, std::span<double> y,
-                                             std::span<double> yp) {
-  static_cast<int>(cs.complete_state(t, y, yp));
-};
+concept HybridOde =
+    HybridDae<S> &&
+    (requires(const S& cs, double t, std::span<double> y, std::span<double> yp) {
+      static_cast<int>(cs.complete_state(t, y, yp));
+    } || (HybridDaeWithExplicitState<S> &&
+          requires(const S& cs, const typename S::DiscreteState& x, double t, std::span<double> y,
+                   std::span<double> yp) { static_cast<int>(cs.complete_state(x, t, y, yp)); }));
 
 /// The continuous part of a hybrid DAE seen through one virtual interface,
 /// so that integrators can live in .cpp files and hand SUNDIALS a plain
@@ -161,20 +226,32 @@ inline std::vector<int> indicator_directions(const DaeView& system) {
   return d;
 }
 
+/// The integrators' view of `system` in the discrete state of `context`
+/// (HybridContext: the one run_hybrid updates; both must outlive the view).
+/// A system that holds its own discrete state needs no context.
 template <HybridDae S>
 class DaeAdapter final : public DaeView {
  public:
-  explicit DaeAdapter(const S& system) : s_(system) {}
+  DaeAdapter(const S& system, const HybridContext<S>& context) : s_(system), ctx_(&context) {}
+  explicit DaeAdapter(const S& system)
+    requires(!HybridDaeWithExplicitState<S>)
+      : s_(system) {}
   std::size_t size() const override { return s_.size(); }
   void differential_ids(std::span<double> ids) const override { s_.differential_ids(ids); }
   int residual(double t, std::span<const double> y, std::span<const double> yp,
                std::span<double> r) const override {
-    return static_cast<int>(s_.residual(t, y, yp, r));
+    if constexpr (HybridDaeWithExplicitState<S>)
+      return static_cast<int>(s_.residual(ctx_->x, t, y, yp, r));
+    else
+      return static_cast<int>(s_.residual(t, y, yp, r));
   }
   bool provides_jacobian() const override { return s_.provides_jacobian(); }
   int jacobian(double t, double cj, std::span<const double> y, std::span<const double> yp,
                std::span<double> jac) const override {
-    return static_cast<int>(s_.jacobian(t, cj, y, yp, jac));
+    if constexpr (HybridDaeWithExplicitState<S>)
+      return static_cast<int>(s_.jacobian(ctx_->x, t, cj, y, yp, jac));
+    else
+      return static_cast<int>(s_.jacobian(t, cj, y, yp, jac));
   }
   std::size_t indicator_count() const override { return s_.indicator_count(); }
   std::string indicator_name(std::size_t i) const override { return s_.indicator_name(i); }
@@ -184,16 +261,25 @@ class DaeAdapter final : public DaeView {
   }
   int indicators(double t, std::span<const double> y, std::span<const double> yp,
                  std::span<double> g) const override {
-    return static_cast<int>(s_.indicators(t, y, yp, g));
+    if constexpr (HybridDaeWithExplicitState<S>)
+      return static_cast<int>(s_.indicators(ctx_->x, t, y, yp, g));
+    else
+      return static_cast<int>(s_.indicators(t, y, yp, g));
   }
   int complete_state(double t, std::span<double> y, std::span<double> yp) const override {
-    if constexpr (HybridOde<S>) return static_cast<int>(s_.complete_state(t, y, yp));
+    if constexpr (HybridOde<S>) {
+      if constexpr (HybridDaeWithExplicitState<S>)
+        return static_cast<int>(s_.complete_state(ctx_->x, t, y, yp));
+      else
+        return static_cast<int>(s_.complete_state(t, y, yp));
+    }
     return -1;
   }
   bool has_reduced_ode() const override { return HybridOde<S>; }
 
  private:
   const S& s_;
+  const HybridContext<S>* ctx_ = nullptr;  ///< null: S holds its discrete state
 };
 
 }  // namespace smasim::solver

@@ -110,7 +110,8 @@ TEST(BrinsonKinetics, HeatsLikeLiangModifiedOnTheMajorLoop) {
 namespace {
 /// dF/dy + cj dF/dy' by central differences of the residual, column-major.
 template <class Dae>
-std::vector<double> difference_jacobian(const Dae& dae, double t, double cj, std::vector<double> y,
+std::vector<double> difference_jacobian(const Dae& dae, const typename Dae::DiscreteState& x,
+                                        double t, double cj, std::vector<double> y,
                                         std::vector<double> yp) {
   const std::size_t n = y.size();
   std::vector<double> jac(n * n), rp(n), rm(n);
@@ -121,8 +122,8 @@ std::vector<double> difference_jacobian(const Dae& dae, double t, double cj, std
     y2[c] -= h;
     yp1[c] += cj * h;
     yp2[c] -= cj * h;
-    EXPECT_EQ(dae.residual(t, y1, yp1, rp), models::EvaluationStatus::ok);
-    EXPECT_EQ(dae.residual(t, y2, yp2, rm), models::EvaluationStatus::ok);
+    EXPECT_EQ(dae.residual(x, t, y1, yp1, rp), models::EvaluationStatus::ok);
+    EXPECT_EQ(dae.residual(x, t, y2, yp2, rm), models::EvaluationStatus::ok);
     for (std::size_t r = 0; r < n; ++r) jac[c * n + r] = (rp[r] - rm[r]) / (2.0 * h);
   }
   return jac;
@@ -139,16 +140,17 @@ std::set<int> check_jacobian_along(Dae& dae, double t_end, double output_interva
   const solver::DriverOptions options{.t_start = 0.0, .t_end = t_end, .output_interval = output_interval};
   simulation::SolverSettings settings;
   settings.name = "ida";
-  const solver::DriverResult result = simulation::with_integrator(dae, settings, [&](auto& integrator) {
-    return solver::run_hybrid(dae, integrator, options,
+  solver::HybridContext<Dae> context;
+  const solver::DriverResult result = simulation::with_integrator(dae, context, settings, [&](auto& integrator) {
+    return solver::run_hybrid(dae, context, integrator, options,
                               [&](double t, std::span<const double> y, std::span<const double> yp,
                                   const models::KineticsState& k, solver::RowKind kind) {
                                 if (kind != solver::RowKind::output) return;
                                 const std::size_t n = y.size();
                                 std::vector<double> analytic(n * n);
-                                ASSERT_EQ(dae.jacobian(t, cj, y, yp, analytic), models::EvaluationStatus::ok);
+                                ASSERT_EQ(dae.jacobian(context.x, t, cj, y, yp, analytic), models::EvaluationStatus::ok);
                                 const std::vector<double> numeric = difference_jacobian(
-                                    dae, t, cj, {y.begin(), y.end()}, {yp.begin(), yp.end()});
+                                    dae, context.x, t, cj, {y.begin(), y.end()}, {yp.begin(), yp.end()});
                                 for (std::size_t i = 0; i < n * n; ++i) {
                                   const double scale = std::max(1.0, std::abs(numeric[i]));
                                   EXPECT_NEAR(analytic[i], numeric[i], 1e-5 * scale)

@@ -181,7 +181,8 @@ struct SmasimRun {
 SmasimRun simulate(double latent_heat, models::KineticsVariant variant, Solver which) {
   const RotaryActuator plant(plant_parameters(latent_heat), variant);
   ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(kVoltage));
-  solver::DaeAdapter<ActuatorDae> view(system);
+  solver::HybridContext<ActuatorDae> context;
+  solver::DaeAdapter<ActuatorDae> view(system, context);
   WithoutJacobian hidden(view);
   SmasimRun run;
   auto observe = [&](double t, std::span<const double> y, std::span<const double> yp, const auto&,
@@ -193,13 +194,13 @@ SmasimRun simulate(double latent_heat, models::KineticsVariant variant, Solver w
   const solver::DriverOptions options{.t_start = 0.0, .t_end = kEnd, .output_interval = kOutput};
   if (which == Solver::cvode) {
     solver::CvodeIntegrator cvode(view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
-    auto r = solver::run_hybrid(system, cvode, options, observe);
+    auto r = solver::run_hybrid(system, context, cvode, options, observe);
     run.result = r;
     run.changes = std::move(r.events);
   } else {
     const solver::DaeView& v = which == Solver::ida ? static_cast<const solver::DaeView&>(view) : hidden;
     solver::IdaIntegrator ida(v, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
-    auto r = solver::run_hybrid(system, ida, options, observe);
+    auto r = solver::run_hybrid(system, context, ida, options, observe);
     run.result = r;
     run.changes = std::move(r.events);
   }

@@ -30,11 +30,13 @@ struct Row {
 /// Output-grid rows (no event rows) of `system` on integrator `settings`;
 /// the driver's event log into `events` when given.
 std::vector<Row> run(ActuatorDae& system, const simulation::SolverSettings& settings, double t_end,
-                     double output_interval, std::vector<models::ProcessChange>* events = nullptr) {
+                     double output_interval, std::vector<models::ProcessChange>* events = nullptr,
+                     models::ActuatorDiscreteState* final_state = nullptr) {
   std::vector<Row> rows;
-  const auto r = simulation::with_integrator(system, settings, [&](auto& integrator) {
+  solver::HybridContext<ActuatorDae> context;
+  const auto r = simulation::with_integrator(system, context, settings, [&](auto& integrator) {
     return solver::run_hybrid(
-        system, integrator, {.t_start = 0.0, .t_end = t_end, .output_interval = output_interval},
+        system, context, integrator, {.t_start = 0.0, .t_end = t_end, .output_interval = output_interval},
         [&](double t, std::span<const double> y, std::span<const double>, const auto&, solver::RowKind kind) {
           if (kind == solver::RowKind::output)
             rows.push_back({t, y[ix::theta], y[ix::omega], y[ix::temperature], y[ix::sigma], y[ix::xi]});
@@ -42,6 +44,7 @@ std::vector<Row> run(ActuatorDae& system, const simulation::SolverSettings& sett
   });
   EXPECT_TRUE(r.completed) << settings.name << ": " << r.message;
   if (events) *events = r.events;
+  if (final_state) *final_state = context.x;
   return rows;
 }
 
@@ -196,20 +199,21 @@ TEST(LinearLoad, AnalyticJacobianMatchesDifferenceQuotients) {
     const RotaryActuator plant(p, models::KineticsVariant::modified);
     // A run that ends inside M→A, so the Jacobian is checked with ξ_br' ≠ 0.
     ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(3.5));
-    run(system, tight("ida"), 2.0, 0.5);  // M→A runs from 1.34 s to 2.88 s
-    ASSERT_NE(system.kinetics_state().process, models::TransformationProcess::none);
+    models::ActuatorDiscreteState x;
+    run(system, tight("ida"), 2.0, 0.5, nullptr, &x);  // M→A runs from 1.34 s to 2.88 s
+    ASSERT_NE(x.kinetics.process, models::TransformationProcess::none);
     std::vector<double> y, yp, r0(5), r1(5), jac(25);
     y = {0.004, 0.001, 50.0, 180.0, 0.6};
     yp = {0.001, 0.003, 2.0, 1.0, -0.05};
     const double cj = 37.0;
-    ASSERT_EQ(system.jacobian(1.0, cj, y, yp, jac), models::EvaluationStatus::ok);
-    ASSERT_EQ(system.residual(1.0, y, yp, r0), models::EvaluationStatus::ok);
+    ASSERT_EQ(system.jacobian(x, 1.0, cj, y, yp, jac), models::EvaluationStatus::ok);
+    ASSERT_EQ(system.residual(x, 1.0, y, yp, r0), models::EvaluationStatus::ok);
     for (std::size_t j = 0; j < 5; ++j) {
       const double h = 1e-7 * std::max(1e-3, std::abs(y[j]));
       std::vector<double> y1 = y, yp1 = yp;
       y1[j] += h;
       yp1[j] += cj * h;
-      system.residual(1.0, y1, yp1, r1);
+      system.residual(x, 1.0, y1, yp1, r1);
       for (std::size_t i = 0; i < 5; ++i) {
         const double fd = (r1[i] - r0[i]) / h;
         EXPECT_NEAR(jac[j * 5 + i], fd, 1e-5 * std::max(1.0, std::abs(fd)))

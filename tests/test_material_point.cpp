@@ -27,11 +27,12 @@ RampRun heat_at_constant_stress(models::KineticsVariant variant, double sigma_mp
                                   models::InputProfile({0.0, 60.0}, {20.0, 80.0},
                                                        models::Interpolation::linear),
                                   models::InputProfile::constant(sigma_mpa));
-  solver::DaeAdapter<models::MaterialPointDae> view(system);
+  solver::HybridContext<models::MaterialPointDae> context;
+  solver::DaeAdapter<models::MaterialPointDae> view(system, context);
   solver::IdaIntegrator ida(view, {.relative_tolerance = rtol, .absolute_tolerances = {rtol * 1e-2}});
   RampRun run;
   auto r = solver::run_hybrid(
-      system, ida, {.t_start = 0.0, .t_end = 60.0, .output_interval = 0.25},
+      system, context, ida, {.t_start = 0.0, .t_end = 60.0, .output_interval = 0.25},
       [&](double, std::span<const double> y, std::span<const double>,
           const models::KineticsState& k, solver::RowKind) {
         namespace ix = models::material_point_index;
@@ -107,17 +108,18 @@ TEST(MaterialPoint, JacobianMatchesDifferenceQuotientsInEveryProcess) {
         models::InputProfile({0, 10, 20, 30, 40, 50, 60, 70, 80}, {20, 53, 50, 58, 32, 35, 30, 10, 20},
                              models::Interpolation::linear),
         models::InputProfile::constant(150.0));
-    solver::DaeAdapter<models::MaterialPointDae> view(system);
+    solver::HybridContext<models::MaterialPointDae> context;
+    solver::DaeAdapter<models::MaterialPointDae> view(system, context);
     solver::IdaIntegrator ida(view, {.relative_tolerance = 1e-8, .absolute_tolerances = {1e-10}});
     int checked[3] = {0, 0, 0};
     double worst = 0, largest_coupling = 0;
     const double cj = 23.0;  // any value: the residual is linear in y'
     const solver::DriverResult result = solver::run_hybrid(
-        system, ida, {.t_start = 0.0, .t_end = 80.0, .output_interval = 0.5},
+        system, context, ida, {.t_start = 0.0, .t_end = 80.0, .output_interval = 0.5},
         [&](double t, std::span<const double> y, std::span<const double> yp,
             const models::KineticsState& k, solver::RowKind kind) {
-          // The system's own state must be the row's (the Jacobian reads it).
-          if (kind != solver::RowKind::output || !(system.kinetics_state() == k)) return;
+          // The run's discrete state must be the row's (the Jacobian reads it).
+          if (kind != solver::RowKind::output || !(context.x.kinetics == k)) return;
           // Not within a step of a band edge, where ξ_br has a kink in its
           // second derivative and a difference quotient straddles it.
           const double h = 1e-6;
@@ -128,7 +130,7 @@ TEST(MaterialPoint, JacobianMatchesDifferenceQuotientsInEveryProcess) {
           for (double edge : {m.martensite_start_c, m.martensite_finish_c})
             if (std::abs(tau_m - edge) < 1e3 * h) return;
           std::vector<double> jac(9), rp(3), rm(3);
-          ASSERT_EQ(system.jacobian(t, cj, y, yp, jac), models::EvaluationStatus::ok);
+          ASSERT_EQ(system.jacobian(context.x, t, cj, y, yp, jac), models::EvaluationStatus::ok);
           for (std::size_t j = 0; j < 3; ++j) {
             std::vector<double> yplus(y.begin(), y.end()), ypplus(yp.begin(), yp.end());
             std::vector<double> yminus = yplus, ypminus = ypplus;
@@ -136,8 +138,8 @@ TEST(MaterialPoint, JacobianMatchesDifferenceQuotientsInEveryProcess) {
             ypplus[j] += cj * h;
             yminus[j] -= h;
             ypminus[j] -= cj * h;
-            ASSERT_EQ(system.residual(t, yplus, ypplus, rp), models::EvaluationStatus::ok);
-            ASSERT_EQ(system.residual(t, yminus, ypminus, rm), models::EvaluationStatus::ok);
+            ASSERT_EQ(system.residual(context.x, t, yplus, ypplus, rp), models::EvaluationStatus::ok);
+            ASSERT_EQ(system.residual(context.x, t, yminus, ypminus, rm), models::EvaluationStatus::ok);
             for (std::size_t i = 0; i < 3; ++i) {
               const double fd = (rp[i] - rm[i]) / (2 * h);
               // Central differences: error h²·|ξ_br'''|/C ≲ 1e-12 plus

@@ -152,15 +152,15 @@ TEST(ReducedJacobian, ImplicitFunctionTheoremMatchesDifferenceQuotients) {
   // dz/dx is not trivial.
   const models::RotaryActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
   models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(3.0));
-  solver::DaeAdapter<models::ActuatorDae> view(system);
+  solver::HybridContext<models::ActuatorDae> context;
+  solver::DaeAdapter<models::ActuatorDae> view(system, context);
   ASSERT_TRUE(view.provides_jacobian());
   solver::ReducedOde ode(view);
   constexpr double kT = 10.0;
   std::vector<double> y(ode.full_size()), yp(ode.full_size());
-  system.initial_state(0.0, y, yp);
   // Run to t = 10 s, into the transformation, with IDA, then take its state.
   const auto ida = solver::make_integrator("ida", view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
-  (void)solver::run_hybrid(system, *ida, {.t_start = 0.0, .t_end = kT, .output_interval = kT},
+  (void)solver::run_hybrid(system, context, *ida, {.t_start = 0.0, .t_end = kT, .output_interval = kT},
                            [&](double, std::span<const double> ys, std::span<const double> yps,
                                const models::KineticsState&, RowKind) {
                              y.assign(ys.begin(), ys.end());
@@ -206,7 +206,8 @@ namespace {
 template <class System>
 std::map<models::TransformationProcess, std::pair<int, double>> jacobian_along_run(System& system,
                                                                                    const simulation::Scenario& s) {
-  solver::DaeAdapter<System> view(system);
+  solver::HybridContext<System> context;
+  solver::DaeAdapter<System> view(system, context);
   solver::ReducedOde ode(view);
   solver::ReducedJacobian jacobian(ode);
   const std::size_t m = ode.size(), n = ode.full_size();
@@ -214,7 +215,7 @@ std::map<models::TransformationProcess, std::pair<int, double>> jacobian_along_r
   std::map<models::TransformationProcess, std::pair<int, double>> worst;
   const auto cvode = solver::make_integrator("cvode", view, {.relative_tolerance = 1e-10, .absolute_tolerances = {1e-12}});
   const solver::DriverResult r = solver::run_hybrid(
-      system, *cvode, {.t_start = 0.0, .t_end = s.t_end_s, .output_interval = s.output_interval_s},
+      system, context, *cvode, {.t_start = 0.0, .t_end = s.t_end_s, .output_interval = s.output_interval_s},
       [&](double t, std::span<const double> y_row, std::span<const double>, const models::KineticsState& k,
           RowKind kind) {
         if (kind != RowKind::output) return;
@@ -302,14 +303,15 @@ TEST(NewIntegrators, MinorLoopsAsIda) {
           plant, models::ThermalDrive::prescribed_temperature,
           models::InputProfile({0, 10, 20, 30, 40, 50, 60, 70}, {20, 52, 51, 60, 35, 36, 10, 20},
                                models::Interpolation::linear));
-      solver::DaeAdapter<models::ActuatorDae> view(system);
+      solver::HybridContext<models::ActuatorDae> context;
+      solver::DaeAdapter<models::ActuatorDae> view(system, context);
       const auto integrator = solver::make_integrator(
           name, view,
           {.relative_tolerance = rtol, .absolute_tolerances = {atol}, .method = method,
            .implicit_components = {models::actuator_index::theta, models::actuator_index::omega}});
       std::vector<double> theta;
       const auto r = solver::run_hybrid(
-          system, *integrator, {.t_start = 0.0, .t_end = 70.0, .output_interval = 0.05},
+          system, context, *integrator, {.t_start = 0.0, .t_end = 70.0, .output_interval = 0.05},
           [&](double, std::span<const double> y, std::span<const double>, const models::KineticsState&,
               RowKind kind) {
             if (kind == RowKind::output) theta.push_back(y[models::actuator_index::theta]);

@@ -204,11 +204,12 @@ template <class Integrator, class Options>
 PlantRun run_plant(Scenario scenario, models::KineticsVariant variant, const Options& options) {
   const models::RotaryActuator plant(models::PlantParameters{}, variant);
   models::ActuatorDae system = make_system(plant, scenario);
-  DaeAdapter<models::ActuatorDae> view(system);
+  solver::HybridContext<models::ActuatorDae> context;
+  DaeAdapter<models::ActuatorDae> view(system, context);
   Integrator integrator(view, options);
   PlantRun run;
   auto r = solver::run_hybrid(
-      system, integrator,
+      system, context, integrator,
       {.t_start = 0.0,
        .t_end = t_end(scenario),
        .output_interval = output_interval(scenario),
@@ -501,10 +502,11 @@ TEST(OdeIntegrators, Rk4IsFourthOrderWithoutEvents) {
   // IDA at rtol 1e-12.
   std::printf("  SMA plant at 1.5 V on [0, 5] s (no events), against ida rtol 1e-12:\n");
   const models::RotaryActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
-  auto theta_rows = [&](auto& integrator, models::ActuatorDae& system) {
+  auto theta_rows = [&](auto& integrator, models::ActuatorDae& system,
+                        solver::HybridContext<models::ActuatorDae>& context) {
     std::vector<double> theta;
     const auto r = solver::run_hybrid(
-        system, integrator, {.t_start = 0.0, .t_end = 5.0, .output_interval = 0.05, .chattering = {}},
+        system, context, integrator, {.t_start = 0.0, .t_end = 5.0, .output_interval = 0.05, .chattering = {}},
         [&](double, std::span<const double> y, std::span<const double>, const models::KineticsState&,
             RowKind) { theta.push_back(y[models::actuator_index::theta]); });
     EXPECT_TRUE(r.completed) << r.message;
@@ -514,16 +516,18 @@ TEST(OdeIntegrators, Rk4IsFourthOrderWithoutEvents) {
   std::vector<double> reference;
   {
     models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(1.5));
-    DaeAdapter<models::ActuatorDae> view(system);
+    solver::HybridContext<models::ActuatorDae> context;
+    DaeAdapter<models::ActuatorDae> view(system, context);
     IdaIntegrator ida(view, {.relative_tolerance = 1e-12, .absolute_tolerances = {1e-14}});
-    reference = theta_rows(ida, system);
+    reference = theta_rows(ida, system, context);
   }
   previous = 0.0;
   for (const double h : {0.01, 0.005, 0.0025}) {
     models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(1.5));
-    DaeAdapter<models::ActuatorDae> view(system);
+    solver::HybridContext<models::ActuatorDae> context;
+    DaeAdapter<models::ActuatorDae> view(system, context);
     Rk4Integrator rk4(view, {.step = h});
-    const std::vector<double> theta = theta_rows(rk4, system);
+    const std::vector<double> theta = theta_rows(rk4, system, context);
     ASSERT_EQ(theta.size(), reference.size());
     double worst = 0.0;
     for (std::size_t i = 0; i < theta.size(); ++i) worst = std::max(worst, std::abs(theta[i] - reference[i]));

@@ -154,13 +154,14 @@ PlantRun run_plant(const Solver& s, models::KineticsVariant variant, bool direct
   const simulation::Scenario sc = simulation::load_scenario(std::filesystem::path(SMASIM_SOURCE_DIR) /
                                                             "data/scenarios/adversarial/simultaneous_crossing.toml");
   models::MaterialPointDae dae(sc.parameters, variant, sc.temperature_c, sc.sigma_mpa, sc.initial);
-  solver::DaeAdapter<models::MaterialPointDae> view(dae);
+  solver::HybridContext<models::MaterialPointDae> context;
+  solver::DaeAdapter<models::MaterialPointDae> view(dae, context);
   const WithoutDirections plain(view);
   const solver::DaeView& used = directions ? static_cast<const solver::DaeView&>(view) : plain;
   auto integrator = solver::make_integrator(s.name, used, settings_for(s));
   PlantRun out;
   std::vector<double> xi;
-  auto r = solver::run_hybrid(dae, *integrator, {.t_end = sc.t_end_s, .output_interval = 1.0},
+  auto r = solver::run_hybrid(dae, context, *integrator, {.t_end = sc.t_end_s, .output_interval = 1.0},
                                   [&](double t, std::span<const double> y, auto, const auto&, solver::RowKind kind) {
                                     if (kind != solver::RowKind::output) return;
                                     out.trajectory.t.push_back(t);

@@ -24,12 +24,14 @@ struct Row {
 
 std::vector<Row> run(ActuatorDae& system, double t_end, double rtol, double atol,
                      double output_interval, solver::DriverResult* result = nullptr,
-                     std::vector<models::ProcessChange>* events = nullptr) {
+                     std::vector<models::ProcessChange>* events = nullptr,
+                     models::ActuatorDiscreteState* final_state = nullptr) {
   std::vector<Row> rows;
-  solver::DaeAdapter<ActuatorDae> view(system);
+  solver::HybridContext<ActuatorDae> context;
+  solver::DaeAdapter<ActuatorDae> view(system, context);
   solver::IdaIntegrator ida(view, {.relative_tolerance = rtol, .absolute_tolerances = {atol}});
   const auto r = solver::run_hybrid(
-      system, ida, {.t_start = 0.0, .t_end = t_end, .output_interval = output_interval},
+      system, context, ida, {.t_start = 0.0, .t_end = t_end, .output_interval = output_interval},
       [&](double t, std::span<const double> y, std::span<const double>, const auto&,
           solver::RowKind) {
         rows.push_back({t, y[ix::theta], y[ix::temperature], y[ix::sigma], y[ix::xi]});
@@ -37,6 +39,7 @@ std::vector<Row> run(ActuatorDae& system, double t_end, double rtol, double atol
   EXPECT_TRUE(r.completed) << r.message;
   if (result) *result = r;
   if (events) *events = r.events;
+  if (final_state) *final_state = context.x;
   return rows;
 }
 
@@ -165,7 +168,12 @@ TEST(RotaryActuator, ConstReevaluationsMatchTheMembersAndLeaveTheHeldStateAlone)
   EXPECT_EQ(start.state.kinetics, system.state().kinetics);
   EXPECT_EQ(start.update.mode_changed, start.update.event.has_value());
 
-  (void)run(system, 3.0, 1e-10, 1e-12, 0.5);  // heats through M→A
+  models::ActuatorDiscreteState after_run;
+  (void)run(system, 3.0, 1e-10, 1e-12, 0.5, nullptr, nullptr, &after_run);  // heats through M→A
+  // The run's discrete state is the driver's (its HybridContext): the DAE's
+  // own one is still the start's.
+  EXPECT_NE(after_run.kinetics.process, start.state.kinetics.process);
+  EXPECT_EQ(system.state().kinetics, start.state.kinetics);
   const models::ActuatorDiscreteState held = system.state();
   // From a state at rest with ξ = 0.7 the segment start re-evaluates; the
   // DAE's own state stays what it was.

@@ -176,11 +176,12 @@ TEST(SolverStudy, Rk4OrderWithEventsOnTheMajorLoop) {
   const models::RotaryActuator plant(c.scenario.parameters, c.variant);
   auto run = [&](double h) {
     models::ActuatorDae system(plant, models::ThermalDrive::voltage, c.scenario.voltage);
-    solver::DaeAdapter<models::ActuatorDae> view(system);
+    solver::HybridContext<models::ActuatorDae> context;
+    solver::DaeAdapter<models::ActuatorDae> view(system, context);
     solver::Rk4Integrator rk4(view, {.step = h, .event_time_tolerance = h});
     std::vector<double> theta;
     const auto d = solver::run_hybrid(
-        system, rk4,
+        system, context, rk4,
         {.t_start = 0.0, .t_end = c.scenario.t_end_s, .output_interval = c.scenario.output_interval_s,
          .chattering = c.scenario.chattering},
         [&](double, std::span<const double> y, std::span<const double>, const models::KineticsState&,
@@ -467,9 +468,10 @@ TEST(SolverStudy, UnknownSolverNameIsRejectedOpenAndClosedLoop) {
       << r.trajectory.driver.message;
   const models::RotaryActuator plant(c.scenario.parameters, c.variant);
   models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(0.0));
-  EXPECT_THROW(simulation::with_integrator(system, c.scenario.solver, [](auto&) { return 0; }), std::invalid_argument);
+  const solver::HybridContext<models::ActuatorDae> context;
+  EXPECT_THROW(simulation::with_integrator(system, context, c.scenario.solver, [](auto&) { return 0; }), std::invalid_argument);
   c.scenario.solver.name = "rk4";
-  EXPECT_EQ(simulation::with_integrator(system, c.scenario.solver,
+  EXPECT_EQ(simulation::with_integrator(system, context, c.scenario.solver,
                             [](auto& integrator) { return std::string(integrator.name()); }),
             "rk4");
 }
