@@ -249,8 +249,11 @@ class ActuatorDae {
   std::optional<std::string> violated_bound(double t, std::span<const double> y) const;
 
   // --- the model as const functions of an explicit discrete state ---
-  // The members above are these, applied to the discrete state the DAE
-  // holds (x_) and, for the re-evaluations, storing the state they return.
+  // What solver::run_hybrid and solver::DaeAdapter call, with the state of
+  // a solver::HybridContext (solver::HybridDaeWithExplicitState). The
+  // members above are these applied to a discrete state the DAE holds
+  // (x_), which a run through a context leaves alone; they remain for
+  // callers that use the model without the driver.
   EvaluationStatus residual(const DiscreteState& x, double t, std::span<const double> y,
                             std::span<const double> yp, std::span<double> r) const;
   EvaluationStatus jacobian(const DiscreteState& x, double t, double cj,

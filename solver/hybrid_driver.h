@@ -3,8 +3,18 @@
 /// t_start to t_end, stopping at samples, input breakpoints and located
 /// indicator roots, and letting the system update its discrete state there.
 ///
-///   y⁺, y'⁺ ← system.initial_state(t_start);  log(its event)    (not counted)
-///   sampled: on_sample(t_start, y⁺); y⁺ ← system.begin_segment(t_start); log(its event)
+/// (x⁻, x⁺: the state before and after, y, y' and the discrete state d.
+/// With an explicit d (hybrid_system.h,
+/// HybridDaeWithExplicitState) it is context.x, the HybridContext the
+/// caller gave both run_hybrid and the integrator's DaeAdapter: the
+/// re-evaluations are system.start(t, y, y'), system.begin_segment(d, t, y, y'),
+/// system.handle_event(d, t, y, y', fired), and the driver stores the state
+/// each returns in context.x before the integrator sees the system again. A
+/// system that holds its state: initial_state, begin_segment(t, …),
+/// handle_event(t, …) change it in place, and the context is empty.)
+///
+///   x⁺ ← system.start(t_start)  (or initial_state);  log(its event)    (not counted)
+///   sampled: on_sample(t_start, y⁺); x⁺ ← system.begin_segment(x⁺, t_start); log(its event)
 ///   admissible(y⁺)?; integrator.reinitialize(t_start, y⁺)
 ///   record(t_start, output)
 ///   while t < t_end:
@@ -17,7 +27,7 @@
 ///       failure → record(t, y); return failed(t, state, message)   (what was recorded is kept)
 ///       y not admissible → record(t, y); return failed("diverged: …")
 ///       work > max_evaluations → return failed("too much work: …")
-///       root at t → update, x⁺ ← system.handle_event(t, x⁻, fired) (fired counts as crossed)
+///       root at t → update, x⁺ ← system.handle_event(x⁻, t, fired) (fired counts as crossed)
 ///                   update failed → record(t, x⁻); failed
 ///                   log(update.event)
 ///                   x⁺ not admissible → record(t, x⁻); failed
@@ -26,7 +36,7 @@
 ///                                        after_event); count it; chattering guard
 ///       reached t_out → record(t_out, output) when it is an output time
 ///     until t = t_stop
-///     if t < t_end: on_sample(t, y) at samples;  update, x⁺ ← system.begin_segment(t, x⁻)
+///     if t < t_end: on_sample(t, y) at samples;  update, x⁺ ← system.begin_segment(x⁻, t)
 ///                   update failed → record(t, x⁻); failed
 ///                   log(update.event)
 ///                   x⁺ not admissible → record(t, x⁻); failed
@@ -165,8 +175,11 @@ struct HybridResult : DriverResult {
 };
 
 /// Callbacks: observe(t, y, y', discrete state, RowKind) records a row
-/// (the discrete state is the one that held for that row); on_sample(t, y)
-/// runs a sampled controller (it may change the system's held input).
+/// (the discrete state is the one that held for that row: with an explicit
+/// one, system.discrete_state(context.x) when the system names that part
+/// (NamesRecordedState), context.x otherwise); on_sample(t, y) runs a
+/// sampled controller (it may change the system's held input). `context`
+/// must be the one the integrator's DaeAdapter reads.
 template <HybridDae S, Integrator I, class Observer, class OnSample>
 HybridResult<event_record_t<S>> run_hybrid(S& system, HybridContext<S>& context, I& integrator,
                                            const DriverOptions& options, Observer&& observe,

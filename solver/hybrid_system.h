@@ -13,6 +13,12 @@
 /// the chattering guard) and, optionally, the event's record (see
 /// ModeChangeRecord) and a failure.
 ///
+/// The discrete state takes one of two forms: the system holds it and
+/// changes it in place (HybridDaeWithHeldState), or it is an explicit
+/// value S::DiscreteState, a const argument of every function, which the
+/// driver owns in a HybridContext and replaces with what the re-evaluations
+/// return (HybridDaeWithExplicitState; the SMA DAEs).
+///
 /// User functions return anything `static_cast<int>` turns into SUNDIALS'
 /// convention: 0 ok, > 0 recoverable (retry with a smaller step), < 0 fatal.
 
