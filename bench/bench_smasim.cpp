@@ -69,7 +69,8 @@ void ida_step(benchmark::State& state) {
   const models::PlantParameters p{};
   const models::RotaryActuator plant(p, models::KineticsVariant::modified);
   models::ActuatorDae system = heated_actuator(plant);
-  const solver::DaeAdapter<models::ActuatorDae> view(system);
+  solver::HybridContext<models::ActuatorDae> context;
+  const solver::DaeAdapter<models::ActuatorDae> view(system, context);
   solver::IdaIntegrator ida(view, {.relative_tolerance = 1e-8, .absolute_tolerances = {1e-10}});
   std::vector<double> y(system.size()), yp(system.size());
   const double t_end = 5.0;
@@ -79,7 +80,7 @@ void ida_step(benchmark::State& state) {
   long untimed_steps = 0, restarts = 0;
   auto start_segment = [&] {
     const long before = ida.statistics().steps;
-    system.initial_state(0.0, y, yp);
+    context.x = system.start(0.0, y, yp).state;
     ida.reinitialize(0.0, y, yp);
     ida.advance(1e-6, t_end);
     untimed_steps += ida.statistics().steps - before;

@@ -124,6 +124,7 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
   const LoopOutput output = loop_output(p.load.kind);
   const double reference = loop_reference(s, output);
   models::ActuatorDae system = models::ActuatorDae::with_held_voltage(plant);
+  solver::HybridContext<models::ActuatorDae> context;  // the run's discrete state
 
   const double initial_temperature = p.rig.ambient_temperature_c;
   ClosedLoopParts parts = make_closed_loop_parts(p, s);
@@ -175,7 +176,7 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
                          .sigma = y[ix::sigma],
                          .xi = y[ix::xi],
                          .xi_s = two_fractions ? y[ix::xi_s] : 0.0,
-                         .voltage = system.input_value(t),
+                         .voltage = system.input_value(context.x, t),
                          .process = static_cast<int>(k.process),
                          .memory = models::active_memory(k),
                          .kind = kind});
@@ -183,14 +184,15 @@ void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant v
 
   // The scenario's integrator (simulation/integrator_choice.h). Every sample
   // is a stop and a re-initialisation (the held voltage changes there).
-  r.driver = with_integrator(system, s.solver, [&](auto& integrator) {
-    return solver::run_hybrid(system, integrator,
+  auto run = with_integrator(system, context, s.solver, [&](auto& integrator) {
+    return solver::run_hybrid(system, context, integrator,
                               {.t_start = 0.0, .t_end = s.t_end_s, .output_interval = s.period_s,
                                .sample_period = s.period_s, .chattering = s.chattering,
                                .max_evaluations = s.solver.max_evaluations},
                               observe, on_sample);
   });
-  r.changes = system.process_changes();
+  r.driver = run;
+  r.changes = std::move(run.events);
   out.measured_metrics = measured_metrics.result();
   out.true_metrics = true_metrics.result();
 }

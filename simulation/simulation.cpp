@@ -28,11 +28,12 @@ solver::DriverOptions driver_options(const Scenario& s) {
 
 /// The scenario's integrator (simulation/integrator_choice.h) on the DAE
 /// (ida) or on the reduced ODE (cvode, rk4, dopri5), all through the same
-/// hybrid driver.
+/// hybrid driver; the result holds the driver's event log.
 template <class System, class Record>
-solver::DriverResult integrate(System& system, const Scenario& scenario, Record&& record) {
-  return with_integrator(system, scenario.solver, [&](auto& integrator) {
-    return solver::run_hybrid(system, integrator, driver_options(scenario), record);
+auto integrate(System& system, solver::HybridContext<System>& context, const Scenario& scenario,
+               Record&& record) {
+  return with_integrator(system, context, scenario.solver, [&](auto& integrator) {
+    return solver::run_hybrid(system, context, integrator, driver_options(scenario), record);
   });
 }
 
@@ -167,7 +168,8 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
     namespace ix = models::material_point_index;
     models::MaterialPointDae system(scenario.parameters, variant, scenario.temperature_c,
                                     scenario.sigma_mpa, scenario.initial);
-    r.driver = integrate(system, scenario,
+    solver::HybridContext<models::MaterialPointDae> context;
+    auto run = integrate(system, context, scenario,
                          [&](double t, std::span<const double> y, std::span<const double>,
                              const models::KineticsState& k, solver::RowKind kind) {
                            TrajectoryRow row{.t = t,
@@ -184,12 +186,13 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
                              row.xi_s = y[ix::xi_s];
                              row.strain = system.strain(y[ix::temperature], y[ix::sigma], y[ix::xi], row.xi_s);
                            } else {
-                             row.strain = system.strain(y[ix::temperature], y[ix::sigma], y[ix::xi]);
+                             row.strain = system.strain(context.x, y[ix::temperature], y[ix::sigma], y[ix::xi]);
                            }
                            rows.trajectory_row(row);
                          });
-    r.changes = system.process_changes();
-    r.initial = system.initial_kinetics();
+    r.driver = run;
+    r.changes = std::move(run.events);
+    r.initial = system.initial_kinetics_at(driver_options(scenario).t_start);
     return;
   }
 
@@ -204,7 +207,8 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
   models::ActuatorDae system(plant, scenario.drive,
                              channels.voltage ? scenario.voltage : scenario.temperature_c,
                              scenario.electrical);
-  r.driver = integrate(system, scenario,
+  solver::HybridContext<models::ActuatorDae> context;
+  auto run = integrate(system, context, scenario,
                        [&](double t, std::span<const double> y, std::span<const double>,
                            const models::KineticsState& k, solver::RowKind kind) {
                          TrajectoryRow row{.t = t,
@@ -216,12 +220,15 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
                                            .process = static_cast<int>(k.process),
                                            .memory = models::active_memory(k),
                                            .kind = kind};
-                         if (channels.voltage) row.voltage = system.wire_voltage(t);
-                         if (channels.input) row.input = system.input_value(t);
+                         // The input of the segment the driver is on (for a
+                         // row before a segment start's change too).
+                         if (channels.voltage) row.voltage = system.wire_voltage(context.x, t);
+                         if (channels.input) row.input = system.input_value(context.x, t);
                          if (channels.xi_s) row.xi_s = y[ix::xi_s];
                          rows.trajectory_row(row);
                        });
-  r.changes = system.process_changes();
+  r.driver = run;
+  r.changes = std::move(run.events);
 }
 
 /// Keeps the rows in a SimulationResult.

@@ -133,7 +133,7 @@ class Oscillator {
  public:
   struct Update {
     bool discrete_changed;
-    bool process_changed;
+    bool mode_changed;
   };
   std::size_t size() const { return 3; }
   void differential_ids(std::span<double> ids) const { ids[0] = ids[1] = 1, ids[2] = 0; }
@@ -204,11 +204,12 @@ template <class Integrator, class Options>
 PlantRun run_plant(Scenario scenario, models::KineticsVariant variant, const Options& options) {
   const models::RotaryActuator plant(models::PlantParameters{}, variant);
   models::ActuatorDae system = make_system(plant, scenario);
-  DaeAdapter<models::ActuatorDae> view(system);
+  solver::HybridContext<models::ActuatorDae> context;
+  DaeAdapter<models::ActuatorDae> view(system, context);
   Integrator integrator(view, options);
   PlantRun run;
-  run.result = solver::run_hybrid(
-      system, integrator,
+  auto r = solver::run_hybrid(
+      system, context, integrator,
       {.t_start = 0.0,
        .t_end = t_end(scenario),
        .output_interval = output_interval(scenario),
@@ -217,7 +218,8 @@ PlantRun run_plant(Scenario scenario, models::KineticsVariant variant, const Opt
           RowKind kind) {
         if (kind == RowKind::output) run.rows.push_back({t, y[models::actuator_index::theta]});
       });
-  run.changes = system.process_changes();
+  run.result = r;
+  run.changes = std::move(r.events);
   return run;
 }
 
@@ -500,29 +502,32 @@ TEST(OdeIntegrators, Rk4IsFourthOrderWithoutEvents) {
   // IDA at rtol 1e-12.
   std::printf("  SMA plant at 1.5 V on [0, 5] s (no events), against ida rtol 1e-12:\n");
   const models::RotaryActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
-  auto theta_rows = [&](auto& integrator, models::ActuatorDae& system) {
+  auto theta_rows = [&](auto& integrator, models::ActuatorDae& system,
+                        solver::HybridContext<models::ActuatorDae>& context) {
     std::vector<double> theta;
-    const DriverResult r = solver::run_hybrid(
-        system, integrator, {.t_start = 0.0, .t_end = 5.0, .output_interval = 0.05, .chattering = {}},
+    const auto r = solver::run_hybrid(
+        system, context, integrator, {.t_start = 0.0, .t_end = 5.0, .output_interval = 0.05, .chattering = {}},
         [&](double, std::span<const double> y, std::span<const double>, const models::KineticsState&,
             RowKind) { theta.push_back(y[models::actuator_index::theta]); });
     EXPECT_TRUE(r.completed) << r.message;
-    EXPECT_TRUE(system.process_changes().size() <= 1);  // the start only
+    EXPECT_TRUE(r.events.size() <= 1);  // the start only
     return theta;
   };
   std::vector<double> reference;
   {
     models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(1.5));
-    DaeAdapter<models::ActuatorDae> view(system);
+    solver::HybridContext<models::ActuatorDae> context;
+    DaeAdapter<models::ActuatorDae> view(system, context);
     IdaIntegrator ida(view, {.relative_tolerance = 1e-12, .absolute_tolerances = {1e-14}});
-    reference = theta_rows(ida, system);
+    reference = theta_rows(ida, system, context);
   }
   previous = 0.0;
   for (const double h : {0.01, 0.005, 0.0025}) {
     models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(1.5));
-    DaeAdapter<models::ActuatorDae> view(system);
+    solver::HybridContext<models::ActuatorDae> context;
+    DaeAdapter<models::ActuatorDae> view(system, context);
     Rk4Integrator rk4(view, {.step = h});
-    const std::vector<double> theta = theta_rows(rk4, system);
+    const std::vector<double> theta = theta_rows(rk4, system, context);
     ASSERT_EQ(theta.size(), reference.size());
     double worst = 0.0;
     for (std::size_t i = 0; i < theta.size(); ++i) worst = std::max(worst, std::abs(theta[i] - reference[i]));

@@ -178,11 +178,12 @@ TEST(SolverStudy, Rk4OrderWithEventsOnTheMajorLoop) {
   const models::RotaryActuator plant(c.scenario.parameters, c.variant);
   auto run = [&](double h) {
     models::ActuatorDae system(plant, models::ThermalDrive::voltage, c.scenario.voltage);
-    solver::DaeAdapter<models::ActuatorDae> view(system);
+    solver::HybridContext<models::ActuatorDae> context;
+    solver::DaeAdapter<models::ActuatorDae> view(system, context);
     solver::Rk4Integrator rk4(view, {.step = h, .event_time_tolerance = h});
     std::vector<double> theta;
-    const solver::DriverResult d = solver::run_hybrid(
-        system, rk4,
+    const auto d = solver::run_hybrid(
+        system, context, rk4,
         {.t_start = 0.0, .t_end = c.scenario.t_end_s, .output_interval = c.scenario.output_interval_s,
          .chattering = c.scenario.chattering},
         [&](double, std::span<const double> y, std::span<const double>, const models::KineticsState&,
@@ -197,9 +198,9 @@ TEST(SolverStudy, Rk4OrderWithEventsOnTheMajorLoop) {
     double e = 0.0, dt = 0.0;
     for (std::size_t i = 0; i < std::min(theta.size(), ref_theta.size()); ++i)
       e = std::max(e, std::abs(theta[i] - ref_theta[i]));
-    EXPECT_EQ(system.process_changes().size(), ref.run.changes.size());
-    for (std::size_t k = 0; k < std::min(system.process_changes().size(), ref.run.changes.size()); ++k)
-      dt = std::max(dt, std::abs(system.process_changes()[k].t - ref.run.changes[k].t));
+    EXPECT_EQ(d.events.size(), ref.run.changes.size());
+    for (std::size_t k = 0; k < std::min(d.events.size(), ref.run.changes.size()); ++k)
+      dt = std::max(dt, std::abs(d.events[k].t - ref.run.changes[k].t));
     return std::pair{e * 180.0 / std::numbers::pi, dt};
   };
   previous = previous_dt = 0.0;
@@ -469,9 +470,10 @@ TEST(SolverStudy, UnknownSolverNameIsRejectedOpenAndClosedLoop) {
       << r.trajectory.driver.message;
   const models::RotaryActuator plant(c.scenario.parameters, c.variant);
   models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(0.0));
-  EXPECT_THROW(simulation::with_integrator(system, c.scenario.solver, [](auto&) { return 0; }), std::invalid_argument);
+  const solver::HybridContext<models::ActuatorDae> context;
+  EXPECT_THROW(simulation::with_integrator(system, context, c.scenario.solver, [](auto&) { return 0; }), std::invalid_argument);
   c.scenario.solver.name = "rk4";
-  EXPECT_EQ(simulation::with_integrator(system, c.scenario.solver,
+  EXPECT_EQ(simulation::with_integrator(system, context, c.scenario.solver,
                             [](auto& integrator) { return std::string(integrator.name()); }),
             "rk4");
 }
