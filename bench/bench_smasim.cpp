@@ -33,7 +33,7 @@
 #include <vector>
 
 #include "bench/bench_cases.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "solver/hybrid_system.h"
 #include "solver/ida_integrator.h"
 #include "solver/integrator_registry.h"
@@ -45,7 +45,7 @@ namespace {
 
 using namespace smasim;
 
-models::ActuatorDae heated_actuator(const models::RotaryActuator& plant) {
+models::ActuatorDae heated_actuator(const models::WireActuator& plant) {
   models::ActuatorDae system = models::ActuatorDae::with_held_voltage(plant);
   system.hold_input({0.0, 6.0, 0.0});  // a heating voltage [V]
   return system;
@@ -53,7 +53,7 @@ models::ActuatorDae heated_actuator(const models::RotaryActuator& plant) {
 
 void residual_jacobian(benchmark::State& state) {
   const models::PlantParameters p{};
-  const models::RotaryActuator plant(p, models::KineticsVariant::modified);
+  const models::WireActuator plant(p, models::KineticsVariant::modified);
   models::ActuatorDae system = heated_actuator(plant);
   const std::size_t n = system.size();
   std::vector<double> y(n), yp(n), r(n), jac(n * n);
@@ -67,7 +67,7 @@ void residual_jacobian(benchmark::State& state) {
 
 void ida_step(benchmark::State& state) {
   const models::PlantParameters p{};
-  const models::RotaryActuator plant(p, models::KineticsVariant::modified);
+  const models::WireActuator plant(p, models::KineticsVariant::modified);
   models::ActuatorDae system = heated_actuator(plant);
   solver::HybridContext<models::ActuatorDae> context;
   const solver::DaeAdapter<models::ActuatorDae> view(system, context);

@@ -54,7 +54,7 @@
 /// the start of a transformation, which martensite A→M makes) are fields
 /// of `KineticsState`, which every law copies and compares as one value.
 /// Brinson also brings its own constitutive law (E(ξ), Ω(ξ)ξ_S), which
-/// RotaryActuator and MaterialPointDae apply when fraction_count() is 2.
+/// WireActuator and MaterialPointDae apply when fraction_count() is 2.
 
 #include <array>
 #include <initializer_list>

@@ -8,7 +8,7 @@
 /// where G is the wire length taken up per unit of q (R for the pulley, 1
 /// for a slider or weight on the wire's axis). The three loads differ only
 /// in these coefficients, so the DAE, its Jacobian, the reduced ODE and the
-/// indicators are written once (models/rotary_actuator.h) and every
+/// indicators are written once (models/wire_actuator.h) and every
 /// integrator of the registry runs every load.
 
 #include "models/parameters.h"

@@ -17,7 +17,7 @@
 #include "models/kinetics.h"
 #include "models/parameters.h"
 #include "models/process_change.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "models/state_bounds.h"
 
 namespace smasim::models {

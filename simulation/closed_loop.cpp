@@ -9,7 +9,7 @@
 #include "controllers/relay.h"
 #include "controllers/smcte.h"
 #include "controllers/tdc.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "simulation/integrator_choice.h"
 
 namespace smasim::simulation {
@@ -120,7 +120,7 @@ namespace {
 void run_closed_loop(const models::PlantParameters& p, models::KineticsVariant variant,
                      const ClosedLoopSettings& s, RowSink& rows, ClosedLoopResult& out) {
   namespace ix = models::actuator_index;
-  const models::RotaryActuator plant(p, variant, {.phase = s.initial_phase});
+  const models::WireActuator plant(p, variant, {.phase = s.initial_phase});
   const LoopOutput output = loop_output(p.load.kind);
   const double reference = loop_reference(s, output);
   models::ActuatorDae system = models::ActuatorDae::with_held_voltage(plant);

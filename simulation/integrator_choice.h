@@ -26,7 +26,7 @@
 #include <utility>
 
 #include "models/material_point.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "solver/hybrid_system.h"
 #include "solver/integrator_registry.h"
 #include "simulation/scenario.h"

@@ -13,7 +13,7 @@
 #include "models/input_profile.h"
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "solver/hidden_crossing.h"
 #include "solver/hybrid_driver.h"
 

@@ -9,7 +9,7 @@
 #include "io/input_error.h"
 #include "io/toml_support.h"
 #include "models/material_point.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "simulation/integrator_choice.h"
 #include "simulation/provenance.h"
 
@@ -197,7 +197,7 @@ void simulate_into(const Scenario& scenario, models::KineticsVariant variant, Ro
   }
 
   namespace ix = models::actuator_index;
-  const models::RotaryActuator plant(scenario.parameters, variant,
+  const models::WireActuator plant(scenario.parameters, variant,
                                      {.temperature_c = initial_temperature_c(scenario),
                                       .phase = scenario.initial});
   r.initial = plant.initial_kinetics();

@@ -21,7 +21,7 @@
 #include "models/isobaric_path.h"
 #include "models/liang_kinetics.h"
 #include "models/material_point.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "simulation/embedded_data.h"
 #include "simulation/integrator_choice.h"
 #include "simulation/simulation.h"
@@ -179,7 +179,7 @@ TEST(BrinsonJacobian, ActuatorDaeMatchesDifferenceQuotientsInEveryMode) {
     models::PlantParameters p;
     p.rig.ambient_temperature_c = 5.0;
     p.rig.preload_stress_mpa = preload;
-    const models::RotaryActuator plant(p, KineticsVariant::brinson);
+    const models::WireActuator plant(p, KineticsVariant::brinson);
     models::ActuatorDae dae(plant, models::ThermalDrive::voltage,
                             models::InputProfile({0.0, 60.0, 61.0, 200.0}, {4.0, 4.0, 0.0, 0.0},
                                                  models::Interpolation::linear));
@@ -328,7 +328,7 @@ TEST(BrinsonFitPath, FittingEIsRefusedUnderBrinson) {
 // σ = σ_B1(θ, T, 1.3, 1.3).
 TEST(BrinsonSolve, BracketHoldsFractionsOutsideZeroOne) {
   const models::PlantParameters p;  // MODEL.md §5 with Brinson's defaults
-  const models::RotaryActuator plant(p, KineticsVariant::brinson);
+  const models::WireActuator plant(p, KineticsVariant::brinson);
   const models::BrinsonKinetics law(p.material);
   models::KineticsState k = plant.initial_kinetics().state;
   const models::BrinsonReference ref{p.rig.preload_stress_mpa, p.rig.ambient_temperature_c, plant.initial_kinetics().xi,

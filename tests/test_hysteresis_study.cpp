@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "io/hdf5_file.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "simulation/embedded_data.h"
 #include "validation/hysteresis_study.h"
 #include "simulation/simulation.h"
@@ -32,7 +32,7 @@ SimulationResult run(const std::string& scenario, models::KineticsVariant varian
 
 /// Largest |F4| (MPa) and |F5| over the rows of an actuator run (MODEL.md §1.6).
 std::pair<double, double> actuator_constraint_residuals(const SimulationResult& r) {
-  const models::RotaryActuator plant(models::PlantParameters{}, r.variant);
+  const models::WireActuator plant(models::PlantParameters{}, r.variant);
   double f4 = 0, f5 = 0;
   for (std::size_t i = 0; i < r.t.size(); ++i) {
     models::KineticsState k;

@@ -21,7 +21,7 @@
 #include "io/input_error.h"
 #include "models/liang_kinetics.h"
 #include "models/parameters.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "simulation/closed_loop.h"
 #include "simulation/gains_file.h"
 #include "validation/regression.h"
@@ -350,7 +350,7 @@ TEST(InitialStateActuator, PrescribedHotTemperatureStartsAtRestAusteniticAtItsOw
 
 TEST(InitialStateActuator, ColdStartIsTheOldStart) {
   // T_amb = 20 °C: ξ = 1, the state every run started from before.
-  const models::RotaryActuator plant(models::PlantParameters{}, KineticsVariant::modified);
+  const models::WireActuator plant(models::PlantParameters{}, KineticsVariant::modified);
   EXPECT_EQ(plant.initial_temperature_c(), 20.0);
   EXPECT_EQ(plant.initial_kinetics().xi, 1.0);
   EXPECT_EQ(plant.initial_kinetics().state, models::KineticsState{});

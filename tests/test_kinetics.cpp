@@ -18,7 +18,7 @@
 
 #include "models/kinetics.h"
 #include "models/material_point.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 
 namespace fs = std::filesystem;
 using namespace smasim::models;
@@ -225,7 +225,7 @@ TEST(KineticsJacobian, DaeJacobiansMatchDifferenceQuotientsForEveryLaw) {
       ASSERT_EQ(point.kinetics_state().process, ramp.expected) << what << " (material point)";
       expect_jacobian_matches(point, y, yp, what + " material point");
 
-      const RotaryActuator plant(p, v, ActuatorStart{ramp.from_c, phase});
+      const WireActuator plant(p, v, ActuatorStart{ramp.from_c, phase});
       ActuatorDae actuator(plant, ThermalDrive::prescribed_temperature, temperature);
       std::vector<double> ya(actuator.size()), ypa(actuator.size());
       actuator.initial_state(0.0, ya, ypa);

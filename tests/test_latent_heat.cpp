@@ -20,14 +20,14 @@
 #include <numbers>
 #include <vector>
 
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "solver/cvode_integrator.h"
 #include "solver/hybrid_driver.h"
 #include "solver/ida_integrator.h"
 
 using namespace smasim;
 using models::ActuatorDae;
-using models::RotaryActuator;
+using models::WireActuator;
 namespace ix = models::actuator_index;
 
 namespace {
@@ -179,7 +179,7 @@ struct SmasimRun {
 };
 
 SmasimRun simulate(double latent_heat, models::KineticsVariant variant, Solver which) {
-  const RotaryActuator plant(plant_parameters(latent_heat), variant);
+  const WireActuator plant(plant_parameters(latent_heat), variant);
   ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(kVoltage));
   solver::HybridContext<ActuatorDae> context;
   solver::DaeAdapter<ActuatorDae> view(system, context);
@@ -347,8 +347,8 @@ TEST(LatentHeat, EnergyBalanceHoldsOnIdaAndCvode) {
 }
 
 TEST(LatentHeat, TheDifferenceQuotientJacobianIsTheOneIdaUsesWithLatentHeat) {
-  const RotaryActuator with(plant_parameters(kLatentHeat), models::KineticsVariant::modified);
-  const RotaryActuator without(plant_parameters(0.0), models::KineticsVariant::modified);
+  const WireActuator with(plant_parameters(kLatentHeat), models::KineticsVariant::modified);
+  const WireActuator without(plant_parameters(0.0), models::KineticsVariant::modified);
   const auto input = models::InputProfile::constant(kVoltage);
   EXPECT_FALSE(ActuatorDae(with, models::ThermalDrive::voltage, input).provides_jacobian());
   EXPECT_TRUE(ActuatorDae(without, models::ThermalDrive::voltage, input).provides_jacobian());

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "models/load.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "simulation/integrator_choice.h"
 #include "solver/hybrid_driver.h"
 #include "solver/ida_integrator.h"
@@ -18,7 +18,7 @@
 using namespace smasim;
 using models::ActuatorDae;
 using models::LoadKind;
-using models::RotaryActuator;
+using models::WireActuator;
 namespace ix = models::actuator_index;
 
 namespace {
@@ -116,11 +116,11 @@ Errors against_closed_form(const std::vector<Row>& rows, const ClosedForm& exact
 // With a constant voltage that keeps τ_A below A_s, ξ ≡ 1 and the slider
 // (or the weight) is a damped oscillator driven by the thermal strain
 // through the first-order thermal lag: m x'' + c x' + (k + E A_w/L_w) x =
-// A_w Θ ΔT_ss (1 − e^{−t/τ}). Mirrors RotaryActuator.LinearCaseMatchesTheClosedForm.
+// A_w Θ ΔT_ss (1 − e^{−t/τ}). Mirrors WireActuator.LinearCaseMatchesTheClosedForm.
 TEST(LinearLoad, SpringAndDeadWeightMatchTheClosedFormWithoutTransformation) {
   for (const LoadKind kind : {LoadKind::linear, LoadKind::dead_weight}) {
     const models::PlantParameters p = linear_plant(kind);
-    const RotaryActuator plant(p, models::KineticsVariant::modified);
+    const WireActuator plant(p, models::KineticsVariant::modified);
     const double voltage = 1.5;
     ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(voltage));
     std::vector<models::ProcessChange> events;
@@ -140,7 +140,7 @@ TEST(LinearLoad, SpringAndDeadWeightMatchTheClosedFormWithoutTransformation) {
 // every integrator of the registry runs it and meets the closed form.
 TEST(LinearLoad, EveryIntegratorOfTheRegistryMeetsTheClosedForm) {
   const models::PlantParameters p = linear_plant(LoadKind::linear);
-  const RotaryActuator plant(p, models::KineticsVariant::modified);
+  const WireActuator plant(p, models::KineticsVariant::modified);
   const ClosedForm exact(p, 1.5);
   for (const std::string& name : solver::integrator_names()) {
     ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(1.5));
@@ -169,8 +169,8 @@ TEST(LinearLoad, EquivalentSliderReproducesTheRotaryLoad) {
   // Heating into M→A past A_f and cooling back through A→M (MODEL.md §6).
   const models::InputProfile voltage({0.0, 10.0, 20.0, 40.0}, {0.0, 4.0, 4.0, 0.0},
                                      models::Interpolation::linear);
-  const RotaryActuator rotary_plant(rotary, models::KineticsVariant::modified);
-  const RotaryActuator slider_plant(linear, models::KineticsVariant::modified);
+  const WireActuator rotary_plant(rotary, models::KineticsVariant::modified);
+  const WireActuator slider_plant(linear, models::KineticsVariant::modified);
   ActuatorDae rotary_system(rotary_plant, models::ThermalDrive::voltage, voltage);
   ActuatorDae linear_system(slider_plant, models::ThermalDrive::voltage, voltage);
   std::vector<models::ProcessChange> rotary_events, linear_events;
@@ -196,7 +196,7 @@ TEST(LinearLoad, EquivalentSliderReproducesTheRotaryLoad) {
 TEST(LinearLoad, AnalyticJacobianMatchesDifferenceQuotients) {
   for (const LoadKind kind : {LoadKind::linear, LoadKind::dead_weight}) {
     const models::PlantParameters p = linear_plant(kind);
-    const RotaryActuator plant(p, models::KineticsVariant::modified);
+    const WireActuator plant(p, models::KineticsVariant::modified);
     // A run that ends inside M→A, so the Jacobian is checked with ξ_br' ≠ 0.
     ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(3.5));
     models::ActuatorDiscreteState x;

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "models/material_point.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "solver/hybrid_driver.h"
 #include "solver/integrator_registry.h"
 #include "solver/reduced_jacobian.h"
@@ -150,7 +150,7 @@ TEST(Rosenbrock4Stepper, NonAutonomousOrder) {
 TEST(ReducedJacobian, ImplicitFunctionTheoremMatchesDifferenceQuotients) {
   // The plant inside the A band (heating at 3 V): ξ depends on T and σ, so
   // dz/dx is not trivial.
-  const models::RotaryActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
+  const models::WireActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
   models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(3.0));
   solver::HybridContext<models::ActuatorDae> context;
   solver::DaeAdapter<models::ActuatorDae> view(system, context);
@@ -274,7 +274,7 @@ TEST(ReducedJacobian, EqualsDifferenceQuotientsInEveryProcess) {
                                       c.scenario.initial);
       worst = jacobian_along_run(system, c.scenario);
     } else {
-      const models::RotaryActuator plant(c.scenario.parameters, c.variant,
+      const models::WireActuator plant(c.scenario.parameters, c.variant,
                                          {.temperature_c = simulation::initial_temperature_c(c.scenario),
                                           .phase = c.scenario.initial});
       const bool voltage = c.scenario.drive == models::ThermalDrive::voltage;
@@ -297,7 +297,7 @@ TEST(NewIntegrators, MinorLoopsAsIda) {
   // The actuator's minor loops (prescribed temperature, both variants), as
   // in test_ode_integrators: IDA's sequence at IDA's times.
   for (const auto variant : {models::KineticsVariant::modified, models::KineticsVariant::original}) {
-    const models::RotaryActuator plant(models::PlantParameters{}, variant);
+    const models::WireActuator plant(models::PlantParameters{}, variant);
     auto run = [&](const std::string& name, const std::string& method, double rtol, double atol) {
       models::ActuatorDae system(
           plant, models::ThermalDrive::prescribed_temperature,

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "solver/cvode_integrator.h"
 #include "solver/hybrid_driver.h"
 #include "solver/ida_integrator.h"
@@ -186,7 +186,7 @@ struct PlantRun {
 
 enum class Scenario { major_loop, minor_actuator };
 
-models::ActuatorDae make_system(const models::RotaryActuator& plant, Scenario scenario) {
+models::ActuatorDae make_system(const models::WireActuator& plant, Scenario scenario) {
   if (scenario == Scenario::major_loop)
     return models::ActuatorDae(plant, models::ThermalDrive::voltage,
                                models::InputProfile({0, 100, 200}, {0, 4, 0}, models::Interpolation::linear));
@@ -202,7 +202,7 @@ const char* label(Scenario s) { return s == Scenario::major_loop ? "major loop" 
 
 template <class Integrator, class Options>
 PlantRun run_plant(Scenario scenario, models::KineticsVariant variant, const Options& options) {
-  const models::RotaryActuator plant(models::PlantParameters{}, variant);
+  const models::WireActuator plant(models::PlantParameters{}, variant);
   models::ActuatorDae system = make_system(plant, scenario);
   solver::HybridContext<models::ActuatorDae> context;
   DaeAdapter<models::ActuatorDae> view(system, context);
@@ -501,7 +501,7 @@ TEST(OdeIntegrators, Rk4IsFourthOrderWithoutEvents) {
   // The SMA plant in its linear range (1.5 V: τ_A stays below A_s), against
   // IDA at rtol 1e-12.
   std::printf("  SMA plant at 1.5 V on [0, 5] s (no events), against ida rtol 1e-12:\n");
-  const models::RotaryActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
+  const models::WireActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
   auto theta_rows = [&](auto& integrator, models::ActuatorDae& system,
                         solver::HybridContext<models::ActuatorDae>& context) {
     std::vector<double> theta;

@@ -44,7 +44,7 @@
 #include "io/input_error.h"
 #include "models/input_profile.h"
 #include "models/material_point.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "models/state_bounds.h"
 #include "solver/cvode_integrator.h"
 #include "solver/hybrid_driver.h"
@@ -453,7 +453,7 @@ TEST(DriverGuards, ASetupErrorFromAReinitializationMidRunIsAFailedRun) {
 
 TEST(ReevaluateStatus, AFailedAlgebraicSolveIsReportedNotSkipped) {
   const models::PlantParameters p;
-  const models::RotaryActuator plant(p, models::KineticsVariant::modified);
+  const models::WireActuator plant(p, models::KineticsVariant::modified);
   models::ActuatorDae dae(plant, models::ThermalDrive::voltage, models::InputProfile::constant(2.0));
   std::vector<double> y(5), yp(5);
   dae.initial_state(0.0, y, yp);

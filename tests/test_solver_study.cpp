@@ -31,7 +31,7 @@
 #include <unistd.h>
 
 #include "io/hdf5_file.h"
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "solver/hybrid_driver.h"
 #include "solver/odeint_integrators.h"
 #include "simulation/integrator_choice.h"
@@ -175,7 +175,7 @@ TEST(SolverStudy, Rk4OrderWithEventsOnTheMajorLoop) {
   // Contrast: the same rk4 without bisection (a bracket as wide as the step:
   // the event is taken at the end of the step that crossed).
   std::printf("  without bisection (event at the step end):\n");
-  const models::RotaryActuator plant(c.scenario.parameters, c.variant);
+  const models::WireActuator plant(c.scenario.parameters, c.variant);
   auto run = [&](double h) {
     models::ActuatorDae system(plant, models::ThermalDrive::voltage, c.scenario.voltage);
     solver::HybridContext<models::ActuatorDae> context;
@@ -468,7 +468,7 @@ TEST(SolverStudy, UnknownSolverNameIsRejectedOpenAndClosedLoop) {
   EXPECT_FALSE(r.trajectory.driver.completed);
   EXPECT_NE(r.trajectory.driver.message.find("integrator \"euler\" is not known (known: \"ida\""), std::string::npos)
       << r.trajectory.driver.message;
-  const models::RotaryActuator plant(c.scenario.parameters, c.variant);
+  const models::WireActuator plant(c.scenario.parameters, c.variant);
   models::ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(0.0));
   const solver::HybridContext<models::ActuatorDae> context;
   EXPECT_THROW(simulation::with_integrator(system, context, c.scenario.solver, [](auto&) { return 0; }), std::invalid_argument);

@@ -6,7 +6,7 @@
 /// paper (q = θ, the name the class keeps), a linear slider against a bias
 /// spring or a dead weight (q = x [m]).
 ///
-/// `RotaryActuator` holds the immutable physics: the closed forms of §1.6
+/// `WireActuator` holds the immutable physics: the closed forms of §1.6
 /// as functions of the continuous state and the kinetics state.
 /// `ActuatorDae` is one run's hybrid system: the plant, the thermal drive
 /// and its input, and the discrete state that events change. It offers the
@@ -65,11 +65,11 @@ struct ActuatorStart {
   InitialPhase phase;
 };
 
-class RotaryActuator {
+class WireActuator {
  public:
-  RotaryActuator(const PlantParameters& p, KineticsVariant variant, const ActuatorStart& start = {});
+  WireActuator(const PlantParameters& p, KineticsVariant variant, const ActuatorStart& start = {});
   /// With a kinetics law built elsewhere (models/kinetics.h).
-  RotaryActuator(const PlantParameters& p, std::shared_ptr<const Kinetics> kinetics,
+  WireActuator(const PlantParameters& p, std::shared_ptr<const Kinetics> kinetics,
                  const ActuatorStart& start = {});
 
   const PlantParameters& parameters() const { return p_; }
@@ -183,11 +183,11 @@ class ActuatorDae {
   /// `electrical` says what a voltage drive's profile prescribes (V, I or a
   /// PWM duty cycle at mean power, models/input_profile.h); it is ignored
   /// under a prescribed temperature.
-  ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputProfile input,
+  ActuatorDae(const WireActuator& plant, ThermalDrive drive, InputProfile input,
               ElectricalInput electrical = {});
   /// Voltage drive whose input a sampled controller sets with hold_input()
   /// (closed loop, MODEL.md §2): segments keep the held piece.
-  static ActuatorDae with_held_voltage(const RotaryActuator& plant);
+  static ActuatorDae with_held_voltage(const WireActuator& plant);
 
   // --- what a solver uses (see solver/hybrid_system.h) ---
   std::size_t size() const { return size_; }
@@ -220,7 +220,7 @@ class ActuatorDae {
   /// driver keeps the log (solver/hybrid_driver.h).
   using EventRecord = ProcessChange;
   /// The consistent state at t0: rest at the plant's initial equilibrium
-  /// (RotaryActuator::initial_kinetics, ActuatorStart), process selected
+  /// (WireActuator::initial_kinetics, ActuatorStart), process selected
   /// (its change is the log's "start" row), input piece frozen. Throws
   /// InitialStateMismatch when a prescribed T_p(t0) differs from the
   /// plant's T_0.
@@ -280,7 +280,7 @@ class ActuatorDae {
   const KineticsState& discrete_state(const DiscreteState& x) const { return x.kinetics; }
 
   // --- what studies use ---
-  const RotaryActuator& plant() const { return plant_; }
+  const WireActuator& plant() const { return plant_; }
   ThermalDrive drive() const { return drive_; }
   const KineticsState& kinetics_state() const { return x_.kinetics; }
   /// The kinetics part of the discrete state, for recording rows.
@@ -309,7 +309,7 @@ class ActuatorDae {
   /// Stores the transition's state; returns its update.
   DiscreteUpdate apply(DiscreteTransition<DiscreteState> transition);
 
-  const RotaryActuator& plant_;
+  const WireActuator& plant_;
   StateBounds bounds_;
   ThermalDrive drive_;
   InputProfile input_;

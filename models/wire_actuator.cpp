@@ -1,4 +1,4 @@
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,11 +19,11 @@ bool all_finite(std::span<const double> v) {
 }
 }  // namespace
 
-RotaryActuator::RotaryActuator(const PlantParameters& p, KineticsVariant variant,
+WireActuator::WireActuator(const PlantParameters& p, KineticsVariant variant,
                                const ActuatorStart& start)
-    : RotaryActuator(p, make_kinetics(p.material, variant), start) {}
+    : WireActuator(p, make_kinetics(p.material, variant), start) {}
 
-RotaryActuator::RotaryActuator(const PlantParameters& p, std::shared_ptr<const Kinetics> kinetics,
+WireActuator::WireActuator(const PlantParameters& p, std::shared_ptr<const Kinetics> kinetics,
                                const ActuatorStart& start)
     : p_(p),
       d_(derive(p)),
@@ -39,20 +39,20 @@ RotaryActuator::RotaryActuator(const PlantParameters& p, std::shared_ptr<const K
                         initial_.state.xi_s0};
 }
 
-double RotaryActuator::wire_strain_rate(double omega) const {
+double WireActuator::wire_strain_rate(double omega) const {
   return -load_.transmission * omega / p_.wire.length;
 }
 
-double RotaryActuator::free_heating_rate(double temperature_c, double voltage) const {
+double WireActuator::free_heating_rate(double temperature_c, double voltage) const {
   return free_heating_rate_at_power(temperature_c, voltage * voltage / d_.electrical_resistance);
 }
 
-double RotaryActuator::free_heating_rate_at_power(double temperature_c, double power_w) const {
+double WireActuator::free_heating_rate_at_power(double temperature_c, double power_w) const {
   return (power_w - d_.conductance * (temperature_c - p_.rig.ambient_temperature_c)) /
          d_.heat_capacity;
 }
 
-double RotaryActuator::constitutive_stress(double theta, double temperature_c, double xi) const {
+double WireActuator::constitutive_stress(double theta, double temperature_c, double xi) const {
   const auto& m = p_.material;
   // Eq. 1 with ε − ε_0 = −Gq/L_w (MODEL.md §1.1–1.2, models/load.h).
   return load_.preload_stress_mpa -
@@ -61,7 +61,7 @@ double RotaryActuator::constitutive_stress(double theta, double temperature_c, d
          m.thermal_coefficient_mpa_per_c * (temperature_c - initial_temperature_c_);
 }
 
-std::optional<AlgebraicState> RotaryActuator::solve_algebraic(double theta, double temperature_c,
+std::optional<AlgebraicState> WireActuator::solve_algebraic(double theta, double temperature_c,
                                                               const KineticsState& k) const {
   if (!std::isfinite(theta) || !std::isfinite(temperature_c)) return std::nullopt;
   if (brinson_) return solve_brinson(theta, temperature_c, k);
@@ -100,14 +100,14 @@ std::optional<AlgebraicState> RotaryActuator::solve_algebraic(double theta, doub
   return AlgebraicState{sigma, b.xi, b.dxi_dtau};
 }
 
-BrinsonStress RotaryActuator::brinson_stress(double theta, double temperature_c, double xi,
+BrinsonStress WireActuator::brinson_stress(double theta, double temperature_c, double xi,
                                             double xi_s) const {
   // ε − ε_0 = −Gq/L_w (MODEL.md §1.1, models/load.h).
   return brinson_->stress(brinson_reference_, -load_.transmission * theta / p_.wire.length,
                           temperature_c, xi, xi_s);
 }
 
-std::optional<AlgebraicState> RotaryActuator::solve_brinson(double theta, double temperature_c,
+std::optional<AlgebraicState> WireActuator::solve_brinson(double theta, double temperature_c,
                                                             const KineticsState& k) const {
   if (k.process == TransformationProcess::none) {
     return AlgebraicState{brinson_stress(theta, temperature_c, k.xi_hold, k.xi_s0).sigma, k.xi_hold,
@@ -168,7 +168,7 @@ std::optional<AlgebraicState> RotaryActuator::solve_brinson(double theta, double
   return AlgebraicState{sigma, f.xi[0], 0.0, f.xi[1]};
 }
 
-IndicatorValues RotaryActuator::brinson_indicators(double omega, double temperature_c,
+IndicatorValues WireActuator::brinson_indicators(double omega, double temperature_c,
                                                    double sigma_mpa, double xi,
                                                    double free_heating_rate) const {
   const auto& m = p_.material;
@@ -194,7 +194,7 @@ IndicatorValues RotaryActuator::brinson_indicators(double omega, double temperat
           sigma_rate - above_ms * m.stress_influence_m_mpa_per_c * free_heating_rate};
 }
 
-StateRates RotaryActuator::brinson_rates(double theta, double omega, double temperature_c,
+StateRates WireActuator::brinson_rates(double theta, double omega, double temperature_c,
                                          double sigma_mpa, double xi, double xi_s,
                                          const KineticsState& k, double free_heating_rate,
                                          bool latent_heat_active) const {
@@ -228,13 +228,13 @@ StateRates RotaryActuator::brinson_rates(double theta, double omega, double temp
   return r;
 }
 
-double RotaryActuator::direction_indicator(double free_heating_rate, double strain_rate,
+double WireActuator::direction_indicator(double free_heating_rate, double strain_rate,
                                            double c) const {
   return free_heating_rate * (c - p_.material.thermal_coefficient_mpa_per_c) -
          p_.material.youngs_modulus_mpa * strain_rate;
 }
 
-StateRates RotaryActuator::rates(double theta, double omega, const AlgebraicState& a,
+StateRates WireActuator::rates(double theta, double omega, const AlgebraicState& a,
                                  const KineticsState& k, double free_heating_rate,
                                  bool latent_heat_active) const {
   const auto& m = p_.material;
@@ -263,7 +263,7 @@ StateRates RotaryActuator::rates(double theta, double omega, const AlgebraicStat
   return {omega, omega_rate, temperature_rate, sigma_rate, xi_rate};
 }
 
-IndicatorValues RotaryActuator::indicators(double omega, double temperature_c, double sigma_mpa,
+IndicatorValues WireActuator::indicators(double omega, double temperature_c, double sigma_mpa,
                                            double free_heating_rate) const {
   const auto& m = p_.material;
   const double tau_a = kinetics_->tau_austenite(temperature_c, sigma_mpa);
@@ -283,7 +283,7 @@ IndicatorValues RotaryActuator::indicators(double omega, double temperature_c, d
 
 namespace ix = actuator_index;
 
-ActuatorDae::ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputProfile input,
+ActuatorDae::ActuatorDae(const WireActuator& plant, ThermalDrive drive, InputProfile input,
                          ElectricalInput electrical)
     : plant_(plant),
       bounds_(actuator_state_bounds(plant.parameters())),
@@ -306,7 +306,7 @@ ActuatorDae::ActuatorDae(const RotaryActuator& plant, ThermalDrive drive, InputP
   }
 }
 
-ActuatorDae ActuatorDae::with_held_voltage(const RotaryActuator& plant) {
+ActuatorDae ActuatorDae::with_held_voltage(const WireActuator& plant) {
   ActuatorDae dae(plant, ThermalDrive::voltage, InputProfile::constant(0.0));
   dae.held_piece_ = InputPiece{0.0, 0.0, 0.0};
   return dae;

@@ -7,13 +7,13 @@
 #include <random>
 #include <vector>
 
-#include "models/rotary_actuator.h"
+#include "models/wire_actuator.h"
 #include "solver/hybrid_driver.h"
 #include "solver/ida_integrator.h"
 
 using namespace smasim;
 using models::ActuatorDae;
-using models::RotaryActuator;
+using models::WireActuator;
 namespace ix = models::actuator_index;
 
 namespace {
@@ -49,9 +49,9 @@ std::vector<Row> run(ActuatorDae& system, double t_end, double rtol, double atol
 // transforms (ξ ≡ 1) and the plant is linear: a first-order thermal lag
 // driving a damped oscillator, J θ'' + ρ θ' + k θ = F (1 − e^{−t/τ}), with
 // k = K R² + R² A_w E/L_w and F = R A_w Θ ΔT_ss.
-TEST(RotaryActuator, LinearCaseMatchesTheClosedForm) {
+TEST(WireActuator, LinearCaseMatchesTheClosedForm) {
   const models::PlantParameters p;
-  const RotaryActuator plant(p, models::KineticsVariant::modified);
+  const WireActuator plant(p, models::KineticsVariant::modified);
   const double voltage = 1.5;
   ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(voltage));
   std::vector<models::ProcessChange> events;
@@ -87,9 +87,9 @@ TEST(RotaryActuator, LinearCaseMatchesTheClosedForm) {
   EXPECT_LT(max_temperature_error, 1e-7 * dT_ss);
 }
 
-TEST(RotaryActuator, AnalyticJacobianMatchesDifferenceQuotients) {
+TEST(WireActuator, AnalyticJacobianMatchesDifferenceQuotients) {
   const models::PlantParameters p;
-  const RotaryActuator plant(p, models::KineticsVariant::modified);
+  const WireActuator plant(p, models::KineticsVariant::modified);
   // A run that ends inside M→A, so the Jacobian is checked with ξ_br' ≠ 0.
   for (const double t_end : {5.0, 9.0}) {
     ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(3.5));
@@ -121,9 +121,9 @@ TEST(RotaryActuator, AnalyticJacobianMatchesDifferenceQuotients) {
   }
 }
 
-TEST(RotaryActuator, AlgebraicSolveSatisfiesTheConstraintsInEveryProcess) {
+TEST(WireActuator, AlgebraicSolveSatisfiesTheConstraintsInEveryProcess) {
   const models::PlantParameters p;
-  const RotaryActuator plant(p, models::KineticsVariant::modified);
+  const WireActuator plant(p, models::KineticsVariant::modified);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> theta(0.0, 2.0), temperature(20.0, 80.0), memory(0.0, 1.2);
   for (int trial = 0; trial < 300; ++trial) {
@@ -142,9 +142,9 @@ TEST(RotaryActuator, AlgebraicSolveSatisfiesTheConstraintsInEveryProcess) {
   EXPECT_FALSE(plant.solve_algebraic(std::nan(""), 20.0, models::KineticsState{}).has_value());
 }
 
-TEST(RotaryActuator, IndicatorNaNIsRefusedNotLooped) {
+TEST(WireActuator, IndicatorNaNIsRefusedNotLooped) {
   const models::PlantParameters p;
-  const RotaryActuator plant(p, models::KineticsVariant::modified);
+  const WireActuator plant(p, models::KineticsVariant::modified);
   ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(1.0));
   std::vector<double> y(5), yp(5), g(system.indicator_count());
   system.initial_state(0.0, y, yp);
@@ -157,8 +157,8 @@ TEST(RotaryActuator, IndicatorNaNIsRefusedNotLooped) {
 // (models/README.md): a re-evaluation from a given state changes nothing
 // the DAE holds, and the members are those functions applied to the held
 // state — the same y, y', discrete state and update, bit for bit.
-TEST(RotaryActuator, ConstReevaluationsMatchTheMembersAndLeaveTheHeldStateAlone) {
-  const RotaryActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
+TEST(WireActuator, ConstReevaluationsMatchTheMembersAndLeaveTheHeldStateAlone) {
+  const WireActuator plant(models::PlantParameters{}, models::KineticsVariant::modified);
   ActuatorDae system(plant, models::ThermalDrive::voltage, models::InputProfile::constant(3.5));
   std::vector<double> y(5), yp(5), y2(5), yp2(5);
   const auto start = system.start(0.0, y, yp);
