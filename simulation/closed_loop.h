@@ -79,7 +79,7 @@ struct ClosedLoopSettings {
   /// sensor, inner loop and clamp are the loop's as for every law.
   ControllerFactory custom_controller;
   double reference_deg = 80.0;  ///< rotary load: the step at t = 0 [deg]
-  double reference_m = 0.0;     ///< linear load: the step in displacement x at t = 0 [m], ≠ 0
+  double reference_m = 0.0;     ///< linear load: the step in displacement x at t = 0 [m], ≠ 0 (a scenario file allows (0, 1], scenario.cpp)
   double t_end_s = 100.0;
   double period_s = 0.05;       ///< L
   ControllerGains gains;

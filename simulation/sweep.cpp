@@ -395,7 +395,8 @@ void SweepSession::State::flush_loop() {
       const int error = errno;
       lock.lock();
       if (rc != 0)
-        sync_error = journal.string() + ": cannot sync the journal: " + std::strerror(error);
+        // std::strerror is not thread-safe; the category message is.
+        sync_error = journal.string() + ": cannot sync the journal: " + std::generic_category().message(error);
       else
         unsynced -= covered;
     }

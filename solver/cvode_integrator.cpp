@@ -202,7 +202,8 @@ bool CvodeIntegrator::search_events(double t_hi, StepResult& result) {
                                                                              : "");
   if (search.outcome == StepSearchOutcome::no_event) return true;
   if (search.kept) N_VScale(1.0, m.x_event, m.x);
-  else CVodeGetDky(m.cvode, t_hi, 0, m.x);
+  else if (const int code = CVodeGetDky(m.cvode, t_hi, 0, m.x); code != CV_SUCCESS)
+    return fail(code, ", while interpolating at the end of the searched span");
   t_ = search.t;
   // The returned state, completed (one complete_state call, as for every return).
   if (m.ode.complete(t_, as_span(m.x), m.y, m.yp) != 0) {
@@ -266,7 +267,17 @@ StepResult CvodeIntegrator::advance(double t_out, double t_stop) {
         if (result.outcome == StepOutcome::root) return result;
       }
       if (tn >= t_out || at_stop) {
-        if (!(at_stop && t_out == t_stop)) CVodeGetDky(m.cvode, t_out, 0, m.x);
+        if (!(at_stop && t_out == t_stop)) {
+          const int code = CVodeGetDky(m.cvode, t_out, 0, m.x);
+          if (code != CV_SUCCESS) {
+            result.outcome = StepOutcome::failure;
+            result.t = t_;
+            result.return_code = code;
+            result.message = "CVODE failed at t = " + format_time(t_) + " s: CVodeGetDky at t_out = " +
+                             format_time(t_out) + " s returned " + m.sundials.flag_name(code);
+            return result;
+          }
+        }
         t_ = t_out;
         result.t = t_out;
         result.return_code = at_stop ? CV_TSTOP_RETURN : CV_SUCCESS;

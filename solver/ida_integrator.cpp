@@ -266,7 +266,8 @@ constexpr double kResumeJump = 1.0;
 /// and below) see the noise of the state completion's own Newton solve in
 /// the second difference (measured on the closed-loop step at rtol 1e-8:
 /// 12 534 steps with h/10, 12 906 and a larger error with h/30, 29 648
-/// with ε^(1/4) h).
+/// with ε^(1/4) h, measured with the second-order repair; 12 301 with h/10
+/// and the third-order one).
 constexpr double kResumeProbe = 0.1;
 /// The correction polynomial's degree: a cubic (ida_integrator.h).
 constexpr int kResumeDegree = 3;
@@ -570,7 +571,17 @@ StepResult IdaIntegrator::advance_once(double t_out, double t_stop) {
         if (result.outcome == StepOutcome::root) return result;
       }
       if (tn >= t_out || at_stop) {
-        if (!(at_stop && t_out == t_stop)) IDAGetSolution(m.ida, t_out, m.y, m.yp);
+        if (!(at_stop && t_out == t_stop)) {
+          const int code = IDAGetSolution(m.ida, t_out, m.y, m.yp);
+          if (code != IDA_SUCCESS) {
+            result.outcome = StepOutcome::failure;
+            result.t = t_;
+            result.return_code = code;
+            result.message = "IDA failed at t = " + format_time(t_) + " s: IDAGetSolution at t_out = " +
+                             format_time(t_out) + " s returned " + m.sundials.flag_name(code);
+            return result;
+          }
+        }
         t_ = t_out;
         result.outcome = StepOutcome::reached;
         result.t = t_out;

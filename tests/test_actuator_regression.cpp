@@ -417,6 +417,23 @@ TEST_F(ActuatorRegressionTest, BadSpecificationsNameTheirFileAndKey) {
       EXPECT_NE(std::string(e.what()).find("Duty"), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("sample 4"), std::string::npos) << e.what();
     }
+    // r_e fitted on tests all driven by their power, which heats the wire
+    // whatever its resistance is.
+    watts[3] = 1.0;
+    std::vector<test::MatValue> positive;
+    positive.push_back(test::simulink_structure_with_time("Duty", t, watts));
+    test::write_mat_file(dir_ / "data" / "in_pulse.mat", test::mat_formats()[0], std::move(positive));
+    const io::ActuatorDataset powered = io::load_actuator_dataset(write("powered.toml", by_power));
+    const validation::FitSpecification resistance =
+        validation::parse_fit_specification("[parameters]\nr_e = {}\nh = {}\n", "resistance.toml", rig);
+    try {
+      (void)validation::fit_actuator(powered, resistance, rig);
+      FAIL() << "accepted r_e with every test driven by its power";
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("resistance.toml"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("parameters.r_e"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("powered.toml"), std::string::npos) << e.what();
+    }
   }
   // A thermal parameter in an isobaric fit.
   const validation::FitSpecification thermal =

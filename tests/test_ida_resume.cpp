@@ -3,6 +3,7 @@
 // solution of a piecewise-constant input, restart where it must, and on the
 // 80° closed-loop step agree with a tight reference sample for sample.
 #include <gtest/gtest.h>
+#include <sundials/sundials_config.h>
 
 #include <cmath>
 #include <limits>
@@ -179,6 +180,9 @@ TEST(IdaResume, ClosedLoopStepAgreesWithATightReferenceSampleForSample) {
 }
 
 TEST(IdaResume, ThirdOrderRepairSavesStepsOnTheClosedLoopAtEqualAccuracy) {
+#if !(SUNDIALS_VERSION_MAJOR == 6 && SUNDIALS_VERSION_MINOR == 4)
+  GTEST_SKIP() << "IDA's history repair is compiled for SUNDIALS 6.4 only (solver/ida_integrator.h)";
+#endif
   // The 80° TDC step over 8 s (160 samples, a command change at nearly
   // every one) at rtol 1e-8: the history repaired to third order, against
   // dopri5 at 1e-10 (no history at all). Measured: 2527 steps and 107

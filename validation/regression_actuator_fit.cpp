@@ -101,6 +101,21 @@ void check_actuator_fit_start(const io::ActuatorDataset& data, const FitSpecific
         "given (" + data.description.source + ": start.temperature_c, or the test's first measured "
         "temperature), so T_amb cannot be identified; remove it from [parameters] (or drop the start "
         "temperature of the tests that should start at T_amb)"));
+  // A measured power drives the plant whatever the wire's resistance is
+  // (regression_actuator.cpp, the power input: d V_s²/R_e = P for any R_e),
+  // so on tests that are all power-driven r_e moves no residual either.
+  const bool fits_resistance = std::any_of(spec.parameters.begin(), spec.parameters.end(),
+                                           [](const FitParameter& f) { return f.name == "r_e"; });
+  if (fits_resistance && !data.tests.empty() &&
+      std::all_of(data.tests.begin(), data.tests.end(), [](const io::ActuatorTest& t) {
+        return t.source.input.quantity == io::ActuatorQuantity::power;
+      }))
+    problems.push_back(io::input_problem(
+        spec.source, "parameters.r_e",
+        "has no effect on these tests: every test is driven by its measured power (" +
+            data.description.source +
+            "), which heats the wire whatever its resistance is, so r_e cannot be identified; remove it "
+            "from [parameters] (or fit it on tests driven by voltage, current or PWM)"));
   const Layout layout(spec, start, problems);
   if (!problems.empty()) throw io::InputError(io::join(problems));
   const std::vector<double> x = layout.initial();

@@ -229,6 +229,7 @@ FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vec
   ceres::Solver::Summary summary;
   int iterations_left = spec.max_iterations;
   double solve_time = 0.0;
+  bool set_unconfirmed = false;
   for (int round = 0;; ++round) {
     problem = make_problem(held);
     options.max_num_iterations = iterations_left;
@@ -240,9 +241,15 @@ FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vec
     result.iterations += steps;
     result.successful_steps += summary.num_successful_steps;
     iterations_left -= steps;
-    if (summary.termination_type != ceres::CONVERGENCE || iterations_left <= 0 || round + 1 == kMaxRounds) break;
+    if (summary.termination_type != ceres::CONVERGENCE) break;
     const std::optional<std::vector<int>> active = outward_bounds(layout, x, offsets, costs, spec.fit_offsets);
     if (!active || *active == held) break;
+    if (iterations_left <= 0 || round + 1 == kMaxRounds) {
+      // Ceres converged on a set of held unknowns that the KKT signs do not
+      // confirm, and no round is left to solve on the right one: not an optimum.
+      set_unconfirmed = true;
+      break;
+    }
     std::vector<int> added, released;
     std::set_difference(active->begin(), active->end(), held.begin(), held.end(), std::back_inserter(added));
     std::set_difference(held.begin(), held.end(), active->begin(), active->end(), std::back_inserter(released));
@@ -268,8 +275,11 @@ FitResult solve_fit(const FitSpecification& spec, const Layout& layout, std::vec
   for (const int j : held) result.held_at_bound.push_back(layout.unknowns()[static_cast<std::size_t>(j)].label);
 
   result.final_cost = summary.final_cost;
-  result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.converged = summary.termination_type == ceres::CONVERGENCE && !set_unconfirmed;
   result.termination = std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " + summary.message;
+  if (set_unconfirmed)
+    result.termination += " (not converged: at this point the cost's gradient points out of the box at a bound "
+                          "other than the held ones, and the iteration or round limit allows no further solve)";
   if (!held.empty()) {
     std::string names;
     for (const std::string& n : result.held_at_bound) names += (names.empty() ? "" : ", ") + n;
