@@ -214,6 +214,15 @@ void ArkodeIntegrator::reinitialize(double t, std::span<const double> y, std::sp
       sundials.check_linear(ARKStepSetLinearSolver(m.arkode, sundials.linear_solver(), sundials.matrix()),
                             "ARKStepSetLinearSolver");
       sundials.check_linear(ARKStepSetJacFn(m.arkode, &Impl::jacobian_fn), "ARKStepSetJacFn");
+      // The stage's implicit derivative from the stage equation itself,
+      // f_i = (z_i − a_i)/(h γ), not a new evaluation f(z_i): that one turns
+      // the Newton residual δ left in z_i into J δ, and the embedded error
+      // estimate h Σ (b_i − b̃_i) f_i then carries h|λ| δ. On ROBER
+      // (|λ| ≈ 1e4 in y2) that kept the estimate above tolerance for any
+      // h ≫ 1e-3 s and DIRK failed at every tolerance (t ≈ 340 s at rtol
+      // 1e-6); deduced, it completes rtol 1e-4…1e-10 (5.65 digits at 1e-6,
+      // 9.47 at 1e-10) and the Robertson DAE likewise.
+      sundials.check(ARKStepSetDeduceImplicitRhs(m.arkode, SUNTRUE), "ARKStepSetDeduceImplicitRhs");
       // Rebuild I − γJ at the first stage of every step (the Jacobian itself
       // is still reused, ARKODE's default up to 51 steps). ARKODE's Newton
       // test accepts the first correction δ when rate·|δ| ≤ nlscoef, with

@@ -205,25 +205,24 @@ TEST(StiffProblems, ExplicitMethodsFailVisiblyOnStiffProblems) {
   EXPECT_NE(rober.message.find("too much work"), std::string::npos) << rober.message;
 }
 
-TEST(StiffProblems, ArkodeDirkOnRobertsonFailsCheaplyAndSaysWhy) {
-  // ARKODE's DIRK cannot do ROBER or the Robertson DAE at the study's
-  // tolerances (known_limitation, stiff_problems.h): the study's runs are
-  // capped and their message says why, instead of 2–40 s per failed point.
+TEST(StiffProblems, ArkodeDirkDoesRobertsonWithDeducedStageDerivatives) {
+  // ROBER and the Robertson DAE, whose y2 has |λ| ≈ 1e4: with each stage's
+  // f_i re-evaluated at its Newton iterate, the error estimate carried
+  // h|λ| times the Newton residual and DIRK failed near t = 340 s at every
+  // tolerance; with f_i deduced from the stage equation it completes to
+  // t = 1e11 s. Measured at rtol 1e-6: 5.65 and 5.87 significant digits.
+  // The DAE's digits against IDA at rtol 1e-11 (it has no published final state).
+  const ProblemResult reference = solve_problem("roberts_dae", {.name = "ida", .relative_tolerance = 1e-11});
+  ASSERT_TRUE(reference.completed) << reference.message;
   for (const char* problem : {"rober", "roberts_dae"}) {
     SCOPED_TRACE(problem);
-    const ProblemResult r = solve_problem(problem, {.name = "arkode", .method = "dirk", .relative_tolerance = 1e-6});
-    EXPECT_FALSE(r.completed);
-    EXPECT_LE(r.statistics.steps, 2 * kKnownFailureMaxSteps);  // per output segment; roberts_dae has 3
-    EXPECT_EQ(r.message.rfind(std::string("arkode-dirk cannot do ") + problem, 0), 0u) << r.message;
-    EXPECT_NE(r.message.find("ARKODE failed at t = "), std::string::npos) << r.message;
-    EXPECT_LT(r.t_reached, 1e4);  // the step size collapsed long before t_end
+    const ProblemResult r = solve_problem(problem, {.name = "arkode", .method = "dirk", .relative_tolerance = 1e-6},
+                                          reference.y_end);
+    print(r);
+    ASSERT_TRUE(r.completed) << r.message;
+    EXPECT_GT(r.scd, 5.0);
+    EXPECT_LT(r.statistics.steps, 20000);
   }
-  // Only that pair: the BDF solvers do it, and DIRK does the other problems.
-  EXPECT_EQ(known_limitation("rober", {.name = "cvode", .relative_tolerance = 1e-6}), "");
-  EXPECT_EQ(known_limitation("hires", {.name = "arkode", .method = "dirk"}), "");
-  EXPECT_NE(known_limitation("roberts_dae", {.name = "arkode"}), "");  // dirk is arkode's default
-  const ProblemResult ida = solve_problem("rober", {.name = "ida", .relative_tolerance = 1e-6});
-  EXPECT_TRUE(ida.completed) << ida.message;
 }
 
 TEST(StiffProblems, ProblemStudyChecksItselfAndWritesItsFile) {

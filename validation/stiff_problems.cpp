@@ -254,28 +254,14 @@ ProblemResult run(Problem& problem, double eta, const ProblemSolverSettings& s) 
 
 }  // namespace
 
-std::string known_limitation(const std::string& problem, const ProblemSolverSettings& s) {
-  const bool dirk = s.name == "arkode" && s.method != "erk" && s.method != "imex";
-  if (!dirk || (problem != "rober" && problem != "roberts_dae")) return {};
-  return "arkode-dirk cannot do " + problem +
-         " (validation/stiff_problems.h: its error estimate scales the stages' Newton residual by h|lambda|, "
-         "up to 1e13); capped at " + std::to_string(kKnownFailureMaxSteps) + " steps";
-}
-
 namespace {
 ProblemResult solve(const std::string& problem, const ProblemSolverSettings& settings,
                     std::span<const double> roberts_reference_final);
 }  // namespace
 
-ProblemResult solve_problem(const std::string& problem, const ProblemSolverSettings& given,
+ProblemResult solve_problem(const std::string& problem, const ProblemSolverSettings& settings,
                             std::span<const double> roberts_reference_final) {
-  const std::string limitation = known_limitation(problem, given);
-  if (limitation.empty()) return solve(problem, given, roberts_reference_final);
-  ProblemSolverSettings capped = given;
-  capped.max_steps_per_call = std::min(capped.max_steps_per_call, kKnownFailureMaxSteps);
-  ProblemResult r = solve(problem, capped, roberts_reference_final);
-  if (!r.completed) r.message = limitation + ". " + r.message;
-  return r;
+  return solve(problem, settings, roberts_reference_final);
 }
 
 namespace {

@@ -298,41 +298,8 @@ struct ProblemResult {
 /// scd against the published reference (ODE problems) or, for roberts_dae,
 /// against `roberts_reference_final` when given (else scd is NaN).
 /// Throws std::invalid_argument for an unknown problem or solver.
-/// A run with a known_limitation is capped at kKnownFailureMaxSteps steps
-/// (between outputs) and, when it fails, its message starts with the
-/// limitation.
 ProblemResult solve_problem(const std::string& problem, const ProblemSolverSettings& settings,
                             std::span<const double> roberts_reference_final = {});
-
-/// Why a solver cannot do a problem at the study's tolerances, or empty.
-///
-/// arkode-dirk on rober and roberts_dae (SUNDIALS 6.4.1, its default
-/// order-4 table SDIRK_5_3_4; measured with a stand-alone ARKStep program
-/// as well as through smasim, so not smasim's Jacobian or set-up): the
-/// step size collapses to ~1e-3 s, where the error test fails repeatedly
-/// (t = 338 s at rtol 1e-6, later at other tolerances), at every rtol of
-/// the sweep and whatever the absolute tolerance (η·rtol with η = 1e-14,
-/// the study's; 1e-3; 1e-2; the example's atol 1e-11 at rtol 1e-4: the
-/// same failure). The failing component is y2 (weighted local error 1.9
-/// at rtol 1e-6). Of the 23 DIRK tables of 6.4.1, five ESDIRKs complete
-/// rtol 1e-6, none rtol 1e-10 or 1e-12 (a million steps). ARKODE
-/// forms the embedded error estimate h Σ (b_i − b̃_i) f(z_i) from the stage
-/// derivatives; a stage solved by Newton to its tolerance (nlscoef = 0.1 of
-/// the weighted error) leaves a residual δ in z_i, which f turns into J δ,
-/// so the estimate carries h|λ| δ with |λ| ≈ 1e4 for y2 (1e4·y3 + 6e7·y2):
-/// the estimate stays above tolerance for any h much larger than
-/// ~1/(|λ|·nlscoef), whatever the method's true error (BDF in ida and
-/// cvode estimates from the predictor–corrector difference and has no
-/// such factor). Confirmed: a tighter Newton tolerance moves the failure
-/// later (nlscoef 1e-7: from t = 338 s to 2.3e7 s at rtol 1e-6), a
-/// Jacobian at every step too, but h|λ| reaches 1e13 near t = 1e11 s, and
-/// no setting completed the sweep (SUNDIALS' own ark_robertson example
-/// completes only with atol 1e-11 at rtol 1e-4, nlscoef 1e-7 and a
-/// max-order predictor). Cheaper to say so than to pay for it: such a run
-/// is capped (kKnownFailureMaxSteps) so that it costs well under a second.
-std::string known_limitation(const std::string& problem, const ProblemSolverSettings& s);
-/// The step cap of a run with a known_limitation.
-inline constexpr long kKnownFailureMaxSteps = 20000;
 
 /// The problems' names in study order.
 std::vector<std::string> problem_names();
