@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "io/hdf5_file.h"
+#include "tests/shared_data.h"
 
 namespace {
 
@@ -422,6 +423,44 @@ TEST_F(PlotCommand, AFigureNeverReplacesAnInput) {
   EXPECT_TRUE(contains(o.err, "in.h5")) << o.err;
   EXPECT_EQ(read(out_ / "in.h5"), before);
   EXPECT_EQ(names(out_), (std::set<std::string>{"in.h5", "in_point_loop.png"}));
+}
+
+TEST_F(PlotCommand, ActuatorCompareFileIsDrawnInMillimetresAgainstTime) {
+  // An actuator dataset's compare file (the linear PWM rig: displacement in
+  // m) gets its own overlay and residual figures, the output in mm against
+  // time: the measured line is the file's output_measured × 1e3, all of it.
+  SMASIM_REQUIRE_SHARED_DATA(shared, "actuator-linear-pwm", "SensorInput_Step01.mat");
+  const fs::path compared = out_ / "pwm.h5";
+  ASSERT_EQ(smasim({"compare", (kSource / "data/measured/actuator_linear_pwm/dataset.toml").string(), "--params",
+                    (kSource / "data/params/linear_pwm.toml").string(), "--no-plots", "-o", compared.string()},
+                   dir_)
+                .status,
+            0);
+  const fs::path figures_dir = out_ / "figures_pwm";
+  const fs::path report_path = out_ / "pwm.tsv";
+  const Outcome o = smasim({"plot", compared.string(), "-o", figures_dir.string(), "--report", report_path.string()}, dir_);
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(names(figures_dir), (std::set<std::string>{"pwm_overlay.png", "pwm_residuals.png"}));
+  const std::vector<ReportLine> report = read_report(report_path);
+  for (const char* test : {"Step01", "Step02", "Ramp01"}) {
+    SCOPED_TRACE(test);
+    const io::RunRecord run = io::read_run(compared, std::string("tests/") + test);
+    const auto measured = find(report, "pwm_overlay.png", "measured", "output [mm]");
+    ASSERT_EQ(measured.size(), 3u);
+    bool drawn = false;
+    for (const ReportLine& l : measured)
+      if (l.points == channel(run, "t").size() &&
+          std::abs(l.y1 - 1e3 * channel(run, "output_measured").back()) <= 1e-9 &&
+          std::abs(l.x1 - channel(run, "t").back()) <= 1e-9) {
+        expect_line_is(l, run, "t", "output_measured", 1e3);
+        drawn = true;
+      }
+    EXPECT_TRUE(drawn) << "no overlay line is this test's measured output in mm";
+  }
+  std::size_t residual_points = 0;
+  for (const ReportLine& l : report)
+    if (l.figure == "pwm_residuals.png") residual_points += l.points;
+  EXPECT_GT(residual_points, 1000u);
 }
 
 }  // namespace

@@ -477,7 +477,7 @@ int run_compare_actuator(const fs::path& dataset, const fs::path& params, const 
   print_actuator_table(log, all);
   writer.finish();
   log << "wrote " << out.string() << (status ? " (marked failed)" : "") << "\n";
-  if (plots) log << "plots: `smasim plot " << out.string() << "` draws every test's channels\n";
+  if (plots) detail::plot(out, log);  // validation/plots/regression.py, the actuator figures
   return status;
 }
 

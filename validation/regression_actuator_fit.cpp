@@ -247,7 +247,7 @@ int run_fit_actuator(const fs::path& dataset, const fs::path& fit_spec, const fs
         << " NOT written: the fit did not converge (its values are in " << out.string()
         << ", /fit attribute parameters_out)\n";
   }
-  if (plots) log << "plots: `smasim plot " << out.string() << "` draws every test's channels\n";
+  if (plots) detail::plot(out, log);  // validation/plots/regression.py, the actuator figures
   return status;
 }
 

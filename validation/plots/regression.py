@@ -1,11 +1,15 @@
 """Figures of `smasim compare` and `smasim fit` (validation/regression.h),
 drawn by plot_file.py.
 
-STEM_overlay (measured and simulated strain against temperature, one panel
-per test, every heating and cooling branch of any number of cycles, the tangent-intersection
-temperatures of data and model) and STEM_residuals (simulated - measured
-strain against temperature and against the row index, per test); STEM is
-the file's stem. Reads the groups tests/<name> (and fit, when present)
+Isobaric datasets: STEM_overlay (measured and simulated strain against
+temperature, one panel per test, every heating and cooling branch of any
+number of cycles, the tangent-intersection temperatures of data and model)
+and STEM_residuals (simulated - measured strain against temperature and
+against the row index, per test). Actuator datasets (tests with
+output_measured): STEM_overlay (measured and simulated output, angle in deg
+or displacement in mm, against time, with the input and the simulated wire
+temperature, one panel per test) and STEM_residuals (simulated - measured
+output against time). STEM is the file's stem. Reads the groups tests/<name> (and fit, when present)
 with h5py only, so it shows the layout any reader sees.
 """
 import matplotlib.pyplot as plt
@@ -133,6 +137,80 @@ def residuals(f, out, stem):
     out.save(fig, stem + "_residuals")
 
 
+def text(v):
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def actuator_tests(f):
+    if "tests" not in f:
+        return []
+    return sorted(((name, f["tests"][name]) for name in f["tests"]), key=lambda ng: ng[0])
+
+
+def is_actuator(f):
+    ts = actuator_tests(f)
+    return bool(ts) and "output_measured" in ts[0][1]
+
+
+def output_scale(g):
+    """(factor, unit) to show the output in: mm for a displacement in m."""
+    units = text(g["output_measured"].attrs.get("units", ""))
+    return (1e3, "mm") if units.split(" ")[0] == "m" else (1.0, units.split(" ")[0] or "SI")
+
+
+def actuator_overlay(f, out, stem):
+    ts = actuator_tests(f)
+    fig, axes = plt.subplots(2, max(len(ts), 1), figsize=(min(PAGE_IN, 2.6 * max(len(ts), 1) + 0.6), 4.4),
+                             squeeze=False, sharex="col")
+    for k, (name, g) in enumerate(ts):
+        t = channel(g, "t")
+        scale, unit = output_scale(g)
+        top, bottom = axes[0][k], axes[1][k]
+        top.plot(t, scale * channel(g, "output_measured"), ".", ms=1.5, color="tab:gray", alpha=0.6, label="measured")
+        top.plot(t, scale * channel(g, "output_simulated"), "-", lw=1.2, color="tab:red", label="simulated")
+        top.set_title(f"{name}\nRMSE {scale * metric(g, 'rmse'):.3g} {unit}, "
+                      f"max {scale * metric(g, 'max_error'):.3g} {unit}")
+        top.set_ylabel(f"output [{unit}]")
+        bottom.plot(t, channel(g, "T"), "-", lw=1.0, color="tab:orange", label="wire T (model)")
+        bottom.set_ylabel("temperature T [°C]")
+        bottom.set_xlabel("time t [s]")
+        if "input" in g:
+            twin = bottom.twinx()
+            twin.step(t, channel(g, "input"), where="post", lw=0.8, color="tab:blue", alpha=0.7)
+            twin.set_ylabel("input (as driven)", color="tab:blue", fontsize=6)
+    if ts:
+        axes[0][0].legend(loc="best")
+    title = "Actuator tests: measured and simulated output (top), wire temperature and input (bottom)"
+    if "fit" in f:
+        m = f["fit"]["metrics"]
+        names = [n for n in text(f["fit"].attrs.get("parameter_order", "")).split(",") if n in m]
+        title += "\nfitted: " + ", ".join(f"{n} = {float(m[n][()]):.4g}" for n in names)
+    fig.suptitle(title, fontsize=7)
+    fig.tight_layout()
+    out.save(fig, stem + "_overlay")
+
+
+def actuator_residuals(f, out, stem):
+    ts = actuator_tests(f)
+    fig, ax = plt.subplots(1, 1, figsize=(COLUMN_IN, 2.8))
+    unit = "SI"
+    for name, g in ts:
+        scale, unit = output_scale(g)
+        ax.plot(channel(g, "t"), scale * channel(g, "residual"), "-", lw=0.9, label=name)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel(f"simulated - measured [{unit}]")
+    ax.set_title("Output residuals (simulated with its offset - measured)")
+    if ts:
+        ax.legend()
+    fig.tight_layout()
+    out.save(fig, stem + "_residuals")
+
+
 def draw(f, out, stem):
+    if is_actuator(f):
+        actuator_overlay(f, out, stem)
+        actuator_residuals(f, out, stem)
+        return
     overlay(f, out, stem)
     residuals(f, out, stem)
