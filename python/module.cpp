@@ -238,7 +238,14 @@ void bind_scenario(py::module_& m) {
       .def_property_readonly("controller", [](const Scenario& s) -> py::object {
         if (!s.controller) return py::none();
         const auto& c = *s.controller;
-        return py::dict(py::arg("law") = c.law, py::arg("reference") = c.reference_deg,
+        // The loop's output and everything measured on it are in its load's
+        // unit: deg on the rotary load, m on a linear one (closed_loop.h).
+        const simulation::LoopOutput output = simulation::loop_output(s.parameters.load.kind);
+        const bool rotary = output == simulation::LoopOutput::angle_deg;
+        return py::dict(py::arg("law") = c.law, py::arg("output_unit") = simulation::output_unit(output),
+                        py::arg("reference") = rotary ? c.reference_deg : c.reference_m,
+                        py::arg("sensor_resolution") = rotary ? c.sensor_resolution_deg : c.sensor_resolution_m,
+                        py::arg("sensor_noise_std") = rotary ? c.sensor_noise_std_deg : c.sensor_noise_std_m,
                         py::arg("period") = c.period_s, py::arg("gains") = c.gains,
                         py::arg("gains_source") = c.gains_source, py::arg("gains_text") = c.gains_text);
       });

@@ -64,8 +64,10 @@ def run(scenario: Union[Scenario, PathLike], parameters: Union[None, Parameters,
                 (``Scenario.with_parameters``); None keeps the scenario's
     controller  closed-loop scenarios only: a Python law replacing the
                 scenario's ``law``, called once per sample as
-                ``u = controller(measured_deg, t_s, previous_u)`` with the
-                measured angle x_k [deg] (sensor-quantized), the sample time
+                ``u = controller(measured, t_s, previous_u)`` with the
+                measured output x_k (sensor-quantized; the angle [deg] on
+                the rotary load, the displacement [m] on a linear one:
+                ``Scenario.controller["output_unit"]``), the sample time
                 t_k = k L [s] and the previous clamped command u_{k-1}
                 [degC]; it returns the temperature increment u_k [degC]
                 (T_cmd = T_amb + u), which the loop clamps to [0, T_max -

@@ -32,7 +32,9 @@ class Run:
     point), ``process`` (0 none, 1 M->A, 2 A->M), ``memory`` [-], ``row_kind``
     (0 output, 1 before, 2 after an event); closed loops add the sample grid
     ``t_sample`` [s], ``theta_sample_deg``, ``measured``, ``reference`` [deg],
-    ``u`` [degC], ``V_sample`` [V], ``T_sample`` [degC].
+    ``u`` [degC], ``V_sample`` [V], ``T_sample`` [degC]; on a linear load
+    ``x`` [m], ``x_dot`` [m/s], ``x_sample``, ``measured``, ``reference`` [m]
+    in place of the angles (``run.units`` says which).
 
     ``events``: structured array (t [s], indicator, from, to, xi_before,
     xi_after, memory_after); ``stats``: integrator work (and wall_time [s]);

@@ -135,7 +135,11 @@ class Scenario:
                          "gains": "default" | path | {"b_hat": deg/s^2 per degC,
                          "zeta": -, "omega_n": rad/s, "phi": deg/s},
                          "pid_form", "anti_windup", "sensor": {"resolution": deg,
-                         "noise_std": deg, "seed": int}}``
+                         "noise_std": deg, "seed": int}}``; on a linear load
+                         the same in metres: ``"reference_m"``, gains
+                         ``"b_hat_m"`` [m/s^2 per degC] and ``"phi_m"`` [m/s],
+                         sensor ``"resolution_m"``, ``"noise_std_m"``
+                         (data/scenarios/README.md)
         kind             ``"actuator"`` (default) or ``"material_point"``
         variants         kinetics laws: ``"modified"``, ``"original"``, ``"tanaka"``,
                          ``"tanaka_original"``, ``"brinson"``
@@ -172,8 +176,8 @@ class Scenario:
             gains = c.get("gains")
             if isinstance(gains, Mapping):
                 g = dict(gains)
-                text = _toml_table({"tdc": {k: g[k] for k in ("b_hat", "zeta", "omega_n") if k in g},
-                                    "smcte": {k: g[k] for k in ("phi",) if k in g}})
+                text = _toml_table({"tdc": {k: g[k] for k in ("b_hat", "b_hat_m", "zeta", "omega_n") if k in g},
+                                    "smcte": {k: g[k] for k in ("phi", "phi_m") if k in g}})
                 virtual = os.path.join(base, f"{name}.python_gains.toml")
                 files[virtual] = text
                 c["gains"] = virtual

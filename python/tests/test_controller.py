@@ -59,3 +59,33 @@ def test_commands_are_clamped_as_for_every_law():
     assert r.u.max() < 1e6 and np.all(r.u == r.u[0]) and r.u[0] > 0  # u_max = T_max - T_amb
     r = smasim.run(s, controller=lambda x, t, u: -5.0)
     assert np.all(r.u == 0.0)
+
+
+def test_on_a_linear_load_the_law_sees_metres_and_reproduces_the_cpp_tdc():
+    # data/scenarios/linear_pwm_tdc.toml: the slider's displacement step of
+    # 8 mm; the Python law gets the measured displacement in m (10 um
+    # quanta) and the per-metre gains of data/gains/linear_pwm.toml.
+    text = (SCENARIOS / "linear_pwm_tdc.toml").read_text().replace("t_end = 30.0", "t_end = 5.0")
+    s = smasim.Scenario.from_toml_text(text, "linear_short.toml", SCENARIOS)
+    c = s.controller
+    assert c["output_unit"] == "m" and c["reference"] == 0.008 and c["sensor_resolution"] == 1e-5
+    cpp = smasim.run(s)
+    seen = []
+    law = PythonTdc(0.05, 1.0, 3.0, 0.05, 0.008)
+
+    def recording(x, t, u):
+        seen.append(x)
+        return law(x, t, u)
+
+    py = smasim.run(s, controller=recording)
+    assert cpp.status == py.status == "completed"
+    np.testing.assert_array_equal(py.u.view(np.uint64), cpp.u.view(np.uint64))
+    quanta = np.asarray(seen) / 1e-5
+    np.testing.assert_allclose(quanta, np.round(quanta), atol=1e-6)
+    assert 0.0 <= min(seen) and max(seen) < 0.02  # metres, not mm or degrees
+
+
+def test_on_the_rotary_load_the_controller_dict_says_degrees():
+    c = step_scenario(2.0).controller
+    assert c["output_unit"] == "deg" and c["reference"] == 80.0
+    assert c["sensor_resolution"] == 360.0 / 4096.0
