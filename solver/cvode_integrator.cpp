@@ -197,9 +197,9 @@ bool CvodeIntegrator::search_events(double t_hi, StepResult& result) {
       result.warnings);
   m.double_crossings += search.hidden_pairs;
   if (search.outcome == StepSearchOutcome::failed)
-    return fail(search.code, search.failure == StepSearchFailure::checking   ? ", while checking for a double crossing"
-                             : search.failure == StepSearchFailure::locating ? ", while locating an event"
-                                                                             : "");
+    return fail(search.code, search.failure == StepSearchFailure::at_end
+                                 ? std::string()
+                                 : std::string(", ") + failure_context(search.failure));
   if (search.outcome == StepSearchOutcome::no_event) return true;
   if (search.kept) N_VScale(1.0, m.x_event, m.x);
   else if (const int code = CVodeGetDky(m.cvode, t_hi, 0, m.x); code != CV_SUCCESS)

@@ -314,4 +314,13 @@ EventSearch locate_event(const IndicatorInterpolant& indicators_at, const StepEn
   return out;
 }
 
+const char* failure_context(StepSearchFailure failure) {
+  switch (failure) {
+    case StepSearchFailure::checking: return "while checking for a double crossing";
+    case StepSearchFailure::locating: return "while locating an event";
+    case StepSearchFailure::at_end: break;
+  }
+  return "";
+}
+
 }  // namespace smasim::solver

@@ -162,6 +162,10 @@ struct InterpolantSearch {
 enum class StepSearchOutcome { no_event, event, failed };
 /// Where a failed search failed.
 enum class StepSearchFailure { at_end, locating, checking };
+/// The failure's place in words, for the integrators' messages: "while
+/// locating an event", "while checking for a double crossing", or "" at the
+/// search's end.
+const char* failure_context(StepSearchFailure failure);
 
 struct StepSearchResult {
   StepSearchOutcome outcome = StepSearchOutcome::no_event;

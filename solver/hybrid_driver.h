@@ -290,7 +290,10 @@ HybridResult<event_record_t<S>> run_hybrid(S& system, HybridContext<S>& context,
   // false when the guard trips.
   auto count_mode_change = [&](bool undid_previous, std::string cause) {
     if (undid_previous) {
-      --mode_changes;
+      // The start's and the first sample's changes are logged but not
+      // counted, and they come before any counted one: undoing one of them
+      // leaves the count at 0.
+      if (mode_changes > 0) --mode_changes;
       if (!recent_events.empty()) recent_events.pop_back();
       return true;
     }

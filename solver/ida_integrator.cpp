@@ -501,10 +501,9 @@ bool IdaIntegrator::search_events(double t_hi, StepResult& result) {
       result.warnings);
   m.double_crossings += search.hidden_pairs;
   if (search.outcome == StepSearchOutcome::failed)
-    return fail(search.code, m.problem + (search.failure == StepSearchFailure::checking
-                                              ? " (while checking for a double crossing)"
-                                          : search.failure == StepSearchFailure::locating ? " (while locating an event)"
-                                                                                          : ""));
+    return fail(search.code, search.failure == StepSearchFailure::at_end
+                                 ? m.problem
+                                 : m.problem + " (" + failure_context(search.failure) + ")");
   if (search.outcome == StepSearchOutcome::no_event) return true;
   if (!search.kept) {  // at the search's end, where g_hi was evaluated (completed as there)
     if (const int code = IDAGetSolution(m.ida, t_hi, m.y_event, m.yp_event); code != IDA_SUCCESS)
